@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(radbake VERSION 0.1.0 DESCRIPTION "Radiosity and global-illumination bake" LANGUAGES C CXX)  # C: VTK finds MPI through it
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Dependencies, all from Debian's packages (scripts/install-deps.sh). CONFIG mode everywhere and
+# CGAL last: its find module appends its own FindOpenMesh/FindEigen3/FindTBB to CMAKE_MODULE_PATH.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED CONFIG)
+find_package(embree 3 REQUIRED)
+find_package(OpenMesh REQUIRED CONFIG)
+find_package(OpenEXR 3 REQUIRED CONFIG)
+find_package(Imath 3 REQUIRED CONFIG)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonColor IOXML IOImage ImagingCore RenderingCore RenderingOpenGL2
+  RenderingFreeType RenderingAnnotation RenderingContext2D RenderingContextOpenGL2 InteractionStyle
+  ChartsCore ViewsContext2D)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# CTest before CGAL: CGAL_add_test.cmake declares BUILD_TESTING OFF when nobody has yet.
+include(CTest)
+find_package(CGAL 5.5 REQUIRED)
+
+add_subdirectory(mesh)
+add_subdirectory(radiosity)
+add_subdirectory(whitted)
+add_subdirectory(tools)
+
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+option(RADBAKE_BENCHMARKS "Build the Google Benchmark programs in tools/bench" ON)
+if(RADBAKE_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  add_subdirectory(tools/bench)
+endif()

@@ -1,0 +1,24 @@
+#pragma once
+// Vector and colour vocabulary shared by every layer. Geometry is single precision (Embree's);
+// sums that need more (form-factor rows, image means) use double where they happen.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace radbake {
+
+using Vec3 = Eigen::Vector3f;
+using Point3 = Eigen::Vector3f;
+using Vec2 = Eigen::Vector2f;
+/// Linear RGB triple (Rec.709 primaries) of a physical quantity; the name of the variable says
+/// which (radiance, radiosity, reflectance, throughput).
+using Rgb = Eigen::Array3f;
+/// Affine transform in scene units.
+using Transform = Eigen::Affine3f;
+
+inline constexpr float k_pi = 3.14159265358979323846f;
+inline constexpr float k_inv_pi = 0.31830988618379067154f;
+
+/// Rec.709 luminance of a linear RGB value.
+inline float luminance(const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
+
+}  // namespace radbake

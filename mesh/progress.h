@@ -1,0 +1,14 @@
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string_view>
+
+namespace radbake {
+
+/// Progress report from long-running library work: `phase` names the work ("form factors"),
+/// `done` of `total` units (rays, samples, patches) are finished. Libraries call it from the
+/// thread that started the work, never concurrently; an empty function means "no report".
+using ProgressFn =
+    std::function<void(std::string_view phase, std::uint64_t done, std::uint64_t total)>;
+
+}  // namespace radbake

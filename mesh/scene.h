@@ -1,0 +1,69 @@
+#pragma once
+// The frozen scene: what load_scene() returns and every later stage reads by const&.
+// Conventions (units, sidedness, radiometry) are those of docs/design.md.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mesh/math.h"
+
+namespace radbake::mesh {
+
+enum class MaterialType { diffuse, mirror, dielectric };
+
+struct Material {
+    std::string name;
+    MaterialType type = MaterialType::diffuse;
+    /// Diffuse: Lambertian reflectance rho in [0, 1). Mirror: specular reflectance in [0, 1].
+    Rgb reflectance = Rgb::Constant(0.5f);
+    /// Emitted radiance L_e (W sr^-1 m^-2), from the front side only (diffuse materials only).
+    Rgb emission = Rgb::Zero();
+    /// Dielectric: interior index of refraction (exterior is 1).
+    float ior = 1.5f;
+
+    bool is_emissive() const { return (emission > 0.0f).any(); }
+};
+
+/// A triangle mesh in world space. Front faces are counter-clockwise: the geometric normal
+/// (v1 - v0) x (v2 - v0) points to the front side.
+struct TriangleMesh {
+    std::string name;  ///< where it came from: "floor.obj", "sphere #2"
+    std::vector<Point3> positions;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    std::vector<std::uint32_t> face_material;  ///< per triangle, index into Scene::materials
+};
+
+struct Sphere {
+    std::string name;
+    Point3 center = Point3::Zero();
+    float radius = 1.0f;
+    std::uint32_t material = 0;
+};
+
+/// Perspective pinhole camera. forward = normalize(look_at - position),
+/// right = normalize(forward x up), true up = right x forward; pixel (0, 0) is top left.
+struct Camera {
+    Point3 position = Point3(0, 0, 0);
+    Point3 look_at = Point3(0, 0, 1);
+    Vec3 up = Vec3(0, 1, 0);
+    float fov_y_degrees = 40.0f;
+    int width = 256;
+    int height = 256;
+};
+
+struct Scene {
+    std::filesystem::path source;  ///< the scene file (or model file) it was loaded from
+    Camera camera;
+    std::vector<Material> materials;
+    std::vector<TriangleMesh> meshes;
+    std::vector<Sphere> spheres;
+    std::vector<std::string> warnings;  ///< one line each: dropped faces, no emitter, ...
+
+    /// Hash of geometry and materials (not the camera): a bake belongs to a scene with the same hash.
+    std::uint64_t content_hash() const;
+    std::size_t triangle_count() const;
+};
+
+}  // namespace radbake::mesh

@@ -1,0 +1,333 @@
+#include "radiosity/ray_scene.h"
+
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <bit>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace radbake::radiosity {
+namespace {
+
+// Embree's error callback is C code calling back into us: it must not throw. It records the
+// message; the constructor turns a recorded error into an exception once Embree has returned.
+struct ErrorLog {
+    std::mutex mutex;
+    std::string message;
+};
+
+void on_embree_error(void* user, RTCError code, const char* text) {
+    auto* log = static_cast<ErrorLog*>(user);
+    std::lock_guard lock(log->mutex);
+    if (log->message.empty()) {
+        log->message = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
+                       (text ? text : "(no message)");
+    }
+}
+
+struct SphereData {
+    std::vector<SphereShape> spheres;
+};
+
+void sphere_bounds(const RTCBoundsFunctionArguments* args) {
+    const auto* data = static_cast<const SphereData*>(args->geometryUserPtr);
+    const SphereShape& s = data->spheres[args->primID];
+    RTCBounds* b = args->bounds_o;
+    b->lower_x = s.center.x() - s.radius;
+    b->lower_y = s.center.y() - s.radius;
+    b->lower_z = s.center.z() - s.radius;
+    b->upper_x = s.center.x() + s.radius;
+    b->upper_y = s.center.y() + s.radius;
+    b->upper_z = s.center.z() + s.radius;
+}
+
+// Smallest root t of |o + t d - c| = r with t in [t_near, t_far], in double precision
+// (the quadratic's stable form: q = -(b + sign(b) sqrt(disc)), roots q/a and c/q). NaN if none.
+double sphere_hit(const SphereShape& s, const double o[3], const double d[3], double t_near,
+                  double t_far) {
+    const double oc[3] = {o[0] - s.center.x(), o[1] - s.center.y(), o[2] - s.center.z()};
+    const double a = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const double half_b = oc[0] * d[0] + oc[1] * d[1] + oc[2] * d[2];
+    const double r = s.radius;
+    // disc/4 = half_b^2 - a (|oc|^2 - r^2), written as a r^2 - |oc x d|^2-like form for accuracy.
+    const double ox = oc[1] * d[2] - oc[2] * d[1];
+    const double oy = oc[2] * d[0] - oc[0] * d[2];
+    const double oz = oc[0] * d[1] - oc[1] * d[0];
+    const double disc = a * r * r - (ox * ox + oy * oy + oz * oz);
+    if (disc < 0.0 || a == 0.0) return std::nan("");
+    const double q = -(half_b + std::copysign(std::sqrt(disc), half_b));
+    double t0 = q / a;
+    double t1 = q != 0.0 ? (oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - r * r) / q : t0;
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 >= t_near && t0 <= t_far) return t0;
+    if (t1 >= t_near && t1 <= t_far) return t1;
+    return std::nan("");
+}
+
+void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
+    const auto* data = static_cast<const SphereData*>(args->geometryUserPtr);
+    const SphereShape& s = data->spheres[args->primID];
+    RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, args->N);
+    RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, args->N);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned n = args->N;
+        const double o[3] = {RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
+                             RTCRayN_org_z(rays, n, i)};
+        const double d[3] = {RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i),
+                             RTCRayN_dir_z(rays, n, i)};
+        const double t = sphere_hit(s, o, d, RTCRayN_tnear(rays, n, i), RTCRayN_tfar(rays, n, i));
+        if (std::isnan(t)) continue;
+        RTCRayN_tfar(rays, n, i) = static_cast<float>(t);
+        const double inv_r = 1.0 / s.radius;
+        RTCHitN_Ng_x(hits, n, i) = static_cast<float>((o[0] + t * d[0] - s.center.x()) * inv_r);
+        RTCHitN_Ng_y(hits, n, i) = static_cast<float>((o[1] + t * d[1] - s.center.y()) * inv_r);
+        RTCHitN_Ng_z(hits, n, i) = static_cast<float>((o[2] + t * d[2] - s.center.z()) * inv_r);
+        RTCHitN_u(hits, n, i) = 0.0f;
+        RTCHitN_v(hits, n, i) = 0.0f;
+        RTCHitN_primID(hits, n, i) = args->primID;
+        RTCHitN_geomID(hits, n, i) = args->geomID;
+        RTCHitN_instID(hits, n, i, 0) = args->context->instID[0];
+    }
+}
+
+void sphere_occluded(const RTCOccludedFunctionNArguments* args) {
+    const auto* data = static_cast<const SphereData*>(args->geometryUserPtr);
+    const SphereShape& s = data->spheres[args->primID];
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned n = args->N;
+        const double o[3] = {RTCRayN_org_x(args->ray, n, i), RTCRayN_org_y(args->ray, n, i),
+                             RTCRayN_org_z(args->ray, n, i)};
+        const double d[3] = {RTCRayN_dir_x(args->ray, n, i), RTCRayN_dir_y(args->ray, n, i),
+                             RTCRayN_dir_z(args->ray, n, i)};
+        const double t =
+            sphere_hit(s, o, d, RTCRayN_tnear(args->ray, n, i), RTCRayN_tfar(args->ray, n, i));
+        if (!std::isnan(t)) RTCRayN_tfar(args->ray, n, i) = -k_infinity;
+    }
+}
+
+RTCRay to_embree(const Ray& r) {
+    RTCRay e;
+    e.org_x = r.origin.x();
+    e.org_y = r.origin.y();
+    e.org_z = r.origin.z();
+    e.tnear = r.t_near;
+    e.dir_x = r.direction.x();
+    e.dir_y = r.direction.y();
+    e.dir_z = r.direction.z();
+    e.time = 0.0f;
+    e.tfar = r.t_far;
+    e.mask = 0xFFFFFFFFu;
+    e.id = 0;
+    e.flags = 0;
+    return e;
+}
+
+}  // namespace
+
+// Ownership: the device owns all Embree memory; the scene holds references to its committed
+// geometries, so each geometry handle is released right after it is attached. The scene is
+// released before the device. SphereData must outlive the scene (the callbacks read it).
+struct RayScene::Impl {
+    ErrorLog errors;
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    SphereData sphere_data;
+    std::uint32_t sphere_geom_id = k_no_hit;
+
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+
+    void check() {
+        std::lock_guard lock(errors.mutex);
+        if (!errors.message.empty()) throw std::runtime_error(errors.message);
+    }
+};
+
+RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereShape> spheres)
+    : m_impl(std::make_unique<Impl>()) {
+    prepare_thread_for_rays();
+    Impl& im = *m_impl;
+    im.device = rtcNewDevice(nullptr);
+    if (!im.device) {
+        throw std::runtime_error("Embree: cannot create a device (error " +
+                                 std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) +
+                                 ")");
+    }
+    rtcSetDeviceErrorFunction(im.device, on_embree_error, &im.errors);
+    im.scene = rtcNewScene(im.device);
+    rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
+
+    for (std::size_t id = 0; id < meshes.size(); ++id) {
+        const TriangleSet& m = meshes[id];
+        RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        // An empty mesh still takes its id, so ids stay equal to mesh indices.
+        const std::size_t nv = m.positions.size();
+        const std::size_t nt = m.triangles.size();
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+        auto* t = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nt));
+        im.check();
+        for (std::size_t i = 0; i < nv; ++i) {
+            v[3 * i + 0] = m.positions[i].x();
+            v[3 * i + 1] = m.positions[i].y();
+            v[3 * i + 2] = m.positions[i].z();
+        }
+        for (std::size_t i = 0; i < nt; ++i) {
+            for (int k = 0; k < 3; ++k) t[3 * i + k] = m.triangles[i][k];
+        }
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(im.scene, g, static_cast<unsigned>(id));
+        rtcReleaseGeometry(g);
+    }
+
+    im.sphere_geom_id = static_cast<std::uint32_t>(meshes.size());
+    if (!spheres.empty()) {
+        im.sphere_data.spheres.assign(spheres.begin(), spheres.end());
+        RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_USER);
+        rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(spheres.size()));
+        rtcSetGeometryUserData(g, &im.sphere_data);
+        rtcSetGeometryBoundsFunction(g, sphere_bounds, nullptr);
+        rtcSetGeometryIntersectFunction(g, sphere_intersect);
+        rtcSetGeometryOccludedFunction(g, sphere_occluded);
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(im.scene, g, im.sphere_geom_id);
+        rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(im.scene);
+    im.check();
+}
+
+RayScene::~RayScene() = default;
+RayScene::RayScene(RayScene&&) noexcept = default;
+RayScene& RayScene::operator=(RayScene&&) noexcept = default;
+
+std::uint32_t RayScene::sphere_geom_id() const { return m_impl->sphere_geom_id; }
+
+Hit RayScene::intersect(const Ray& ray) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray = to_embree(ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m_impl->scene, &context, &rh);
+    Hit hit;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+    hit.t = rh.ray.tfar;
+    hit.u = rh.hit.u;
+    hit.v = rh.hit.v;
+    hit.normal = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+    hit.geom_id = rh.hit.geomID;
+    hit.prim_id = rh.hit.primID;
+    return hit;
+}
+
+bool RayScene::occluded(const Ray& ray) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay r = to_embree(ray);
+    rtcOccluded1(m_impl->scene, &context, &r);
+    return r.tfar < 0.0f;
+}
+
+namespace {
+constexpr int k_packet = 16;
+
+void fill_packet(RTCRay16& p, int valid[k_packet], std::span<const Ray> rays, std::size_t base,
+                 std::size_t count) {
+    for (int i = 0; i < k_packet; ++i) {
+        const bool on = static_cast<std::size_t>(i) < count;
+        valid[i] = on ? -1 : 0;
+        const Ray& r = rays[base + (on ? i : 0)];
+        p.org_x[i] = r.origin.x();
+        p.org_y[i] = r.origin.y();
+        p.org_z[i] = r.origin.z();
+        p.dir_x[i] = r.direction.x();
+        p.dir_y[i] = r.direction.y();
+        p.dir_z[i] = r.direction.z();
+        p.tnear[i] = r.t_near;
+        p.tfar[i] = r.t_far;
+        p.time[i] = 0.0f;
+        p.mask[i] = 0xFFFFFFFFu;
+        p.id[i] = static_cast<unsigned>(i);
+        p.flags[i] = 0;
+    }
+}
+}  // namespace
+
+void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                             : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (std::size_t base = 0; base < rays.size(); base += k_packet) {
+        const std::size_t count = std::min<std::size_t>(k_packet, rays.size() - base);
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[k_packet];
+        fill_packet(rh.ray, valid, rays, base, count);
+        for (int i = 0; i < k_packet; ++i) {
+            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, m_impl->scene, &context, &rh);
+        for (std::size_t i = 0; i < count; ++i) {
+            Hit& h = hits[base + i];
+            h = Hit{};
+            if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+            h.t = rh.ray.tfar[i];
+            h.u = rh.hit.u[i];
+            h.v = rh.hit.v[i];
+            h.normal = Vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]).normalized();
+            h.geom_id = rh.hit.geomID[i];
+            h.prim_id = rh.hit.primID[i];
+        }
+    }
+}
+
+void RayScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
+                        bool coherent) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                             : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (std::size_t base = 0; base < rays.size(); base += k_packet) {
+        const std::size_t count = std::min<std::size_t>(k_packet, rays.size() - base);
+        alignas(64) RTCRay16 r;
+        alignas(64) int valid[k_packet];
+        fill_packet(r, valid, rays, base, count);
+        rtcOccluded16(valid, m_impl->scene, &context, &r);
+        for (std::size_t i = 0; i < count; ++i) occluded[base + i] = r.tfar[i] < 0.0f ? 1 : 0;
+    }
+}
+
+Point3 offset_ray_origin(const Point3& p, const Vec3& n) {
+    // Near the origin a float's ULP is tiny, so there a fixed offset along n is used instead.
+    constexpr float k_origin = 1.0f / 32.0f;
+    constexpr float k_float_scale = 1.0f / 65536.0f;
+    constexpr float k_int_scale = 256.0f;
+    Point3 out;
+    for (int a = 0; a < 3; ++a) {
+        const auto ulps = static_cast<std::int32_t>(k_int_scale * n[a]);
+        const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
+        const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -ulps : ulps));
+        out[a] = std::fabs(p[a]) < k_origin ? p[a] + k_float_scale * n[a] : moved;
+    }
+    return out;
+}
+
+void prepare_thread_for_rays() {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+}
+
+}  // namespace radbake::radiosity

@@ -1,0 +1,87 @@
+#pragma once
+// Ray queries over a set of triangle meshes and analytic spheres, through Embree 3.
+// Embree's types live in ray_scene.cpp only.
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <span>
+
+#include "mesh/math.h"
+
+namespace radbake::radiosity {
+
+inline constexpr std::uint32_t k_no_hit = std::numeric_limits<std::uint32_t>::max();
+inline constexpr float k_infinity = std::numeric_limits<float>::infinity();
+
+struct Ray {
+    Point3 origin = Point3::Zero();
+    Vec3 direction = Vec3(0, 0, 1);  ///< need not be normalised; t is in units of its length
+    float t_near = 0.0f;
+    float t_far = k_infinity;
+};
+
+/// Closest hit. For triangles, (u, v) are Embree's barycentrics: p = (1-u-v) v0 + u v1 + v v2.
+/// `normal` is the unit geometric normal pointing to the front side: (v1-v0) x (v2-v0) for a
+/// triangle, outward for a sphere.
+struct Hit {
+    float t = k_infinity;
+    float u = 0.0f, v = 0.0f;
+    Vec3 normal = Vec3::Zero();
+    std::uint32_t geom_id = k_no_hit;  ///< mesh index, or RayScene::sphere_geom_id() for spheres
+    std::uint32_t prim_id = k_no_hit;  ///< triangle index in the mesh, or sphere index
+
+    bool valid() const { return geom_id != k_no_hit; }
+};
+
+/// A view of triangle geometry to build from; the arrays must outlive only the constructor.
+struct TriangleSet {
+    std::span<const Point3> positions;
+    std::span<const std::array<std::uint32_t, 3>> triangles;
+};
+
+struct SphereShape {
+    Point3 center;
+    float radius;
+};
+
+/// Embree device and BVH over frozen geometry, built once in the constructor. All queries are
+/// const and thread-safe. Geometry ids: mesh i has id i; all spheres share id meshes.size() and
+/// are told apart by prim_id.
+class RayScene {
+public:
+    RayScene(std::span<const TriangleSet> meshes, std::span<const SphereShape> spheres);
+    ~RayScene();
+    RayScene(RayScene&&) noexcept;
+    RayScene& operator=(RayScene&&) noexcept;
+    RayScene(const RayScene&) = delete;
+    RayScene& operator=(const RayScene&) = delete;
+
+    std::uint32_t sphere_geom_id() const;
+
+    /// Closest hit with t in [t_near, t_far], or an invalid Hit.
+    Hit intersect(const Ray& ray) const;
+    /// True when something lies on the ray with t in [t_near, t_far].
+    bool occluded(const Ray& ray) const;
+
+    /// Batched queries through Embree's packet interface (16 wide; `coherent` hints primary
+    /// rays). hits.size() and occluded.size() must equal rays.size().
+    void intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent = false) const;
+    void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
+                  bool coherent = false) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// A point just off the surface at `p` (geometric normal `n`, pointing to the side the new ray
+/// leaves from), far enough that a ray from it does not hit the surface it starts on.
+/// Integer-ULP offset of Waechter and Binder, Ray Tracing Gems ch. 6.
+Point3 offset_ray_origin(const Point3& p, const Vec3& n);
+
+/// Sets the calling thread's flush-to-zero and denormals-are-zero modes, as Embree asks of every
+/// thread that traces rays. Cheap; call at the start of each parallel task.
+void prepare_thread_for_rays();
+
+}  // namespace radbake::radiosity

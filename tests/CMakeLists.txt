@@ -1,0 +1,26 @@
+# One GoogleTest program per tests/<layer>/<name>_test.cpp, mirroring the source tree, labelled
+# with its layer. Programs named *_slow_test.cpp also get the label "slow" (more than a few seconds); tests labelled "display" need an X server
+# (the README's test command runs ctest under xvfb-run).
+include(GoogleTest)
+file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${test_sources})
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(layer ${dir} NAME)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE radbake_cli GTest::gtest_main
+                                        OpenEXR::OpenEXR ${VTK_LIBRARIES})
+  target_compile_definitions(${name} PRIVATE
+    RADBAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    RADBAKE_BINARY="$<TARGET_FILE:radbake>"
+    RADBAKE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp/${name}")
+  add_dependencies(${name} radbake)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${layer})
+  vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
+  set(labels ${layer})
+  if(name MATCHES "_slow_test$")
+    list(APPEND labels slow)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endforeach()
