@@ -1,0 +1,69 @@
+#pragma once
+// Warps from the unit square to the shapes radbake samples, with their densities. Every warp has
+// a chi-square test in tests/mesh/sampling_test.cpp.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "mesh/math.h"
+
+namespace radbake {
+
+/// Right-handed orthonormal basis around a unit normal n (Duff et al. 2017, "Building an
+/// Orthonormal Basis, Revisited"): local (x, y, z) maps to world x s + y t + z n.
+struct Frame {
+    Vec3 s, t, n;
+
+    static Frame from_normal(const Vec3& n) {
+        const float sign = std::copysign(1.0f, n.z());
+        const float a = -1.0f / (sign + n.z());
+        const float b = n.x() * n.y() * a;
+        return Frame{Vec3(1.0f + sign * n.x() * n.x() * a, sign * b, -sign * n.x()),
+                     Vec3(b, sign + n.y() * n.y() * a, -n.y()), n};
+    }
+    Vec3 to_world(const Vec3& v) const { return v.x() * s + v.y() * t + v.z() * n; }
+    Vec3 to_local(const Vec3& v) const { return Vec3(v.dot(s), v.dot(t), v.dot(n)); }
+};
+
+/// Concentric map of the square onto the unit disc (Shirley and Chiu 1997).
+inline Vec2 sample_concentric_disk(const Vec2& u) {
+    const float a = 2.0f * u.x() - 1.0f, b = 2.0f * u.y() - 1.0f;
+    if (a == 0.0f && b == 0.0f) return Vec2(0, 0);
+    float r, phi;
+    if (std::fabs(a) > std::fabs(b)) {
+        r = a;
+        phi = (k_pi / 4.0f) * (b / a);
+    } else {
+        r = b;
+        phi = (k_pi / 2.0f) - (k_pi / 4.0f) * (a / b);
+    }
+    return Vec2(r * std::cos(phi), r * std::sin(phi));
+}
+
+/// Cosine-weighted direction about +z; density cos(theta) / pi per steradian.
+inline Vec3 sample_cosine_hemisphere(const Vec2& u) {
+    const Vec2 d = sample_concentric_disk(u);
+    const float z = std::sqrt(std::max(0.0f, 1.0f - d.squaredNorm()));
+    return Vec3(d.x(), d.y(), z);
+}
+inline float cosine_hemisphere_pdf(float cos_theta) { return std::max(cos_theta, 0.0f) * k_inv_pi; }
+
+/// Uniform direction on the unit sphere; density 1 / (4 pi).
+inline Vec3 sample_uniform_sphere(const Vec2& u) {
+    const float z = 1.0f - 2.0f * u.x();
+    const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    const float phi = 2.0f * k_pi * u.y();
+    return Vec3(r * std::cos(phi), r * std::sin(phi), z);
+}
+inline constexpr float k_uniform_sphere_pdf = 1.0f / (4.0f * k_pi);
+
+/// Uniform point on a triangle as barycentrics (b0, b1, b2), p = b0 v0 + b1 v1 + b2 v2;
+/// density 1 / area. The square-root parameterisation keeps strata compact.
+inline std::array<float, 3> sample_triangle(const Vec2& u) {
+    const float su = std::sqrt(u.x());
+    const float b0 = 1.0f - su;
+    const float b1 = u.y() * su;
+    return {b0, b1, 1.0f - b0 - b1};
+}
+
+}  // namespace radbake

@@ -1,0 +1,37 @@
+#pragma once
+// HDR images of radiance (W sr^-1 m^-2 per channel, linear Rec.709) and their files.
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "mesh/math.h"
+
+namespace radbake::whitted {
+
+struct Image {
+    int width = 0;
+    int height = 0;
+    std::vector<Rgb> pixels;  ///< row-major, row 0 at the top
+
+    Image() = default;
+    Image(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, Rgb::Zero()) {}
+    Rgb& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
+    const Rgb& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
+};
+
+/// 8-bit sRGB picture (heatmaps, sheets, previews): row-major RGB triples.
+struct Picture {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgb;
+};
+
+/// float32 RGB OpenEXR, written atomically. Throws InputError if the folder is missing.
+void write_exr(const Image& image, const std::filesystem::path& path);
+/// Reads an RGB(A) OpenEXR (any pixel type). Throws InputError naming the file on failure.
+Image read_exr(const std::filesystem::path& path);
+/// Tone maps radiance * 2^exposure_ev, clamps to [0, 1], sRGB-encodes, writes PNG atomically.
+Picture to_srgb(const Image& image, float exposure_ev);
+void write_png(const Picture& picture, const std::filesystem::path& path);
+
+}  // namespace radbake::whitted
