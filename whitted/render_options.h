@@ -1,0 +1,30 @@
+#pragma once
+// Options of the reference path tracer (whitted/path_tracer.h), filled by `radbake render`.
+#include <cstdint>
+
+namespace radbake::whitted {
+
+/// How the path tracer draws its random numbers.
+enum class SamplerKind {
+    /// Per-pixel Owen-scrambled Sobol (0,2)-sequence pairs, one pair per dimension pair, padded
+    /// by hashed shuffling (Burley 2020); deep dimensions fall back to Rng.
+    sobol,
+    /// Independent uniform numbers from Rng keyed by (seed, pixel, sample): the baseline.
+    independent,
+};
+
+inline constexpr int k_unlimited_depth = -1;
+
+struct RenderOptions {
+    int samples_per_pixel = 16;
+    std::uint64_t seed = 0;
+    /// Most scattering events per path: 0 shows emitters only, 1 adds direct light, and so on.
+    /// k_unlimited_depth: paths end by Russian roulette only (after 3 bounces, on throughput).
+    int max_depth = k_unlimited_depth;
+    /// Image size; 0 keeps the scene camera's.
+    int width = 0;
+    int height = 0;
+    SamplerKind sampler = SamplerKind::sobol;
+};
+
+}  // namespace radbake::whitted

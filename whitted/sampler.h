@@ -1,0 +1,48 @@
+#pragma once
+// Sample values for the path tracer. Each value depends only on (seed, pixel, sample index,
+// dimension), never on thread or order, so images are the same bytes for any thread count.
+#include <cstdint>
+
+#include "mesh/math.h"
+#include "mesh/random.h"
+#include "whitted/render_options.h"
+
+namespace radbake::whitted {
+
+/// Sobol' (0,2)-sequence, first two dimensions, as 32-bit fixed point in [0, 2^32):
+/// dimension 0 is van der Corput (bit reversal), dimension 1 Sobol's second generator matrix.
+std::uint32_t sobol_dimension0(std::uint32_t index);
+std::uint32_t sobol_dimension1(std::uint32_t index);
+
+/// Owen scrambling of a 32-bit fixed-point value by a hash keyed by `seed` (Burley 2020,
+/// "Practical Hash-based Owen Scrambling", nested_uniform_scramble with the Laine-Karras hash).
+std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed);
+
+/// Point `index` of the Owen-scrambled, index-shuffled Sobol (0,2)-sequence keyed by `seed`, in
+/// [0, 1)^2. For a fixed seed the first 2^k indices form a (0, k, 2)-net.
+Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed);
+
+/// The random numbers of one pixel sample, drawn as successive dimension pairs.
+class PixelSampler {
+public:
+    /// Dimension pairs past this count come from Rng (low discrepancy matters little there).
+    static constexpr std::uint32_t k_sobol_pairs = 32;
+
+    PixelSampler(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel,
+                 std::uint32_t sample_index);
+
+    /// Next pair of values in [0, 1)^2.
+    Vec2 next_2d();
+    /// Next single value in [0, 1) (uses up one dimension pair).
+    float next_1d() { return next_2d().x(); }
+
+private:
+    SamplerKind m_kind;
+    std::uint64_t m_seed;
+    std::uint32_t m_pixel;
+    std::uint32_t m_sample;
+    std::uint32_t m_pair = 0;
+    Rng m_rng;
+};
+
+}  // namespace radbake::whitted

@@ -1,0 +1,100 @@
+#pragma once
+// The scene as the renderers see it: Embree geometry built once from a frozen mesh::Scene, the
+// material and shading point at a hit, and the emitters with light sampling.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "mesh/math.h"
+#include "mesh/scene.h"
+#include "radiosity/ray_scene.h"
+
+namespace radbake::whitted {
+
+/// Where a ray met a surface.
+struct SurfaceHit {
+    Point3 position;
+    /// Unit geometric normal on the front side ((v1-v0) x (v2-v0); outward for spheres).
+    Vec3 normal;
+    /// True when the ray arrived on the front side (direction . normal < 0).
+    bool front = true;
+    float t = 0.0f;
+    std::uint32_t material = 0;  ///< index into Scene::materials
+    /// Index into SceneGeometry::emitters(), or k_not_emitter when the surface emits nothing.
+    std::uint32_t emitter = 0;
+    radiosity::Hit hit;  ///< Embree's record: geom_id = mesh index (or spheres), prim_id, (u, v)
+};
+
+inline constexpr std::uint32_t k_not_emitter = 0xffffffffu;
+
+/// An emitting triangle (front side) or sphere (outward) with constant radiance L_e.
+struct Emitter {
+    enum class Shape { triangle, sphere } shape = Shape::triangle;
+    Point3 p0, p1, p2;  ///< triangle corners (counter-clockwise from the front)
+    Point3 center;      ///< sphere
+    float radius = 0.0f;
+    Vec3 normal;        ///< triangle: unit front normal
+    float area = 0.0f;  ///< scene units squared
+    Rgb radiance;       ///< L_e (W sr^-1 m^-2)
+};
+
+/// A point chosen on an emitter, seen from a reference point.
+struct LightSample {
+    Point3 position;
+    Vec3 normal;          ///< unit, the emitting side
+    Vec3 direction;       ///< unit, from the reference point to `position`
+    float distance = 0.0f;
+    Rgb radiance;         ///< L_e arriving along -direction (zero if the back side is seen)
+    float pdf = 0.0f;     ///< solid-angle density at the reference point, selection included
+    std::uint32_t emitter = k_not_emitter;
+};
+
+/// Embree scene plus shading data of a mesh::Scene. The scene must outlive this object; it is
+/// read, never changed. All queries are const and thread-safe.
+class SceneGeometry {
+public:
+    explicit SceneGeometry(const mesh::Scene& scene);
+
+    const mesh::Scene& scene() const { return *m_scene; }
+    const radiosity::RayScene& rays() const { return m_rays; }
+    const mesh::Material& material(std::uint32_t index) const { return m_scene->materials[index]; }
+
+    /// Closest surface along the ray, with its shading point.
+    std::optional<SurfaceHit> intersect(const radiosity::Ray& ray) const;
+    bool occluded(const radiosity::Ray& ray) const { return m_rays.occluded(ray); }
+
+    std::span<const Emitter> emitters() const { return m_emitters; }
+    /// Sum over emitters of area * luminance(L_e): the weight of light selection.
+    double total_emitter_power() const { return m_total_power; }
+    /// Probability that sample_light picks emitter i (proportional to area * luminance(L_e)).
+    float selection_probability(std::uint32_t emitter) const { return m_selection_pdf[emitter]; }
+
+    /// Picks an emitter by power with `u_select`, then a point on it with `u`: uniform by area
+    /// on triangles, uniform over the visible cone on spheres (Shirley and Wang 1996). Empty when
+    /// the scene has no emitter or the point cannot receive light from the chosen one.
+    std::optional<LightSample> sample_light(const Point3& reference, float u_select,
+                                            const Vec2& u) const;
+    /// Solid-angle density with which sample_light, called at `reference`, returns the point
+    /// `hit` on an emitter (selection included); zero for non-emitters and back sides.
+    float light_pdf(const Point3& reference, const SurfaceHit& hit) const;
+
+private:
+    const mesh::Scene* m_scene;
+    radiosity::RayScene m_rays;
+    /// Flattened per-triangle data: m_first_triangle[mesh] + prim_id indexes both arrays.
+    std::vector<std::uint32_t> m_first_triangle;
+    std::vector<std::uint32_t> m_triangle_material;
+    std::vector<std::uint32_t> m_triangle_emitter;
+    std::vector<std::uint32_t> m_sphere_emitter;
+    std::vector<Emitter> m_emitters;
+    std::vector<float> m_selection_cdf;  ///< inclusive, last entry 1
+    std::vector<float> m_selection_pdf;
+    double m_total_power = 0.0;
+};
+
+/// Solid-angle density of a direction chosen uniformly in the cone of half-angle theta_max
+/// (cos_theta_max < 1): 1 / (2 pi (1 - cos_theta_max)).
+float uniform_cone_pdf(float cos_theta_max);
+
+}  // namespace radbake::whitted
