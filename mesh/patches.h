@@ -38,16 +38,32 @@ struct RepairReport {
     std::size_t remeshed_objects = 0;
 };
 
+/// Patch::source_face of a patch whose input triangle is not known (after remeshing).
+inline constexpr std::uint32_t k_unknown_source_face = 0xffffffffu;
+
 struct PatchMesh {
     std::vector<Point3> positions;
     std::vector<Patch> patches;
     RepairReport repair;
+    float max_edge = 0.0f;  ///< the longest-edge bound the patches were cut to, scene units
 
     double total_area() const;
 };
 
-/// Cuts every diffuse surface of `scene` into patches (mirror and dielectric surfaces get none).
-/// Throws InputError on bad options (negative size).
+/// Area of the scene's diffuse surfaces (triangles of diffuse materials, diffuse spheres' 4 pi
+/// r^2), scene units squared.
+double diffuse_area(const Scene& scene);
+
+/// Edge of an equilateral triangle whose area is diffuse_area / count: the first guess of the
+/// patch size for `count` patches. 0 when count or area is 0.
+float patch_size_for_count(double diffuse_area, std::size_t count);
+
+/// Cuts every diffuse surface of `scene` into patches (mirror and dielectric surfaces get none):
+/// meshes are repaired (mesh/repair.h), then cut by longest-edge bisection until no edge exceeds
+/// the patch size; diffuse spheres become geodesic spheres at that size. With max_edge > 0 that
+/// is the size; otherwise the size is searched so the count is close to target_count (default
+/// 10,000). Patches of one object share vertices. Throws InputError on bad options (negative
+/// or non-finite size).
 PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
                        const ProgressFn& progress = {});
 

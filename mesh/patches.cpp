@@ -1,0 +1,401 @@
+#include "mesh/patches.h"
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "mesh/errors.h"
+#include "mesh/repair.h"
+
+namespace radbake::mesh {
+namespace {
+
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+// A triangle whose longest edge squared exceeds this many times twice its area is a sliver
+// (an equilateral triangle has 2/sqrt(3) = 1.15, half a square 2); it is bisected further, down
+// to half the patch size, because longest-edge bisection never makes angles worse than half the
+// smallest input angle (Rivara 1984) and cuts the long edge of a cap-shaped sliver.
+constexpr double k_sliver_ratio = 8.0;
+constexpr std::size_t k_default_patch_count = 10000;
+// Edge of the icosahedron inscribed in the unit sphere: 1 / sin(2 pi / 5).
+constexpr double k_icosahedron_edge = 1.0514622242382672;
+
+double triangle_area(const Point3& a, const Point3& b, const Point3& c) {
+    return 0.5 * (b - a).cast<double>().cross((c - a).cast<double>()).norm();
+}
+
+/// One object's diffuse triangles, ready to cut: what make_patches reads from each mesh.
+struct Surface {
+    std::uint32_t object;
+    std::vector<Point3> positions;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    std::vector<std::uint32_t> face_material;
+    std::vector<std::uint32_t> source_face;
+};
+
+/// Longest-edge bisection of one surface on OpenMesh: every face is split along its longest
+/// edge until no edge is longer than max_edge. Splits follow the longest-edge propagation path
+/// (Rivara's LEPP): a face's longest edge is split only once it is also the longest edge of the
+/// neighbour across it, so the mesh stays conforming and triangles stay well shaped.
+class Bisection {
+public:
+    Bisection(const Surface& surface, float max_edge) : m_max_edge2(double(max_edge) * max_edge) {
+        m_mesh.add_property(m_origin);
+        std::vector<OmMesh::VertexHandle> vertices;
+        vertices.reserve(surface.positions.size());
+        for (const Point3& p : surface.positions) {
+            vertices.push_back(m_mesh.add_vertex(OmMesh::Point(p.x(), p.y(), p.z())));
+        }
+        for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
+            const auto& t = surface.triangles[f];
+            OmMesh::FaceHandle fh =
+                m_mesh.add_face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+            if (!fh.is_valid()) {
+                // Non-manifold here (a third face on an edge, a flipped neighbour): keep the
+                // face on vertices of its own, so it is cut alone.
+                fh = m_mesh.add_face(m_mesh.add_vertex(m_mesh.point(vertices[t[0]])),
+                                     m_mesh.add_vertex(m_mesh.point(vertices[t[1]])),
+                                     m_mesh.add_vertex(m_mesh.point(vertices[t[2]])));
+            }
+            if (fh.is_valid()) m_mesh.property(m_origin, fh) = static_cast<std::uint32_t>(f);
+        }
+    }
+
+    void run() {
+        // New faces are appended, so this loop also visits every piece; a face split later as
+        // someone's neighbour only gets smaller, so faces already visited stay within bounds.
+        for (std::size_t i = 0; i < m_mesh.n_faces(); ++i) {
+            const OmMesh::FaceHandle fh(static_cast<int>(i));
+            while (needs_split(fh)) split_lepp(fh);
+        }
+    }
+
+    void append_to(const Surface& surface, PatchMesh& out) const {
+        const auto base = static_cast<std::uint32_t>(out.positions.size());
+        for (const auto vh : m_mesh.vertices()) {
+            const auto& p = m_mesh.point(vh);
+            out.positions.emplace_back(p[0], p[1], p[2]);
+        }
+        for (const auto fh : m_mesh.faces()) {
+            Patch patch{};
+            int k = 0;
+            for (const auto vh : m_mesh.fv_range(fh)) {
+                patch.vertices[k++] = base + static_cast<std::uint32_t>(vh.idx());
+            }
+            const std::uint32_t origin = m_mesh.property(m_origin, fh);
+            patch.object = surface.object;
+            patch.source_face = surface.source_face[origin];
+            patch.material = surface.face_material[origin];
+            out.patches.push_back(patch);
+        }
+    }
+
+private:
+    double length2(OmMesh::EdgeHandle eh) const {
+        const auto heh = m_mesh.halfedge_handle(eh, 0);
+        return (m_mesh.point(m_mesh.to_vertex_handle(heh)) -
+                m_mesh.point(m_mesh.from_vertex_handle(heh)))
+            .sqrnorm();
+    }
+
+    double area2(OmMesh::FaceHandle fh) const {  // twice the area
+        auto it = m_mesh.cfv_iter(fh);
+        const auto a = m_mesh.point(*it++), b = m_mesh.point(*it++), c = m_mesh.point(*it);
+        return double(((b - a) % (c - a)).norm());
+    }
+
+    /// Longest edge, ties broken by edge index so that two faces agree on it.
+    OmMesh::EdgeHandle longest(OmMesh::FaceHandle fh) const {
+        OmMesh::EdgeHandle best;
+        double best_length2 = -1;
+        for (const auto eh : m_mesh.fe_range(fh)) {
+            const double l2 = length2(eh);
+            if (l2 > best_length2 || (l2 == best_length2 && eh.idx() > best.idx())) {
+                best = eh;
+                best_length2 = l2;
+            }
+        }
+        return best;
+    }
+
+    bool needs_split(OmMesh::FaceHandle fh) const {
+        const double l2 = length2(longest(fh));
+        if (l2 > m_max_edge2) return true;
+        return l2 > 0.25 * m_max_edge2 && l2 > k_sliver_ratio * area2(fh);
+    }
+
+    void split_lepp(OmMesh::FaceHandle fh) {
+        OmMesh::FaceHandle t = fh;
+        for (;;) {
+            const OmMesh::EdgeHandle e = longest(t);
+            auto heh = m_mesh.halfedge_handle(e, 0);
+            if (m_mesh.face_handle(heh) == t) heh = m_mesh.halfedge_handle(e, 1);
+            const OmMesh::FaceHandle neighbour = m_mesh.face_handle(heh);
+            if (!neighbour.is_valid() || longest(neighbour) == e) {
+                const auto mid = 0.5f * (m_mesh.point(m_mesh.to_vertex_handle(heh)) +
+                                         m_mesh.point(m_mesh.from_vertex_handle(heh)));
+                m_mesh.split_edge_copy(e, m_mesh.add_vertex(mid));
+                return;
+            }
+            t = neighbour;  // its longest edge is strictly longer (or later): the path ends
+        }
+    }
+
+    OmMesh m_mesh;
+    OpenMesh::FPropHandleT<std::uint32_t> m_origin;  // index of the input triangle it came from
+    double m_max_edge2;
+};
+
+/// Geodesic sphere: each icosahedron face cut into n^2 triangles, points pushed onto the sphere.
+/// Grid points are keyed by their integer weights on icosahedron corners, so the points shared by
+/// neighbouring faces are one vertex with bit-identical coordinates.
+void append_sphere(const Sphere& sphere, std::uint32_t object, float max_edge, PatchMesh& out) {
+    const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
+    const std::array<Eigen::Vector3d, 12> corners = {
+        Eigen::Vector3d(-1, phi, 0), {1, phi, 0},   {-1, -phi, 0}, {1, -phi, 0},
+        {0, -1, phi},                {0, 1, phi},   {0, -1, -phi}, {0, 1, -phi},
+        {phi, 0, -1},                {phi, 0, 1},   {-phi, 0, -1}, {-phi, 0, 1}};
+    constexpr std::array<std::array<int, 3>, 20> faces = {{
+        {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+        {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}}};
+    const double r = sphere.radius;
+    const Eigen::Vector3d center = sphere.center.cast<double>();
+
+    using Key = std::array<int, 6>;  // up to three (corner, weight) pairs, sorted by corner
+    auto make_key = [](std::array<std::pair<int, int>, 3> w) {
+        std::sort(w.begin(), w.end());
+        Key key{-1, 0, -1, 0, -1, 0};
+        int k = 0;
+        for (const auto& [corner, weight] : w) {
+            if (weight == 0) continue;
+            key[2 * k] = corner;
+            key[2 * k + 1] = weight;
+            ++k;
+        }
+        return key;
+    };
+    auto position = [&](const Key& key, int n) {
+        Eigen::Vector3d p = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 3 && key[2 * k] >= 0; ++k) {
+            p += (double(key[2 * k + 1]) / n) * corners[key[2 * k]];
+        }
+        return Point3((center + r * p.normalized()).cast<float>());
+    };
+
+    // The longest chord is near the middle of each face; grow n until it fits.
+    int n = std::max(1, static_cast<int>(std::ceil(k_icosahedron_edge * r / max_edge)));
+    for (;; ++n) {
+        std::map<Key, std::uint32_t> index;
+        std::vector<Point3> points;
+        std::vector<std::array<std::uint32_t, 3>> triangles;
+        auto vertex = [&](const std::array<int, 3>& f, int i, int j) {
+            const Key key = make_key({{{f[0], n - i - j}, {f[1], i}, {f[2], j}}});
+            const auto [it, inserted] = index.try_emplace(key, std::uint32_t(points.size()));
+            if (inserted) points.push_back(position(key, n));
+            return it->second;
+        };
+        double longest2 = 0;
+        for (const auto& f : faces) {
+            for (int j = 0; j < n; ++j) {
+                for (int i = 0; i + j < n; ++i) {
+                    std::array<std::array<std::uint32_t, 3>, 2> tris = {
+                        {{vertex(f, i, j), vertex(f, i + 1, j), vertex(f, i, j + 1)},
+                         {vertex(f, i + 1, j), vertex(f, i + 1, j + 1), vertex(f, i, j + 1)}}};
+                    for (int t = 0; t < (i + j + 1 < n ? 2 : 1); ++t) {
+                        triangles.push_back(tris[t]);
+                        for (int e = 0; e < 3; ++e) {
+                            longest2 = std::max(
+                                longest2,
+                                double((points[tris[t][e]] - points[tris[t][(e + 1) % 3]])
+                                           .squaredNorm()));
+                        }
+                    }
+                }
+            }
+        }
+        if (longest2 > double(max_edge) * max_edge && n < 4096) continue;
+        const auto base = static_cast<std::uint32_t>(out.positions.size());
+        out.positions.insert(out.positions.end(), points.begin(), points.end());
+        for (std::size_t t = 0; t < triangles.size(); ++t) {
+            auto tri = triangles[t];
+            const Point3 a = points[tri[0]], b = points[tri[1]], c = points[tri[2]];
+            // The table is wound outward; keep it so even if a corner ordering slips.
+            if ((b - a).cross(c - a).dot((a + b + c) / 3.0f - sphere.center) < 0) {
+                std::swap(tri[1], tri[2]);
+            }
+            Patch patch{};
+            patch.vertices = {base + tri[0], base + tri[1], base + tri[2]};
+            patch.object = object;
+            patch.source_face = static_cast<std::uint32_t>(t);
+            patch.material = sphere.material;
+            out.patches.push_back(patch);
+        }
+        return;
+    }
+}
+
+void fill_patch_records(const Scene& scene, PatchMesh& out) {
+    for (Patch& p : out.patches) {
+        const Point3& a = out.positions[p.vertices[0]];
+        const Point3& b = out.positions[p.vertices[1]];
+        const Point3& c = out.positions[p.vertices[2]];
+        const Eigen::Vector3d cross = (b - a).cast<double>().cross((c - a).cast<double>());
+        p.area = static_cast<float>(0.5 * cross.norm());
+        p.normal = cross.normalized().cast<float>();
+        p.centroid = ((a.cast<double>() + b.cast<double>() + c.cast<double>()) / 3.0).cast<float>();
+        const Material& m = scene.materials.at(p.material);
+        p.reflectance = m.reflectance;
+        p.emittance = k_pi * m.emission;
+    }
+}
+
+bool is_diffuse(const Scene& scene, std::uint32_t material) {
+    return material < scene.materials.size() &&
+           scene.materials[material].type == MaterialType::diffuse;
+}
+
+/// Cuts the prepared surfaces and the diffuse spheres at one patch size.
+PatchMesh cut(const Scene& scene, const std::vector<Surface>& surfaces, float max_edge,
+              const ProgressFn& progress, std::uint64_t& done, std::uint64_t total) {
+    PatchMesh out;
+    out.max_edge = max_edge;
+    for (const Surface& s : surfaces) {
+        Bisection bisection(s, max_edge);
+        bisection.run();
+        bisection.append_to(s, out);
+        if (progress) progress("patching", ++done, total);
+    }
+    for (std::size_t i = 0; i < scene.spheres.size(); ++i) {
+        const Sphere& sphere = scene.spheres[i];
+        if (!is_diffuse(scene, sphere.material)) continue;
+        append_sphere(sphere, static_cast<std::uint32_t>(scene.meshes.size() + i), max_edge, out);
+        if (progress) progress("patching", ++done, total);
+    }
+    return out;
+}
+
+}  // namespace
+
+double PatchMesh::total_area() const {
+    double sum = 0;
+    for (const Patch& p : patches) sum += p.area;
+    return sum;
+}
+
+float patch_size_for_count(double diffuse_area, std::size_t count) {
+    if (count == 0 || !(diffuse_area > 0)) return 0.0f;
+    // Equilateral triangle of edge a: area sqrt(3)/4 a^2.
+    return static_cast<float>(std::sqrt(4.0 * diffuse_area / (std::sqrt(3.0) * double(count))));
+}
+
+double diffuse_area(const Scene& scene) {
+    double area = 0;
+    for (const TriangleMesh& m : scene.meshes) {
+        for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+            if (!is_diffuse(scene, m.face_material.empty() ? 0 : m.face_material[f])) continue;
+            const auto& t = m.triangles[f];
+            area += triangle_area(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]);
+        }
+    }
+    for (const Sphere& s : scene.spheres) {
+        if (is_diffuse(scene, s.material)) area += 4.0 * double(k_pi) * s.radius * s.radius;
+    }
+    return area;
+}
+
+PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
+                       const ProgressFn& progress) {
+    if (!(options.max_edge >= 0.0f) || !std::isfinite(options.max_edge)) {
+        throw InputError("patch options: patch size (max_edge) must be a finite number >= 0, got " +
+                         std::to_string(options.max_edge));
+    }
+    const double area = diffuse_area(scene);
+    const std::size_t target =
+        options.target_count > 0 ? options.target_count : k_default_patch_count;
+    const float first_guess =
+        options.max_edge > 0 ? options.max_edge : patch_size_for_count(area, target);
+
+    // Repair (and remesh, when asked) once per mesh, at the first patch size.
+    RepairReport report;
+    std::vector<Surface> surfaces;
+    for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
+        const TriangleMesh& m = scene.meshes[i];
+        TriangleMesh diffuse;
+        diffuse.name = m.name;
+        diffuse.positions = m.positions;
+        std::vector<std::uint32_t> source;
+        for (std::size_t f = 0; f < m.triangles.size(); ++f) {
+            const std::uint32_t material = m.face_material.empty() ? 0 : m.face_material[f];
+            if (!is_diffuse(scene, material)) continue;
+            diffuse.triangles.push_back(m.triangles[f]);
+            diffuse.face_material.push_back(material);
+            source.push_back(static_cast<std::uint32_t>(f));
+        }
+        if (diffuse.triangles.empty()) continue;
+        RepairOptions repair_options;
+        repair_options.remesh = options.remesh;
+        repair_options.target_edge = first_guess > 0 ? first_guess : 1.0f;
+        RepairedMesh repaired = repair_mesh(diffuse, repair_options);
+        report.degenerate_faces_removed += repaired.report.degenerate_faces_removed;
+        report.duplicate_vertices_merged += repaired.report.duplicate_vertices_merged;
+        report.self_intersections += repaired.report.self_intersections;
+        report.remeshed_objects += repaired.report.remeshed_objects;
+        Surface s;
+        s.object = static_cast<std::uint32_t>(i);
+        s.positions = std::move(repaired.mesh.positions);
+        s.triangles = std::move(repaired.mesh.triangles);
+        s.face_material = std::move(repaired.mesh.face_material);
+        s.source_face.reserve(repaired.source_face.size());
+        for (const std::uint32_t f : repaired.source_face) {
+            s.source_face.push_back(f < source.size() ? source[f] : k_unknown_source_face);
+        }
+        if (!s.triangles.empty()) surfaces.push_back(std::move(s));
+    }
+    std::size_t diffuse_spheres = 0;
+    for (const Sphere& s : scene.spheres) diffuse_spheres += is_diffuse(scene, s.material);
+
+    if (surfaces.empty() && diffuse_spheres == 0) {
+        PatchMesh empty;
+        empty.repair = report;
+        return empty;
+    }
+    const std::uint64_t per_pass = surfaces.size() + diffuse_spheres;
+    std::uint64_t done = 0;
+    if (options.max_edge > 0) {
+        PatchMesh out = cut(scene, surfaces, options.max_edge, progress, done, per_pass);
+        fill_patch_records(scene, out);
+        out.repair = report;
+        return out;
+    }
+
+    // A patch count asked for: bisection counts jump in steps, so search the patch size a few
+    // times (the count goes roughly as size^-2) and keep the closest.
+    constexpr int k_passes = 8;
+    float size = first_guess;
+    PatchMesh best;
+    std::size_t best_error = std::numeric_limits<std::size_t>::max();
+    for (int pass = 0; pass < k_passes; ++pass) {
+        PatchMesh out = cut(scene, surfaces, size, progress, done, per_pass * k_passes);
+        const std::size_t n = out.patches.size();
+        const std::size_t error = n > target ? n - target : target - n;
+        if (error < best_error) {
+            best_error = error;
+            best = std::move(out);
+        }
+        if (error * 50 <= target) break;  // within 2%
+        size *= static_cast<float>(std::sqrt(double(n) / double(target)));
+        // Alternate slightly off the pure scaling so a step in the count is not hit forever.
+        if (pass % 2 == 1) size *= 1.0f + 0.03f * static_cast<float>(pass);
+    }
+    if (progress) progress("patching", per_pass * k_passes, per_pass * k_passes);
+    fill_patch_records(scene, best);
+    best.repair = report;
+    return best;
+}
+
+}  // namespace radbake::mesh
