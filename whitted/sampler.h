@@ -37,10 +37,16 @@ public:
     float next_1d() { return next_2d().x(); }
 
 private:
+    Vec2 uniform_pair() {
+        const float a = m_rng.uniform();
+        return Vec2(a, m_rng.uniform());
+    }
+
     SamplerKind m_kind;
     std::uint64_t m_seed;
     std::uint32_t m_pixel;
     std::uint32_t m_sample;
+    std::uint64_t m_pixel_key;
     std::uint32_t m_pair = 0;
     Rng m_rng;
 };

@@ -14,9 +14,9 @@ namespace radbake::whitted {
 
 /// Where a ray met a surface.
 struct SurfaceHit {
-    Point3 position;
+    Point3 position = Point3::Zero();
     /// Unit geometric normal on the front side ((v1-v0) x (v2-v0); outward for spheres).
-    Vec3 normal;
+    Vec3 normal = Vec3::Zero();
     /// True when the ray arrived on the front side (direction . normal < 0).
     bool front = true;
     float t = 0.0f;
@@ -31,21 +31,22 @@ inline constexpr std::uint32_t k_not_emitter = 0xffffffffu;
 /// An emitting triangle (front side) or sphere (outward) with constant radiance L_e.
 struct Emitter {
     enum class Shape { triangle, sphere } shape = Shape::triangle;
-    Point3 p0, p1, p2;  ///< triangle corners (counter-clockwise from the front)
-    Point3 center;      ///< sphere
+    /// Triangle corners (counter-clockwise from the front).
+    Point3 p0 = Point3::Zero(), p1 = Point3::Zero(), p2 = Point3::Zero();
+    Point3 center = Point3::Zero();  ///< sphere
     float radius = 0.0f;
-    Vec3 normal;        ///< triangle: unit front normal
-    float area = 0.0f;  ///< scene units squared
-    Rgb radiance;       ///< L_e (W sr^-1 m^-2)
+    Vec3 normal = Vec3::Zero();      ///< triangle: unit front normal
+    float area = 0.0f;               ///< scene units squared
+    Rgb radiance = Rgb::Zero();      ///< L_e (W sr^-1 m^-2)
 };
 
 /// A point chosen on an emitter, seen from a reference point.
 struct LightSample {
-    Point3 position;
-    Vec3 normal;          ///< unit, the emitting side
-    Vec3 direction;       ///< unit, from the reference point to `position`
+    Point3 position = Point3::Zero();
+    Vec3 normal = Vec3::Zero();     ///< unit, the emitting side
+    Vec3 direction = Vec3::Zero();  ///< unit, from the reference point to `position`
     float distance = 0.0f;
-    Rgb radiance;         ///< L_e arriving along -direction (zero if the back side is seen)
+    Rgb radiance = Rgb::Zero();       ///< L_e arriving along -direction (zero if the back side is seen)
     float pdf = 0.0f;     ///< solid-angle density at the reference point, selection included
     std::uint32_t emitter = k_not_emitter;
 };

@@ -1,0 +1,89 @@
+#include "whitted/bsdf.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mesh/sampling.h"
+
+namespace radbake::whitted {
+
+float fresnel_dielectric(float cos_theta_i, float eta) {
+    cos_theta_i = std::clamp(cos_theta_i, 0.0f, 1.0f);
+    const float sin2_t = (1.0f - cos_theta_i * cos_theta_i) / (eta * eta);
+    if (sin2_t >= 1.0f) return 1.0f;
+    const float cos_t = std::sqrt(1.0f - sin2_t);
+    const float r_parallel = (eta * cos_theta_i - cos_t) / (eta * cos_theta_i + cos_t);
+    const float r_perpendicular = (cos_theta_i - eta * cos_t) / (cos_theta_i + eta * cos_t);
+    return 0.5f * (r_parallel * r_parallel + r_perpendicular * r_perpendicular);
+}
+
+float fresnel_schlick(float cos_theta_i, float eta) {
+    cos_theta_i = std::clamp(cos_theta_i, 0.0f, 1.0f);
+    const float r0 = ((eta - 1.0f) / (eta + 1.0f)) * ((eta - 1.0f) / (eta + 1.0f));
+    float c = cos_theta_i;
+    if (eta < 1.0f) {
+        // Leaving the denser medium: Schlick's formula holds in the cosine of the denser side.
+        const float sin2_t = (1.0f - cos_theta_i * cos_theta_i) / (eta * eta);
+        if (sin2_t >= 1.0f) return 1.0f;
+        c = std::sqrt(1.0f - sin2_t);
+    }
+    const float m = 1.0f - c;
+    return r0 + (1.0f - r0) * m * m * m * m * m;
+}
+
+std::optional<Vec3> refract(const Vec3& wo, const Vec3& n, float eta) {
+    const float cos_i = wo.dot(n);
+    const float sin2_t = std::max(0.0f, 1.0f - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0f) return std::nullopt;
+    const float cos_t = std::sqrt(1.0f - sin2_t);
+    return Vec3(-wo / eta + (cos_i / eta - cos_t) * n);
+}
+
+std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo,
+                                      const Vec3& n, const Vec2& u, float u_lobe) {
+    const float cos_o = wo.dot(n);
+    if (cos_o == 0.0f) return std::nullopt;
+    // The normal on the side wo leaves from: both diffuse and mirror reflect on that side.
+    const Vec3 n_wo = cos_o > 0.0f ? n : Vec3(-n);
+    switch (material.type) {
+        case mesh::MaterialType::diffuse: {
+            const Vec3 local = sample_cosine_hemisphere(u);
+            if (local.z() <= 0.0f) return std::nullopt;
+            // f cos / pdf = (rho / pi) cos / (cos / pi) = rho.
+            return BsdfSample{Frame::from_normal(n_wo).to_world(local), material.reflectance,
+                              local.z() * k_inv_pi, false};
+        }
+        case mesh::MaterialType::mirror:
+            return BsdfSample{reflect(wo, n_wo), material.reflectance, 0.0f, true};
+        case mesh::MaterialType::dielectric: {
+            // Entering when wo is on the front (outward) side; eta = n_t / n_i.
+            const float eta = cos_o > 0.0f ? material.ior : 1.0f / material.ior;
+            const float r = fresnel_dielectric(std::fabs(cos_o), eta);
+            if (u_lobe < r) return BsdfSample{reflect(wo, n_wo), Rgb::Ones(), 0.0f, true};
+            const std::optional<Vec3> wt = refract(wo, n_wo, eta);
+            if (!wt) return BsdfSample{reflect(wo, n_wo), Rgb::Ones(), 0.0f, true};
+            // Radiance is compressed into the smaller solid angle on the denser side: it gains
+            // (n_t / n_i)^2 along the light's way, so the camera-side weight is 1 / eta^2
+            // (Veach 1997, section 5.2).
+            return BsdfSample{*wt, Rgb::Constant(1.0f / (eta * eta)), 0.0f, true};
+        }
+    }
+    return std::nullopt;
+}
+
+Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi,
+                  const Vec3& n) {
+    if (material.type != mesh::MaterialType::diffuse) return Rgb::Zero();
+    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
+    if (cos_o * cos_i <= 0.0f) return Rgb::Zero();
+    return material.reflectance * (k_inv_pi * std::fabs(cos_i));
+}
+
+float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n) {
+    if (material.type != mesh::MaterialType::diffuse) return 0.0f;
+    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
+    if (cos_o * cos_i <= 0.0f) return 0.0f;
+    return std::fabs(cos_i) * k_inv_pi;
+}
+
+}  // namespace radbake::whitted

@@ -1,0 +1,132 @@
+#include "whitted/image.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <string>
+
+#include "mesh/atomic_file.h"
+#include "mesh/errors.h"
+
+namespace radbake::whitted {
+namespace {
+
+static_assert(sizeof(Rgb) == 3 * sizeof(float), "Image pixels are packed float triples");
+
+constexpr const char* k_channels[3] = {"R", "G", "B"};
+
+float srgb_encode(float linear) {
+    return linear <= 0.0031308f ? 12.92f * linear
+                                : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+}
+
+}  // namespace
+
+void write_exr(const Image& image, const std::filesystem::path& path) {
+    if (image.width <= 0 || image.height <= 0 ||
+        image.pixels.size() != static_cast<std::size_t>(image.width) * image.height) {
+        throw std::invalid_argument("write_exr: image size does not match its pixels");
+    }
+    write_atomically(path, [&](const std::filesystem::path& temporary) {
+        try {
+            Imf::Header header(image.width, image.height);
+            header.compression() = Imf::ZIP_COMPRESSION;
+            for (const char* name : k_channels) {
+                header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+            }
+            Imf::FrameBuffer frame;
+            // OpenEXR only reads through the slices here; the cast drops const for its API.
+            char* base = reinterpret_cast<char*>(const_cast<Rgb*>(image.pixels.data()));
+            const std::size_t x_stride = sizeof(Rgb);
+            const std::size_t y_stride = sizeof(Rgb) * static_cast<std::size_t>(image.width);
+            for (int c = 0; c < 3; ++c) {
+                frame.insert(k_channels[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float),
+                                                       x_stride, y_stride));
+            }
+            Imf::OutputFile file(temporary.c_str(), header);
+            file.setFrameBuffer(frame);
+            file.writePixels(image.height);
+        } catch (const InputError&) {
+            throw;
+        } catch (const std::exception& e) {
+            throw InputError(path.string() + ": cannot write EXR (" + e.what() + ")");
+        }
+    });
+}
+
+Image read_exr(const std::filesystem::path& path) {
+    if (!std::filesystem::is_regular_file(path)) {
+        throw InputError(path.string() + ": no such file");
+    }
+    try {
+        Imf::InputFile file(path.c_str());
+        const Imath::Box2i window = file.header().dataWindow();
+        const int width = window.max.x - window.min.x + 1;
+        const int height = window.max.y - window.min.y + 1;
+        const Imf::ChannelList& channels = file.header().channels();
+        for (const char* name : k_channels) {
+            if (!channels.findChannel(name)) {
+                throw InputError(path.string() + ": no " + name + " channel (need R, G, B)");
+            }
+        }
+        Image image(width, height);
+        // The frame buffer is addressed by data-window coordinates: shift the base so that the
+        // window's corner lands on pixel 0.
+        const std::size_t x_stride = sizeof(Rgb);
+        const std::size_t y_stride = sizeof(Rgb) * static_cast<std::size_t>(width);
+        char* base = reinterpret_cast<char*>(image.pixels.data()) -
+                     static_cast<std::ptrdiff_t>(window.min.x) * x_stride -
+                     static_cast<std::ptrdiff_t>(window.min.y) * y_stride;
+        Imf::FrameBuffer frame;
+        for (int c = 0; c < 3; ++c) {
+            frame.insert(k_channels[c],
+                         Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
+        }
+        file.setFrameBuffer(frame);
+        file.readPixels(window.min.y, window.max.y);
+        return image;
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw InputError(path.string() + ": cannot read EXR (" + e.what() + ")");
+    }
+}
+
+Picture to_srgb(const Image& image, float exposure_ev) {
+    Picture picture;
+    picture.width = image.width;
+    picture.height = image.height;
+    picture.rgb.resize(image.pixels.size() * 3);
+    const float scale = std::exp2(exposure_ev);
+    for (std::size_t p = 0; p < image.pixels.size(); ++p) {
+        for (int c = 0; c < 3; ++c) {
+            float v = image.pixels[p][c] * scale;
+            v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+            picture.rgb[3 * p + c] =
+                static_cast<std::uint8_t>(std::lround(255.0f * srgb_encode(v)));
+        }
+    }
+    return picture;
+}
+
+void write_png(const Picture& picture, const std::filesystem::path& path) {
+    if (picture.width <= 0 || picture.height <= 0 ||
+        picture.rgb.size() != static_cast<std::size_t>(picture.width) * picture.height * 3) {
+        throw std::invalid_argument("write_png: picture size does not match its pixels");
+    }
+    write_atomically(path, [&](const std::filesystem::path& temporary) {
+        if (!stbi_write_png(temporary.c_str(), picture.width, picture.height, 3,
+                            picture.rgb.data(), picture.width * 3)) {
+            throw InputError(path.string() + ": cannot write PNG");
+        }
+    });
+}
+
+}  // namespace radbake::whitted

@@ -1,0 +1,76 @@
+#include "whitted/sampler.h"
+
+namespace radbake::whitted {
+namespace {
+
+std::uint32_t reverse_bits(std::uint32_t x) {
+    x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+    x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+    x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+    x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+    return (x >> 16) | (x << 16);
+}
+
+// Laine and Karras (2011): a hash in which each bit depends only on the bits below it, so on
+// bit-reversed values it acts as an Owen scramble (Burley 2020, listing 1).
+std::uint32_t laine_karras_permutation(std::uint32_t x, std::uint32_t seed) {
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
+}
+
+float to_unit_float(std::uint32_t x) { return static_cast<float>(x >> 8) * 0x1p-24f; }
+
+}  // namespace
+
+std::uint32_t sobol_dimension0(std::uint32_t index) { return reverse_bits(index); }
+
+std::uint32_t sobol_dimension1(std::uint32_t index) {
+    // Generator matrix of Sobol's second dimension: column k is the k-th row of Pascal's
+    // triangle mod 2 (Kollig and Keller 2002).
+    std::uint32_t r = 0;
+    for (std::uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1) {
+        if (index & 1u) r ^= v;
+    }
+    return r;
+}
+
+std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
+    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+}
+
+Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
+    // Shuffling the index by an Owen scramble keeps every power-of-two prefix a (0, k, 2)-net
+    // while decorrelating dimension pairs from each other (Burley 2020, section 4).
+    const std::uint64_t a = mix64(seed);
+    const std::uint64_t b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
+    const auto shuffled = owen_scramble(index, static_cast<std::uint32_t>(a));
+    const auto x = owen_scramble(sobol_dimension0(shuffled), static_cast<std::uint32_t>(a >> 32));
+    const auto y = owen_scramble(sobol_dimension1(shuffled), static_cast<std::uint32_t>(b >> 32));
+    return Vec2(to_unit_float(x), to_unit_float(y));
+}
+
+PixelSampler::PixelSampler(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel,
+                           std::uint32_t sample_index)
+    : m_kind(kind),
+      m_seed(seed),
+      m_pixel(pixel),
+      m_sample(sample_index),
+      m_pixel_key(hash_key(seed, pixel)),
+      m_rng(kind == SamplerKind::independent ? Rng(seed, pixel, sample_index) : Rng(0)) {}
+
+Vec2 PixelSampler::next_2d() {
+    const std::uint32_t pair = m_pair++;
+    if (m_kind == SamplerKind::independent) return uniform_pair();
+    if (pair >= k_sobol_pairs) {
+        // Deep dimensions: an Rng of their own, started on first use.
+        if (pair == k_sobol_pairs) m_rng = Rng(m_seed, m_pixel, 0x8000000000000000ull | m_sample);
+        return uniform_pair();
+    }
+    return scrambled_sobol_2d(m_sample, m_pixel_key + 0x632be59bd9b4e019ull * (pair + 1));
+}
+
+}  // namespace radbake::whitted

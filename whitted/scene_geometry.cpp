@@ -1,0 +1,200 @@
+#include "whitted/scene_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mesh/sampling.h"
+
+namespace radbake::whitted {
+namespace {
+
+radiosity::RayScene build_rays(const mesh::Scene& scene) {
+    std::vector<radiosity::TriangleSet> meshes;
+    meshes.reserve(scene.meshes.size());
+    for (const mesh::TriangleMesh& m : scene.meshes) meshes.push_back({m.positions, m.triangles});
+    std::vector<radiosity::SphereShape> spheres;
+    spheres.reserve(scene.spheres.size());
+    for (const mesh::Sphere& s : scene.spheres) spheres.push_back({s.center, s.radius});
+    return radiosity::RayScene(meshes, spheres);
+}
+
+bool emits(const mesh::Material& m) {
+    return m.type == mesh::MaterialType::diffuse && m.is_emissive();
+}
+
+}  // namespace
+
+float uniform_cone_pdf(float cos_theta_max) {
+    return 1.0f / (2.0f * k_pi * (1.0f - cos_theta_max));
+}
+
+SceneGeometry::SceneGeometry(const mesh::Scene& scene)
+    : m_scene(&scene), m_rays(build_rays(scene)) {
+    std::uint32_t first = 0;
+    for (std::size_t mi = 0; mi < scene.meshes.size(); ++mi) {
+        const mesh::TriangleMesh& m = scene.meshes[mi];
+        m_first_triangle.push_back(first);
+        first += static_cast<std::uint32_t>(m.triangles.size());
+        for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+            const std::uint32_t mat = t < m.face_material.size() ? m.face_material[t] : 0;
+            m_triangle_material.push_back(mat);
+            std::uint32_t emitter = k_not_emitter;
+            if (mat < scene.materials.size() && emits(scene.materials[mat])) {
+                Emitter e;
+                e.shape = Emitter::Shape::triangle;
+                e.p0 = m.positions[m.triangles[t][0]];
+                e.p1 = m.positions[m.triangles[t][1]];
+                e.p2 = m.positions[m.triangles[t][2]];
+                const Vec3 cross = (e.p1 - e.p0).cross(e.p2 - e.p0);
+                e.area = 0.5f * cross.norm();
+                e.radiance = scene.materials[mat].emission;
+                if (e.area > 0.0f) {
+                    e.normal = cross.normalized();
+                    emitter = static_cast<std::uint32_t>(m_emitters.size());
+                    m_emitters.push_back(e);
+                }
+            }
+            m_triangle_emitter.push_back(emitter);
+        }
+    }
+    for (const mesh::Sphere& s : scene.spheres) {
+        std::uint32_t emitter = k_not_emitter;
+        if (s.material < scene.materials.size() && emits(scene.materials[s.material]) &&
+            s.radius > 0.0f) {
+            Emitter e;
+            e.shape = Emitter::Shape::sphere;
+            e.center = s.center;
+            e.radius = s.radius;
+            e.area = 4.0f * k_pi * s.radius * s.radius;
+            e.radiance = scene.materials[s.material].emission;
+            emitter = static_cast<std::uint32_t>(m_emitters.size());
+            m_emitters.push_back(e);
+        }
+        m_sphere_emitter.push_back(emitter);
+    }
+
+    // Selection by power: area * luminance(L_e), summed in double in emitter order.
+    std::vector<double> power(m_emitters.size());
+    for (std::size_t i = 0; i < m_emitters.size(); ++i) {
+        power[i] = static_cast<double>(m_emitters[i].area) *
+                   std::max(0.0f, luminance(m_emitters[i].radiance));
+        m_total_power += power[i];
+    }
+    if (m_total_power <= 0.0) {
+        // Emitters of zero luminance (pure-colour corner cases): select by area instead.
+        m_total_power = 0.0;
+        for (std::size_t i = 0; i < m_emitters.size(); ++i) {
+            power[i] = m_emitters[i].area;
+            m_total_power += power[i];
+        }
+    }
+    double running = 0.0;
+    for (std::size_t i = 0; i < m_emitters.size(); ++i) {
+        running += power[i];
+        m_selection_cdf.push_back(static_cast<float>(running / m_total_power));
+        m_selection_pdf.push_back(static_cast<float>(power[i] / m_total_power));
+    }
+    if (!m_selection_cdf.empty()) m_selection_cdf.back() = 1.0f;
+}
+
+std::optional<SurfaceHit> SceneGeometry::intersect(const radiosity::Ray& ray) const {
+    const radiosity::Hit h = m_rays.intersect(ray);
+    if (!h.valid()) return std::nullopt;
+    SurfaceHit s;
+    s.hit = h;
+    s.t = h.t;
+    s.normal = h.normal;
+    if (h.geom_id == m_rays.sphere_geom_id()) {
+        const mesh::Sphere& sphere = m_scene->spheres[h.prim_id];
+        // On the sphere itself rather than o + t d: offsets then start from the true surface.
+        s.position = sphere.center + sphere.radius * h.normal;
+        s.material = sphere.material;
+        s.emitter = m_sphere_emitter[h.prim_id];
+    } else {
+        const mesh::TriangleMesh& m = m_scene->meshes[h.geom_id];
+        const auto& tri = m.triangles[h.prim_id];
+        s.position = (1.0f - h.u - h.v) * m.positions[tri[0]] + h.u * m.positions[tri[1]] +
+                     h.v * m.positions[tri[2]];
+        const std::uint32_t flat = m_first_triangle[h.geom_id] + h.prim_id;
+        s.material = m_triangle_material[flat];
+        s.emitter = m_triangle_emitter[flat];
+    }
+    s.front = ray.direction.dot(h.normal) < 0.0f;
+    return s;
+}
+
+std::optional<LightSample> SceneGeometry::sample_light(const Point3& reference, float u_select,
+                                                       const Vec2& u) const {
+    if (m_emitters.empty()) return std::nullopt;
+    const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u_select);
+    const auto index = static_cast<std::uint32_t>(
+        std::min<std::ptrdiff_t>(it - m_selection_cdf.begin(),
+                                 static_cast<std::ptrdiff_t>(m_emitters.size()) - 1));
+    const Emitter& e = m_emitters[index];
+    const float select = m_selection_pdf[index];
+    LightSample ls;
+    ls.emitter = index;
+    ls.radiance = e.radiance;
+    if (e.shape == Emitter::Shape::triangle) {
+        const auto b = sample_triangle(u);
+        ls.position = b[0] * e.p0 + b[1] * e.p1 + b[2] * e.p2;
+        ls.normal = e.normal;
+        const Vec3 d = ls.position - reference;
+        const float dist2 = d.squaredNorm();
+        if (!(dist2 > 0.0f)) return std::nullopt;
+        ls.distance = std::sqrt(dist2);
+        ls.direction = d / ls.distance;
+        const float cos_light = -ls.direction.dot(e.normal);
+        if (cos_light <= 0.0f) return std::nullopt;  // the back side emits nothing
+        ls.pdf = select * dist2 / (cos_light * e.area);
+        return ls;
+    }
+    // Sphere: uniform over the cone of directions it subtends (visible cap only).
+    const Vec3 to_center = e.center - reference;
+    const float dc2 = to_center.squaredNorm();
+    const float r2 = e.radius * e.radius;
+    if (dc2 <= r2) return std::nullopt;  // inside: the outward emission cannot reach us
+    const float dc = std::sqrt(dc2);
+    const float sin2_max = r2 / dc2;
+    const float cos_max = std::sqrt(std::max(0.0f, 1.0f - sin2_max));
+    // 1 - cos_max written without cancellation, for small distant spheres.
+    const float one_minus_cos_max = sin2_max / (1.0f + cos_max);
+    const float one_minus_cos = u.x() * one_minus_cos_max;
+    const float cos_theta = 1.0f - one_minus_cos;
+    const float sin2_theta = std::max(0.0f, one_minus_cos * (2.0f - one_minus_cos));
+    const float sin_theta = std::sqrt(sin2_theta);
+    const float phi = 2.0f * k_pi * u.y();
+    const Frame frame = Frame::from_normal(to_center / dc);
+    ls.direction =
+        frame.to_world(Vec3(sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta))
+            .normalized();
+    // Distance to the near intersection along the direction (pbrt-v3 Sphere::Sample).
+    const float half_chord2 = std::max(0.0f, r2 - dc2 * sin2_theta);
+    ls.distance = dc * cos_theta - std::sqrt(half_chord2);
+    ls.position = reference + ls.distance * ls.direction;
+    ls.normal = (ls.position - e.center).normalized();
+    ls.position = e.center + e.radius * ls.normal;
+    ls.pdf = select / (2.0f * k_pi * one_minus_cos_max);
+    return ls;
+}
+
+float SceneGeometry::light_pdf(const Point3& reference, const SurfaceHit& hit) const {
+    if (hit.emitter == k_not_emitter || !hit.front) return 0.0f;
+    const Emitter& e = m_emitters[hit.emitter];
+    const float select = m_selection_pdf[hit.emitter];
+    if (e.shape == Emitter::Shape::triangle) {
+        const Vec3 d = hit.position - reference;
+        const float dist2 = d.squaredNorm();
+        const float cos_light = std::fabs(d.dot(e.normal)) / std::sqrt(dist2);
+        if (!(cos_light > 0.0f)) return 0.0f;
+        return select * dist2 / (cos_light * e.area);
+    }
+    const float dc2 = (e.center - reference).squaredNorm();
+    const float r2 = e.radius * e.radius;
+    if (dc2 <= r2) return 0.0f;
+    const float sin2_max = r2 / dc2;
+    const float cos_max = std::sqrt(std::max(0.0f, 1.0f - sin2_max));
+    return select / (2.0f * k_pi * (sin2_max / (1.0f + cos_max)));
+}
+
+}  // namespace radbake::whitted
