@@ -1,0 +1,40 @@
+#pragma once
+// Model files (OBJ, PLY, OFF) read into one object-space polygon record, before materials are
+// resolved, faces triangulated and transforms applied (that is load_scene's job).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mesh/math.h"
+
+namespace radbake::mesh {
+
+/// Polygons as the file gives them: vertex indices are 0-based and checked to be in range, every
+/// face has at least three corners, coordinates are finite.
+struct PolygonModel {
+    std::filesystem::path path;
+    std::vector<Point3> positions;
+    std::vector<std::vector<std::uint32_t>> faces;
+    std::vector<int> face_line;  ///< source line of each face (0 where the format has none)
+    /// Material slot per face, index into material_names; slot names come from OBJ `usemtl`, the
+    /// empty name means "no material given" (the default grey).
+    std::vector<std::uint32_t> face_slot;
+    std::vector<std::string> material_names;
+    std::vector<int> material_line;  ///< line of the first `usemtl` of each slot
+    /// MTL files named by `mtllib`, resolved relative to the model's folder, in file order.
+    std::vector<std::filesystem::path> material_libraries;
+    std::vector<int> material_library_line;
+    /// Faces the reader itself dropped (PLY faces OpenMesh refused), for the warning line.
+    std::size_t dropped_faces = 0;
+    std::vector<std::string> warnings;
+};
+
+/// Reads a model by extension (.obj, .ply, .off, case-insensitive).
+/// Throws InputError naming the file (and line where the format has lines) on bad input.
+PolygonModel read_model(const std::filesystem::path& path);
+
+/// Extension of `path` in lower case, with its dot (".obj").
+std::string lower_extension(const std::filesystem::path& path);
+
+}  // namespace radbake::mesh
