@@ -1,0 +1,86 @@
+#include "radiosity/bake.h"
+
+#include <chrono>
+#include <string>
+
+#include "mesh/errors.h"
+
+namespace radbake::radiosity {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Passes a library's progress on under the bake's own phase name.
+ProgressFn renamed(const ProgressFn& progress, std::string_view phase) {
+    if (!progress) return {};
+    return [progress, phase](std::string_view, std::uint64_t done, std::uint64_t total) {
+        progress(phase, done, total);
+    };
+}
+
+}  // namespace
+
+Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress) {
+    using clock = std::chrono::steady_clock;
+    if (!(options.crease_angle_degrees >= 0.0f && options.crease_angle_degrees <= 180.0f)) {
+        throw InputError("--crease-angle must be in [0, 180] degrees, got " +
+                         std::to_string(options.crease_angle_degrees));
+    }
+    const auto start = clock::now();
+    Bake bake;
+    bake.scene_hash = scene.content_hash();
+    bake.scene_source = scene.source;
+    for (const mesh::Material& m : scene.materials) bake.material_names.push_back(m.name);
+    BakeStats& stats = bake.stats;
+    stats.options = options;
+
+    auto phase = clock::now();
+    bake.patches = mesh::make_patches(scene, options.patches, renamed(progress, "patching"));
+    stats.seconds.patching = seconds_since(phase);
+    if (bake.patches.patches.empty()) {
+        throw InputError(scene.source.string() + ": no diffuse surface to bake");
+    }
+
+    phase = clock::now();
+    const FormFactors form_factors = compute_form_factors(
+        scene, bake.patches, options.form_factors, renamed(progress, "form factors"));
+    stats.seconds.form_factors = seconds_since(phase);
+
+    phase = clock::now();
+    RadiositySolution solution =
+        solve(bake.patches, form_factors, options.solver, renamed(progress, "solve"));
+    stats.seconds.solve = seconds_since(phase);
+
+    phase = clock::now();
+    const std::size_t unknowns = 2 * bake.patches.patches.size();
+    bake.indirect.resize(unknowns);
+    for (std::size_t u = 0; u < unknowns; ++u) {
+        const mesh::Patch& p = bake.patches.patches[u / 2];
+        const Rgb emittance = u % 2 == 0 ? p.emittance : Rgb::Zero();
+        // Clamp tiny negative values from rounding: indirect light is never negative.
+        bake.indirect[u] = (solution.radiosity[u] - emittance - solution.direct[u]).max(0.0f);
+    }
+    bake.radiosity = std::move(solution.radiosity);
+    bake.vertices = compute_vertex_radiance(bake.patches, bake.radiosity, bake.indirect,
+                                            options.crease_angle_degrees);
+    stats.seconds.vertex_radiance = seconds_since(phase);
+
+    stats.patches = bake.patches.patches.size();
+    stats.unknowns = unknowns;
+    stats.shading_vertices = bake.vertices.positions.size();
+    stats.max_edge = bake.patches.max_edge;
+    stats.diffuse_area = bake.patches.total_area();
+    stats.repair = bake.patches.repair;
+    stats.form_factors = form_factors.stats();
+    stats.iterations = solution.iterations;
+    stats.final_residual = solution.final_residual;
+    stats.converged = solution.converged;
+    stats.history = std::move(solution.history);
+    stats.energy = solution.energy;
+    stats.seconds.total = seconds_since(start);
+    return bake;
+}
+
+}  // namespace radbake::radiosity

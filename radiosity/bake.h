@@ -1,0 +1,77 @@
+#pragma once
+// The radiosity bake: patches -> form factors -> solve -> vertex radiance, and its files.
+// Contract shared with the form-factor and renderer code: /work/notes/radiosity_api.md;
+// file formats: docs/bake-format.md.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mesh/math.h"
+#include "mesh/patches.h"
+#include "mesh/progress.h"
+#include "mesh/scene.h"
+#include "radiosity/form_factors.h"
+#include "radiosity/solvers.h"
+#include "radiosity/vertex_radiance.h"
+
+namespace radbake::radiosity {
+
+struct BakeOptions {
+    mesh::PatchOptions patches;
+    FormFactorOptions form_factors;
+    SolverOptions solver;
+    float crease_angle_degrees = 30;  ///< shading vertices split where normals differ by more
+};
+
+/// Wall time of each phase of run_bake, seconds.
+struct PhaseSeconds {
+    double patching = 0;
+    double form_factors = 0;
+    double solve = 0;
+    double vertex_radiance = 0;
+    double total = 0;
+};
+
+struct BakeStats {
+    BakeOptions options;          ///< as used (form-factor defaults resolved in form_factors)
+    std::size_t patches = 0;
+    std::size_t unknowns = 0;     ///< 2 per patch
+    std::size_t shading_vertices = 0;
+    float max_edge = 0;           ///< patch size used, scene units
+    double diffuse_area = 0;      ///< sum of patch areas, scene units^2
+    mesh::RepairReport repair;
+    FormFactorStats form_factors; ///< rays cast and lost, nonzeros, bytes, ...
+    int iterations = 0;
+    double final_residual = 0;
+    bool converged = false;
+    std::vector<ResidualSample> history;
+    EnergyBalance energy;
+    PhaseSeconds seconds;
+};
+
+struct Bake {
+    std::uint64_t scene_hash = 0;   ///< mesh::Scene::content_hash() of the scene baked
+    std::filesystem::path scene_source;  ///< the scene file, as given to the bake
+    std::vector<std::string> material_names;  ///< Scene::materials names, by Patch::material
+    mesh::PatchMesh patches;
+    std::vector<Rgb> radiosity;     ///< per unknown (2 per patch), W/m^2, includes emittance
+    std::vector<Rgb> indirect;      ///< per unknown, W/m^2: radiosity - emittance - direct
+    VertexRadiance vertices;
+    BakeStats stats;
+};
+
+/// Bakes `scene`. Progress goes through `progress` with phases "patching", "form factors" and
+/// "solve". Throws InputError on bad options or when the scene has no diffuse surface.
+Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress = {});
+
+/// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
+/// bake.json and bake.bin, each complete or not at all (write_atomically).
+void write_bake(const Bake& bake, const std::filesystem::path& dir);
+
+/// Reads DIR/bake.bin (the renderer's data). `stats` holds only counts (patches, unknowns,
+/// shading vertices, patch size). Throws InputError naming the file when it is missing, of
+/// another format or version, truncated or corrupt (checksum).
+Bake read_bake(const std::filesystem::path& dir);
+
+}  // namespace radbake::radiosity

@@ -1,0 +1,263 @@
+#include "radiosity/bake_writers.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkFieldData.h>
+#include <vtkFloatArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "mesh/atomic_file.h"
+#include "mesh/errors.h"
+#include "radiosity/bake_file.h"
+
+namespace radbake::radiosity {
+namespace {
+
+template <class Get>
+void add_rgb_array(vtkDataSetAttributes* data, const char* name, std::size_t n, Get get) {
+    vtkNew<vtkFloatArray> array;
+    array->SetName(name);
+    array->SetNumberOfComponents(3);
+    array->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+        const Rgb v = get(i);
+        array->SetTypedTuple(static_cast<vtkIdType>(i), v.data());
+    }
+    data->AddArray(array);
+}
+
+nlohmann::json rgb_json(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
+std::string hex(std::uint64_t v) {
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+    return buf;
+}
+
+}  // namespace
+
+std::uint8_t srgb_byte(float linear) {
+    const float c = std::clamp(linear, 0.0f, 1.0f);
+    const float encoded = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return static_cast<std::uint8_t>(std::lround(encoded * 255.0f));
+}
+
+void write_vtp(const Bake& bake, const std::filesystem::path& file) {
+    const mesh::PatchMesh& mesh = bake.patches;
+    const VertexRadiance& v = bake.vertices;
+    const std::size_t n = mesh.patches.size();
+
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToFloat();
+    points->SetNumberOfPoints(static_cast<vtkIdType>(v.positions.size()));
+    for (std::size_t i = 0; i < v.positions.size(); ++i) {
+        const Point3& p = v.positions[i];
+        points->SetPoint(static_cast<vtkIdType>(i), p.x(), p.y(), p.z());
+    }
+    vtkNew<vtkCellArray> triangles;
+    triangles->AllocateExact(static_cast<vtkIdType>(n), static_cast<vtkIdType>(3 * n));
+    for (std::size_t p = 0; p < n; ++p) {
+        const vtkIdType ids[3] = {v.corners[p][0], v.corners[p][1], v.corners[p][2]};
+        triangles->InsertNextCell(3, ids);
+    }
+    vtkNew<vtkPolyData> poly;
+    poly->SetPoints(points);
+    poly->SetPolys(triangles);
+
+    vtkCellData* cells = poly->GetCellData();
+    add_rgb_array(cells, "radiosity", n, [&](std::size_t p) { return bake.radiosity[2 * p]; });
+    add_rgb_array(cells, "radiosity_back", n,
+                  [&](std::size_t p) { return bake.radiosity[2 * p + 1]; });
+    add_rgb_array(cells, "radiance", n,
+                  [&](std::size_t p) -> Rgb { return bake.radiosity[2 * p] * k_inv_pi; });
+    add_rgb_array(cells, "radiance_back", n,
+                  [&](std::size_t p) -> Rgb { return bake.radiosity[2 * p + 1] * k_inv_pi; });
+    add_rgb_array(cells, "indirect_radiosity", n,
+                  [&](std::size_t p) { return bake.indirect[2 * p]; });
+    add_rgb_array(cells, "emission", n,
+                  [&](std::size_t p) -> Rgb { return mesh.patches[p].emittance * k_inv_pi; });
+    add_rgb_array(cells, "reflectance", n,
+                  [&](std::size_t p) { return mesh.patches[p].reflectance; });
+    vtkNew<vtkFloatArray> area;
+    area->SetName("area");
+    vtkNew<vtkIntArray> patch_id, material;
+    patch_id->SetName("patch_id");
+    material->SetName("material");
+    for (std::size_t p = 0; p < n; ++p) {
+        area->InsertNextValue(mesh.patches[p].area);
+        patch_id->InsertNextValue(static_cast<int>(p));
+        material->InsertNextValue(static_cast<int>(mesh.patches[p].material));
+    }
+    cells->AddArray(area);
+    cells->AddArray(patch_id);
+    cells->AddArray(material);
+
+    vtkPointData* point_data = poly->GetPointData();
+    add_rgb_array(point_data, "radiance", v.positions.size(),
+                  [&](std::size_t i) { return v.radiance_front[i]; });
+    add_rgb_array(point_data, "radiance_back", v.positions.size(),
+                  [&](std::size_t i) { return v.radiance_back[i]; });
+    add_rgb_array(point_data, "indirect_radiance", v.positions.size(),
+                  [&](std::size_t i) { return v.indirect_front[i]; });
+
+    vtkNew<vtkStringArray> names;
+    names->SetName("material_names");
+    for (const std::string& name : bake.material_names) names->InsertNextValue(name);
+    poly->GetFieldData()->AddArray(names);
+
+    write_atomically(file, [&](const std::filesystem::path& temporary) {
+        vtkNew<vtkXMLPolyDataWriter> writer;
+        writer->SetFileName(temporary.c_str());
+        writer->SetInputData(poly);
+        writer->SetDataModeToBinary();
+        writer->SetCompressorTypeToZLib();
+        if (writer->Write() != 1) throw InputError(file.string() + ": cannot write VTK file");
+    });
+}
+
+void write_ply(const Bake& bake, const std::filesystem::path& file) {
+    const VertexRadiance& v = bake.vertices;
+    std::string out;
+    out += "ply\nformat binary_little_endian 1.0\n";
+    out += "comment radbake bake: radiance_* is linear front-side radiance in W sr^-1 m^-2, "
+           "red/green/blue its sRGB encoding clamped to [0, 1]\n";
+    out += "element vertex " + std::to_string(v.positions.size()) + "\n";
+    for (const char* p : {"x", "y", "z", "radiance_r", "radiance_g", "radiance_b"}) {
+        out += std::string("property float ") + p + "\n";
+    }
+    out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    out += "element face " + std::to_string(v.corners.size()) + "\n";
+    out += "property list uchar uint vertex_indices\nend_header\n";
+    auto put_u32 = [&](std::uint32_t x) {
+        for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((x >> (8 * i)) & 0xff));
+    };
+    auto put_f32 = [&](float f) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &f, 4);
+        put_u32(bits);
+    };
+    for (std::size_t i = 0; i < v.positions.size(); ++i) {
+        for (int a = 0; a < 3; ++a) put_f32(v.positions[i][a]);
+        for (int c = 0; c < 3; ++c) put_f32(v.radiance_front[i][c]);
+        for (int c = 0; c < 3; ++c) out.push_back(static_cast<char>(srgb_byte(v.radiance_front[i][c])));
+    }
+    for (const auto& c : v.corners) {
+        out.push_back(3);
+        for (const std::uint32_t i : c) put_u32(i);
+    }
+    write_atomically(file, [&](const std::filesystem::path& temporary) {
+        std::ofstream stream(temporary, std::ios::binary);
+        stream.write(out.data(), static_cast<std::streamsize>(out.size()));
+        stream.close();
+        if (!stream) throw InputError(file.string() + ": cannot write");
+    });
+}
+
+void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
+    using nlohmann::json;
+    const BakeStats& s = bake.stats;
+    const BakeOptions& o = s.options;
+    const FormFactorStats& ff = s.form_factors;
+    json j;
+    j["format"] = "radbake bake report";
+    j["version"] = 1;
+    j["scene"] = {{"path", bake.scene_source.string()}, {"hash", hex(bake.scene_hash)}};
+    j["options"] = {
+        {"patches",
+         {{"max_edge", o.patches.max_edge},
+          {"target_count", o.patches.target_count},
+          {"remesh", o.patches.remesh}}},
+        {"form_factors",
+         {{"rays_per_patch", o.form_factors.rays_per_patch},
+          {"seed", o.form_factors.seed},
+          {"specular_paths", o.form_factors.specular_paths},
+          {"specular_depth", o.form_factors.specular_depth},
+          {"analytic_emitters", o.form_factors.analytic_emitters},
+          {"emitter_receiver_samples", o.form_factors.emitter_receiver_samples},
+          {"emitter_rays_per_patch", o.form_factors.emitter_rays_per_patch}}},
+        {"solver",
+         {{"method", std::string(solver_method_name(o.solver.method))},
+          {"tolerance", o.solver.tolerance},
+          {"max_iterations", o.solver.max_iterations}}},
+        {"crease_angle_degrees", o.crease_angle_degrees}};
+    j["patches"] = {{"count", s.patches},
+                    {"unknowns", s.unknowns},
+                    {"shading_vertices", s.shading_vertices},
+                    {"max_edge", s.max_edge},
+                    {"diffuse_area", s.diffuse_area}};
+    j["repair"] = {{"degenerate_faces_removed", s.repair.degenerate_faces_removed},
+                   {"duplicate_vertices_merged", s.repair.duplicate_vertices_merged},
+                   {"self_intersections", s.repair.self_intersections},
+                   {"remeshed_objects", s.repair.remeshed_objects}};
+    j["form_factors"] = {{"rays_cast", ff.rays_cast},
+                         {"rays_lost", ff.rays_lost},
+                         {"shadow_rays", ff.shadow_rays},
+                         {"specular_rays", ff.specular_rays},
+                         {"nonzeros", ff.nonzeros},
+                         {"rgb_nonzeros", ff.rgb_nonzeros},
+                         {"bytes", ff.bytes},
+                         {"specular_energy_fraction", ff.specular_energy_fraction},
+                         {"rays_per_patch", ff.rays_per_patch},
+                         {"emitter_rays_per_patch", ff.emitter_rays_per_patch},
+                         {"emitter_receiver_samples", ff.emitter_receiver_samples},
+                         {"emitters", ff.emitters}};
+    json history = json::array();
+    for (const ResidualSample& r : s.history) {
+        history.push_back({{"iteration", r.iteration},
+                           {"seconds", r.seconds},
+                           {"residual", rgb_json(r.residual)}});
+    }
+    j["solver"] = {{"method", std::string(solver_method_name(o.solver.method))},
+                   {"iterations", s.iterations},
+                   {"final_residual", s.final_residual},
+                   {"converged", s.converged},
+                   {"history", history}};
+    std::array<double, 3> imbalance{};
+    for (int c = 0; c < 3; ++c) {
+        const double e = s.energy.emitted[c];
+        imbalance[c] = e > 0 ? (e - s.energy.absorbed[c] - s.energy.escaped[c]) / e : 0.0;
+    }
+    j["energy"] = {{"emitted", rgb_json(s.energy.emitted)},
+                   {"absorbed", rgb_json(s.energy.absorbed)},
+                   {"escaped", rgb_json(s.energy.escaped)},
+                   {"escaped_rays", rgb_json(s.energy.escaped_rays)},
+                   {"relative_imbalance", rgb_json(imbalance)}};
+    j["seconds"] = {{"patching", s.seconds.patching},
+                    {"form_factors", s.seconds.form_factors},
+                    {"solve", s.seconds.solve},
+                    {"vertex_radiance", s.seconds.vertex_radiance},
+                    {"total", s.seconds.total}};
+    const std::string text = j.dump(2) + "\n";
+    write_atomically(file, [&](const std::filesystem::path& temporary) {
+        std::ofstream stream(temporary, std::ios::binary);
+        stream << text;
+        stream.close();
+        if (!stream) throw InputError(file.string() + ": cannot write");
+    });
+}
+
+void write_bake(const Bake& bake, const std::filesystem::path& dir) {
+    if (!std::filesystem::is_directory(dir)) {
+        throw InputError(dir.string() + ": output folder does not exist");
+    }
+    write_bake_file(bake, dir / "bake.bin");
+    write_vtp(bake, dir / "radiosity.vtp");
+    write_ply(bake, dir / "baked.ply");
+    write_bake_json(bake, dir / "bake.json");
+}
+
+}  // namespace radbake::radiosity
