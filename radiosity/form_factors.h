@@ -53,6 +53,11 @@ struct FormFactorStats {
     double seconds = 0.0;            ///< wall time of compute_form_factors
 };
 
+class FormFactors;
+struct FormFactorOptions;
+FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh& patches,
+                                 const FormFactorOptions& options, const ProgressFn& progress);
+
 /// One entry of F: row `to` (the receiving side) gathers from column `from`.
 struct FormFactorEntry {
     std::uint32_t row;
@@ -119,6 +124,11 @@ public:
     std::span<const Rgb> all_rgb_values() const { return m_rgb_values; }
 
 private:
+    friend FormFactors compute_form_factors(const mesh::Scene&, const mesh::PatchMesh&,
+                                            const FormFactorOptions&, const ProgressFn&);
+    /// Derives the unreceived fractions and the size statistics from the rows.
+    void finish();
+
     std::vector<std::uint64_t> m_row_start{0};
     std::vector<std::uint32_t> m_columns;
     std::vector<float> m_values;

@@ -37,12 +37,14 @@ struct ResidualSample {
     std::array<double, 3> residual; ///< relative, per channel
 };
 
-/// Watts (scene units^2 * W/m^2), per channel. emitted = absorbed + absorbed_specular + escaped
-/// up to the solver's residual.
+/// Watts (scene units^2 * W/m^2), per channel. emitted = absorbed + escaped up to the solver's
+/// residual (times the emitted power).
 struct EnergyBalance {
     std::array<double, 3> emitted{};   ///< sum_u E_u A_u
     std::array<double, 3> absorbed{};  ///< by diffuse sides: sum_u (1 - rho_u) H_u A_u
-    std::array<double, 3> escaped{};   ///< power that no side receives (the lost rays' share)
+    /// Power that no diffuse side receives: sum_u B_u A_u FormFactors::unreceived_fraction(u),
+    /// the lost rays' share plus what mirrors absorb, as the discrete system sees it.
+    std::array<double, 3> escaped{};
     /// Estimate, from the gathering rays, of the part of `escaped` that only left through lost
     /// rays: sum_u B_u A_u lost_u. Differs from `escaped` by Monte Carlo error and by light
     /// absorbed in mirrors.
