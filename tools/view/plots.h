@@ -1,0 +1,30 @@
+#pragma once
+// Line and scatter plots drawn with VTK's charts, offscreen, to PNG (convergence and error plots).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace radbake::tools {
+
+/// One curve: points (x[i], y[i]) joined by a line, or drawn as markers only.
+struct PlotSeries {
+    std::string label;  ///< shown in the legend
+    std::vector<double> x, y;
+    bool markers_only = false;
+};
+
+struct PlotOptions {
+    std::string title, x_label, y_label;
+    /// Logarithmic axes; points with a value <= 0 (or not finite) on a log axis are left out.
+    bool log_x = false, log_y = false;
+    int width = 800, height = 500;  ///< pixels
+};
+
+/// Draws `series` (each x and y the same length; colours from a fixed palette in order) with a
+/// legend, axis titles and the title, and writes `png` atomically.
+/// Needs an X display (Debian's VTK renders through X11 only): without one, or on mismatched
+/// series, a bad size or a missing output folder, throws radbake::InputError.
+void write_plot(const std::vector<PlotSeries>& series, const PlotOptions& options,
+                const std::filesystem::path& png);
+
+}  // namespace radbake::tools
