@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <queue>
 #include <string>
 
 #include "mesh/errors.h"
@@ -73,6 +74,15 @@ public:
             while (needs_split(fh)) split_lepp(fh);
         }
     }
+
+    std::size_t face_count() const { return m_mesh.n_faces(); }
+    /// Squared length of the longest edge of face i.
+    double longest2(std::size_t i) const {
+        return length2(longest(OmMesh::FaceHandle(static_cast<int>(i))));
+    }
+    /// Bisects face i along its longest-edge propagation path (one split, which may fall on a
+    /// neighbour first).
+    void split_once(std::size_t i) { split_lepp(OmMesh::FaceHandle(static_cast<int>(i))); }
 
     void append_to(const Surface& surface, PatchMesh& out) const {
         const auto base = static_cast<std::uint32_t>(out.positions.size());
@@ -259,15 +269,56 @@ bool is_diffuse(const Scene& scene, std::uint32_t material) {
            scene.materials[material].type == MaterialType::diffuse;
 }
 
-/// Cuts the prepared surfaces and the diffuse spheres at one patch size.
+/// Splits the globally longest patch edges, one longest-edge bisection at a time, until the
+/// surfaces have at least `target` faces in all: this fills the gap between the counts that
+/// uniform bisection can reach (each level doubles a face's count).
+void refine_to_count(std::vector<Bisection>& cuts, std::size_t target) {
+    struct Entry {
+        double length2;
+        std::size_t cut, face;
+        bool operator<(const Entry& o) const {  // max-heap on length, ties to the earliest face
+            if (length2 != o.length2) return length2 < o.length2;
+            return cut != o.cut ? cut > o.cut : face > o.face;
+        }
+    };
+    std::priority_queue<Entry> heap;
+    std::vector<std::size_t> seen(cuts.size(), 0);  // faces already in the heap, per surface
+    std::size_t count = 0;
+    auto push_new = [&] {
+        for (std::size_t c = 0; c < cuts.size(); ++c) {
+            for (; seen[c] < cuts[c].face_count(); ++seen[c]) {
+                heap.push({cuts[c].longest2(seen[c]), c, seen[c]});
+            }
+        }
+        count = 0;
+        for (const Bisection& b : cuts) count += b.face_count();
+    };
+    push_new();
+    while (count < target && !heap.empty()) {
+        const Entry top = heap.top();
+        heap.pop();
+        const double now = cuts[top.cut].longest2(top.face);
+        if (now != top.length2) {  // split since it was pushed: re-queue at its size
+            heap.push({now, top.cut, top.face});
+            continue;
+        }
+        cuts[top.cut].split_once(top.face);
+        heap.push({cuts[top.cut].longest2(top.face), top.cut, top.face});
+        push_new();
+    }
+}
+
+/// Cuts the prepared surfaces and the diffuse spheres at one patch size; with `target` > 0 the
+/// surfaces are then refined to at least target - (sphere patches) patches.
 PatchMesh cut(const Scene& scene, const std::vector<Surface>& surfaces, float max_edge,
-              const ProgressFn& progress, std::uint64_t& done, std::uint64_t total) {
+              std::size_t target, const ProgressFn& progress, std::uint64_t& done,
+              std::uint64_t total) {
     PatchMesh out;
-    out.max_edge = max_edge;
+    std::vector<Bisection> cuts;
+    cuts.reserve(surfaces.size());
     for (const Surface& s : surfaces) {
-        Bisection bisection(s, max_edge);
-        bisection.run();
-        bisection.append_to(s, out);
+        cuts.emplace_back(s, max_edge);
+        cuts.back().run();
         if (progress) progress("patching", ++done, total);
     }
     for (std::size_t i = 0; i < scene.spheres.size(); ++i) {
@@ -276,7 +327,18 @@ PatchMesh cut(const Scene& scene, const std::vector<Surface>& surfaces, float ma
         append_sphere(sphere, static_cast<std::uint32_t>(scene.meshes.size() + i), max_edge, out);
         if (progress) progress("patching", ++done, total);
     }
-    return out;
+    if (target > out.patches.size()) refine_to_count(cuts, target - out.patches.size());
+    // Spheres first in `out` so far; keep surfaces (by object) before spheres in the result.
+    PatchMesh result;
+    for (std::size_t c = 0; c < cuts.size(); ++c) cuts[c].append_to(surfaces[c], result);
+    const auto base = static_cast<std::uint32_t>(result.positions.size());
+    result.positions.insert(result.positions.end(), out.positions.begin(), out.positions.end());
+    for (Patch p : out.patches) {
+        for (std::uint32_t& v : p.vertices) v += base;
+        result.patches.push_back(p);
+    }
+    result.max_edge = max_edge;
+    return result;
 }
 
 }  // namespace
@@ -367,35 +429,36 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
     const std::uint64_t per_pass = surfaces.size() + diffuse_spheres;
     std::uint64_t done = 0;
     if (options.max_edge > 0) {
-        PatchMesh out = cut(scene, surfaces, options.max_edge, progress, done, per_pass);
+        PatchMesh out = cut(scene, surfaces, options.max_edge, 0, progress, done, per_pass);
         fill_patch_records(scene, out);
         out.repair = report;
         return out;
     }
 
-    // A patch count asked for: bisection counts jump in steps, so search the patch size a few
-    // times (the count goes roughly as size^-2) and keep the closest.
-    constexpr int k_passes = 8;
+    // A patch count asked for: find a size that gives at most that many patches (bisection of
+    // the equilateral guess usually gives more), then split the longest patches up to the count.
+    constexpr int k_max_passes = 12;
     float size = first_guess;
-    PatchMesh best;
-    std::size_t best_error = std::numeric_limits<std::size_t>::max();
-    for (int pass = 0; pass < k_passes; ++pass) {
-        PatchMesh out = cut(scene, surfaces, size, progress, done, per_pass * k_passes);
-        const std::size_t n = out.patches.size();
-        const std::size_t error = n > target ? n - target : target - n;
-        if (error < best_error) {
-            best_error = error;
-            best = std::move(out);
-        }
-        if (error * 50 <= target) break;  // within 2%
-        size *= static_cast<float>(std::sqrt(double(n) / double(target)));
-        // Alternate slightly off the pure scaling so a step in the count is not hit forever.
-        if (pass % 2 == 1) size *= 1.0f + 0.03f * static_cast<float>(pass);
+    for (int pass = 0; pass < k_max_passes; ++pass) {
+        PatchMesh trial = cut(scene, surfaces, size, 0, {}, done, per_pass);
+        if (trial.patches.size() <= target) break;
+        size *= 1.25f;
     }
-    if (progress) progress("patching", per_pass * k_passes, per_pass * k_passes);
-    fill_patch_records(scene, best);
-    best.repair = report;
-    return best;
+    done = 0;
+    PatchMesh out = cut(scene, surfaces, size, target, progress, done, per_pass);
+    // Report the bound the refined patches actually keep.
+    double longest2 = 0;
+    for (const Patch& p : out.patches) {
+        for (int e = 0; e < 3; ++e) {
+            longest2 = std::max(longest2, double((out.positions[p.vertices[e]] -
+                                                  out.positions[p.vertices[(e + 1) % 3]])
+                                                     .squaredNorm()));
+        }
+    }
+    out.max_edge = static_cast<float>(std::sqrt(longest2));
+    fill_patch_records(scene, out);
+    out.repair = report;
+    return out;
 }
 
 }  // namespace radbake::mesh

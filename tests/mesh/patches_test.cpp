@@ -1,0 +1,283 @@
+#include "mesh/patches.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <utility>
+
+#include "mesh/errors.h"
+#include "mesh/scene_loader.h"
+
+namespace radbake::mesh {
+namespace {
+
+Scene cornell_box() { return load_scene(RADBAKE_DATA_DIR "/cornell-box/scene.json"); }
+
+Material diffuse(const char* name, float rho, float emission = 0) {
+    Material m;
+    m.name = name;
+    m.reflectance = Rgb::Constant(rho);
+    m.emission = Rgb::Constant(emission);
+    return m;
+}
+
+/// Axis-aligned closed cube [0, s]^3, faces wound outward.
+TriangleMesh cube(float s) {
+    TriangleMesh m;
+    m.name = "cube";
+    for (int i = 0; i < 8; ++i) {
+        m.positions.emplace_back(s * float(i & 1), s * float((i >> 1) & 1), s * float((i >> 2) & 1));
+    }
+    const std::array<std::array<std::uint32_t, 4>, 6> quads = {
+        {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}}};
+    for (const auto& q : quads) {
+        m.triangles.push_back({q[0], q[1], q[2]});
+        m.triangles.push_back({q[0], q[2], q[3]});
+    }
+    m.face_material.assign(m.triangles.size(), 0);
+    return m;
+}
+
+double longest_edge(const PatchMesh& mesh, const Patch& p) {
+    double l = 0;
+    for (int e = 0; e < 3; ++e) {
+        l = std::max(l, double((mesh.positions[p.vertices[e]] -
+                                mesh.positions[p.vertices[(e + 1) % 3]])
+                                   .norm()));
+    }
+    return l;
+}
+
+double smallest_angle(const Point3& a, const Point3& b, const Point3& c) {
+    auto angle = [](const Point3& p, const Point3& q, const Point3& r) {
+        const Eigen::Vector3d u = (q - p).cast<double>().normalized();
+        const Eigen::Vector3d v = (r - p).cast<double>().normalized();
+        return std::acos(std::clamp(u.dot(v), -1.0, 1.0));
+    };
+    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+/// V - E + F of the patch mesh, counting each undirected edge once.
+long euler_characteristic(const PatchMesh& mesh) {
+    std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+    std::set<std::uint32_t> vertices;
+    for (const Patch& p : mesh.patches) {
+        for (int e = 0; e < 3; ++e) {
+            const std::uint32_t a = p.vertices[e], b = p.vertices[(e + 1) % 3];
+            edges.insert({std::min(a, b), std::max(a, b)});
+            vertices.insert(a);
+        }
+    }
+    return long(vertices.size()) - long(edges.size()) + long(mesh.patches.size());
+}
+
+TEST(Patches, EveryPatchEdgeIsAtMostMaxEdge) {
+    const Scene scene = cornell_box();
+    for (const float max_edge : {200.0f, 75.0f, 31.0f}) {
+        PatchOptions options;
+        options.max_edge = max_edge;
+        const PatchMesh mesh = make_patches(scene, options);
+        ASSERT_FALSE(mesh.patches.empty());
+        EXPECT_EQ(mesh.max_edge, max_edge);
+        double worst = 0;
+        for (const Patch& p : mesh.patches) worst = std::max(worst, longest_edge(mesh, p));
+        EXPECT_LE(worst, max_edge) << "max_edge " << max_edge;
+        EXPECT_GT(worst, 0.5 * max_edge) << "cut much finer than asked";
+    }
+}
+
+TEST(Patches, AreasSumToTheDiffuseAreaOfTheScene) {
+    const Scene scene = cornell_box();
+    const double area = diffuse_area(scene);
+    // The box's own numbers: the floor alone is about 556 x 559 mm.
+    EXPECT_GT(area, 1.5e6);
+    for (const std::size_t count : {300u, 3000u}) {
+        PatchOptions options;
+        options.target_count = count;
+        const PatchMesh mesh = make_patches(scene, options);
+        EXPECT_NEAR(mesh.total_area(), area, 1e-5 * area);
+        for (const Patch& p : mesh.patches) EXPECT_GT(p.area, 0.0f);
+    }
+}
+
+TEST(Patches, PatchCountFollowsTheTargetAndTheSize) {
+    const Scene scene = cornell_box();
+    for (const std::size_t count : {1000u, 4000u, 16000u}) {
+        PatchOptions options;
+        options.target_count = count;
+        const PatchMesh mesh = make_patches(scene, options);
+        EXPECT_NEAR(double(mesh.patches.size()), double(count), 0.01 * double(count));
+        // Spread by area: each wall's share of the patches is about its share of the area.
+        std::vector<double> area(scene.meshes.size(), 0.0), patches(scene.meshes.size(), 0.0);
+        for (const Patch& p : mesh.patches) {
+            area[p.object] += p.area;
+            patches[p.object] += 1;
+        }
+        const double density = double(mesh.patches.size()) / mesh.total_area();
+        for (std::size_t o = 0; o < scene.meshes.size(); ++o) {
+            if (area[o] < 0.05 * mesh.total_area()) continue;  // the lamp: a handful of patches
+            EXPECT_NEAR(patches[o] / (area[o] * density), 1.0, 0.5) << scene.meshes[o].name;
+        }
+    }
+    PatchOptions defaults;
+    EXPECT_NEAR(double(make_patches(scene, defaults).patches.size()), 10000.0, 100.0);
+    // Halving the patch size gives about four times the patches.
+    PatchOptions coarse, fine;
+    coarse.max_edge = 60;
+    fine.max_edge = 30;
+    const double ratio = double(make_patches(scene, fine).patches.size()) /
+                         double(make_patches(scene, coarse).patches.size());
+    EXPECT_GT(ratio, 3.0);
+    EXPECT_LT(ratio, 5.5);
+}
+
+TEST(Patches, BisectionKeepsAnglesAtLeastHalfTheInputsSmallest) {
+    // A long thin triangle (smallest angle ~5.7 degrees) and the Cornell box (right triangles
+    // from its quads): Rivara's bound for longest-edge bisection.
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    TriangleMesh thin;
+    thin.name = "thin";
+    thin.positions = {{0, 0, 0}, {10, 0, 0}, {3, 1, 0}};
+    thin.triangles = {{0, 1, 2}};
+    thin.face_material = {0};
+    scene.meshes.push_back(thin);
+    const double input_angle = smallest_angle(thin.positions[0], thin.positions[1], thin.positions[2]);
+    PatchOptions options;
+    options.max_edge = 0.7f;
+    const PatchMesh mesh = make_patches(scene, options);
+    ASSERT_GT(mesh.patches.size(), 50u);
+    double worst = M_PI;
+    for (const Patch& p : mesh.patches) {
+        worst = std::min(worst, smallest_angle(mesh.positions[p.vertices[0]],
+                                               mesh.positions[p.vertices[1]],
+                                               mesh.positions[p.vertices[2]]));
+    }
+    EXPECT_GE(worst, 0.5 * input_angle - 1e-6);
+
+    // Cornell box: aspect ratio longest^2 / (2 area) stays small (2 for half a square).
+    PatchOptions box;
+    box.target_count = 4000;
+    const PatchMesh cornell = make_patches(cornell_box(), box);
+    double worst_aspect = 0;
+    for (const Patch& p : cornell.patches) {
+        const double l = longest_edge(cornell, p);
+        worst_aspect = std::max(worst_aspect, l * l / (2.0 * p.area));
+    }
+    EXPECT_LT(worst_aspect, 4.0);
+}
+
+TEST(Patches, SubdividedClosedMeshKeepsItsEulerCharacteristic) {
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    scene.meshes.push_back(cube(1.0f));
+    for (const float max_edge : {2.0f, 0.5f, 0.13f}) {
+        PatchOptions options;
+        options.max_edge = max_edge;
+        const PatchMesh mesh = make_patches(scene, options);
+        EXPECT_EQ(euler_characteristic(mesh), 2) << "max_edge " << max_edge;
+        EXPECT_NEAR(mesh.total_area(), 6.0, 1e-5);
+    }
+    // A geodesic sphere is closed too.
+    Scene ball;
+    ball.materials.push_back(diffuse("white", 0.5f));
+    ball.spheres.push_back({"ball", Point3(1, 2, 3), 2.0f, 0});
+    PatchOptions options;
+    options.max_edge = 0.4f;
+    const PatchMesh sphere = make_patches(ball, options);
+    EXPECT_EQ(euler_characteristic(sphere), 2);
+}
+
+TEST(Patches, RecordsCarryNormalMaterialAndEmittance) {
+    const Scene scene = cornell_box();
+    PatchOptions options;
+    options.target_count = 2000;
+    const PatchMesh mesh = make_patches(scene, options);
+    for (const Patch& p : mesh.patches) {
+        ASSERT_LT(p.object, scene.meshes.size());
+        const TriangleMesh& m = scene.meshes[p.object];
+        ASSERT_LT(p.source_face, m.triangles.size());
+        // Front side kept: the patch faces where its source triangle faces.
+        const auto& t = m.triangles[p.source_face];
+        const Vec3 source_normal = (m.positions[t[1]] - m.positions[t[0]])
+                                       .cross(m.positions[t[2]] - m.positions[t[0]])
+                                       .normalized();
+        EXPECT_GT(p.normal.dot(source_normal), 0.9999f);
+        EXPECT_NEAR(p.normal.norm(), 1.0f, 1e-5f);
+        const Material& material = scene.materials[p.material];
+        EXPECT_TRUE((p.reflectance == material.reflectance).all());
+        EXPECT_TRUE(((p.emittance - k_pi * material.emission).abs() < 1e-4f).all());
+        const Point3 centroid = (mesh.positions[p.vertices[0]] + mesh.positions[p.vertices[1]] +
+                                 mesh.positions[p.vertices[2]]) / 3.0f;
+        EXPECT_LT((centroid - p.centroid).norm(), 1e-3f);
+    }
+}
+
+TEST(Patches, SpheresAreTessellatedToThePatchSizeAndFaceOutward) {
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    Material chrome;
+    chrome.name = "chrome";
+    chrome.type = MaterialType::mirror;
+    scene.materials.push_back(chrome);
+    scene.spheres.push_back({"ball", Point3(1, 2, 3), 2.0f, 0});
+    scene.spheres.push_back({"mirror ball", Point3(10, 0, 0), 1.0f, 1});
+    PatchOptions options;
+    options.max_edge = 0.3f;
+    const PatchMesh mesh = make_patches(scene, options);
+    ASSERT_GT(mesh.patches.size(), 500u);
+    const Point3 center(1, 2, 3);
+    for (const Point3& p : mesh.positions) EXPECT_NEAR((p - center).norm(), 2.0f, 1e-5f);
+    for (const Patch& p : mesh.patches) {
+        EXPECT_EQ(p.object, 0u);  // meshes.size() + sphere 0; the mirror ball has no patches
+        EXPECT_LE(longest_edge(mesh, p), 0.3);
+        EXPECT_GT(p.normal.dot((p.centroid - center).normalized()), 0.99f);
+    }
+    const double sphere_area = 4.0 * M_PI * 4.0;
+    EXPECT_LT(mesh.total_area(), sphere_area);
+    EXPECT_GT(mesh.total_area(), 0.99 * sphere_area);
+}
+
+TEST(Patches, MirrorsAndGlassGetNoPatches) {
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    Material glass;
+    glass.name = "glass";
+    glass.type = MaterialType::dielectric;
+    scene.materials.push_back(glass);
+    TriangleMesh m = cube(1.0f);
+    for (std::size_t f = 0; f < m.face_material.size(); ++f) m.face_material[f] = f < 4 ? 0 : 1;
+    scene.meshes.push_back(m);
+    PatchOptions options;
+    options.max_edge = 0.25f;
+    const PatchMesh mesh = make_patches(scene, options);
+    EXPECT_NEAR(mesh.total_area(), 2.0, 1e-5);  // four triangles = two unit faces
+    for (const Patch& p : mesh.patches) EXPECT_EQ(p.material, 0u);
+}
+
+TEST(Patches, BadOptionsThrowInputError) {
+    const Scene scene = cornell_box();
+    PatchOptions negative;
+    negative.max_edge = -1.0f;
+    EXPECT_THROW(make_patches(scene, negative), InputError);
+    PatchOptions not_a_number;
+    not_a_number.max_edge = std::nanf("");
+    EXPECT_THROW(make_patches(scene, not_a_number), InputError);
+}
+
+TEST(Patches, SameInputGivesTheSamePatches) {
+    const Scene scene = cornell_box();
+    PatchOptions options;
+    options.target_count = 1500;
+    const PatchMesh a = make_patches(scene, options), b = make_patches(scene, options);
+    ASSERT_EQ(a.patches.size(), b.patches.size());
+    for (std::size_t i = 0; i < a.patches.size(); ++i) {
+        EXPECT_EQ(a.patches[i].vertices, b.patches[i].vertices);
+    }
+    EXPECT_EQ(a.positions, b.positions);
+}
+
+}  // namespace
+}  // namespace radbake::mesh
