@@ -25,8 +25,8 @@ std::string_view trim(std::string_view s) {
 
 std::string in_quotes(std::string_view text) {
     std::string out = "\"";
-    for (char c : text.substr(0, 40)) out += (static_cast<unsigned char>(c) < 32) ? '?' : c;
-    if (text.size() > 40) out += "...";
+    for (char c : text.substr(0, 160)) out += (static_cast<unsigned char>(c) < 32) ? '?' : c;
+    if (text.size() > 160) out += "...";
     return out + "\"";
 }
 

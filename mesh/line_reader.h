@@ -42,7 +42,7 @@ private:
     std::vector<std::string_view> m_tokens;
 };
 
-/// "what" in a message: `"x"` quoted, cut to 40 characters so the message stays one line.
+/// "what" in a message: `"x"` quoted, cut to 160 characters so the message stays one line.
 std::string in_quotes(std::string_view text);
 
 }  // namespace radbake::mesh

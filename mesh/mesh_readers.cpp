@@ -1,6 +1,7 @@
 #include "mesh/mesh_readers.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/ImporterT.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <cmath>
 #include <fstream>
@@ -62,8 +63,45 @@ private:
     bool m_err_connected = false, m_log_connected = false, m_out_connected = false;
 };
 
+// OpenMesh's PLY reader hands every face to its importer, which refuses faces with an index out of
+// range or a repeated corner and splits non-manifold ones off onto copied vertices. radbake wants
+// the faces exactly as written (it checks them itself and needs no manifold mesh), so this
+// importer records them first; OpenMesh's mesh keeps only the vertex positions.
+class RecordingImporter : public OpenMesh::IO::ImporterT<PolyMesh> {
+public:
+    explicit RecordingImporter(PolyMesh& mesh) : ImporterT<PolyMesh>(mesh) {}
+
+    OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3f& point) override {
+        ++m_vertices;
+        return ImporterT<PolyMesh>::add_vertex(point);
+    }
+    OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3d& point) override {
+        ++m_vertices;
+        return ImporterT<PolyMesh>::add_vertex(point);
+    }
+    OpenMesh::VertexHandle add_vertex() override {
+        ++m_vertices;
+        return ImporterT<PolyMesh>::add_vertex();
+    }
+    OpenMesh::FaceHandle add_face(const VHandles& indices) override {
+        std::vector<int> face;
+        face.reserve(indices.size());
+        for (const auto& vh : indices) face.push_back(vh.idx());
+        m_faces.push_back(std::move(face));
+        return OpenMesh::FaceHandle();  // the PLY reader skips per-face properties for it
+    }
+
+    std::size_t vertices_added() const { return m_vertices; }
+    const std::vector<std::vector<int>>& faces() const { return m_faces; }
+
+private:
+    std::size_t m_vertices = 0;
+    std::vector<std::vector<int>> m_faces;
+};
+
 struct PlyHeader {
     std::optional<std::size_t> vertex_count, face_count;
+    bool ascii = false;
 };
 
 // Reads the (always ASCII) PLY header for the element counts OpenMesh does not report.
@@ -82,6 +120,11 @@ PlyHeader read_ply_header(const std::filesystem::path& path) {
         std::string word, element;
         words >> word;
         if (word == "end_header") return header;
+        if (word == "format") {
+            std::string format;
+            words >> format;
+            header.ascii = format == "ascii";
+        }
         if (word != "element") continue;
         long long count = -1;
         words >> element >> count;
@@ -95,6 +138,17 @@ PlyHeader read_ply_header(const std::filesystem::path& path) {
     throw InputError(path.string() + ": PLY header has no end_header line");
 }
 
+// OpenMesh's ASCII reader stops silently at a word it cannot read as a number and reads on
+// misaligned; checking every word of the body first gives the line instead.
+void check_ascii_body(const std::filesystem::path& path) {
+    LineReader in(path);
+    while (in.next() && !(in.tokens().size() == 1 && in.tokens()[0] == "end_header")) {
+    }
+    while (in.next()) {
+        for (const std::string_view word : in.tokens()) in.to_float(word, "value");
+    }
+}
+
 }  // namespace
 
 PolygonModel read_ply(const std::filesystem::path& path) {
@@ -104,44 +158,62 @@ PolygonModel read_ply(const std::filesystem::path& path) {
     }
     const PlyHeader header = read_ply_header(path);
     if (!header.vertex_count) throw InputError(path.string() + ": PLY has no vertex element");
+    if (header.ascii) check_ascii_body(path);
 
     PolyMesh mesh;
+    RecordingImporter importer(mesh);
     {
         CaptureOpenMeshStreams capture;
         OpenMesh::IO::Options options;
-        if (!OpenMesh::IO::read_mesh(mesh, path.string(), options)) {
+        if (!OpenMesh::IO::IOManager().read(path.string(), importer, options)) {
             const std::string why = capture.first_error();
             throw InputError(path.string() + ": OpenMesh cannot read this PLY file" +
                              (why.empty() ? std::string() : " (" + why + ")"));
         }
     }
+    const std::size_t vertex_count = *header.vertex_count;
+    if (importer.vertices_added() != vertex_count) {
+        throw InputError(path.string() + ": read " + std::to_string(importer.vertices_added()) +
+                         " vertices, the header declares " + std::to_string(vertex_count));
+    }
+    if (importer.faces().size() != header.face_count.value_or(0)) {
+        throw InputError(path.string() + ": read " + std::to_string(importer.faces().size()) +
+                         " faces, the header declares " +
+                         std::to_string(header.face_count.value_or(0)));
+    }
     PolygonModel model;
     model.path = path;
-    if (mesh.n_vertices() != *header.vertex_count) {
-        throw InputError(path.string() + ": read " + std::to_string(mesh.n_vertices()) +
-                         " vertices, the header declares " + std::to_string(*header.vertex_count));
-    }
-    model.positions.reserve(mesh.n_vertices());
-    for (const auto vh : mesh.vertices()) {
-        const auto& p = mesh.point(vh);
+    model.positions.reserve(vertex_count);
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+        const auto& p = mesh.point(PolyMesh::VertexHandle(static_cast<int>(v)));
         const Point3 q(p[0], p[1], p[2]);
         if (!q.allFinite()) {
-            throw InputError(path.string() + ": vertex " + std::to_string(vh.idx()) +
+            throw InputError(path.string() + ": vertex " + std::to_string(v) +
                              " has a non-finite coordinate");
         }
         model.positions.push_back(q);
     }
     model.material_names.push_back("");
     model.material_line.push_back(0);
-    for (const auto fh : mesh.faces()) {
+    for (std::size_t f = 0; f < importer.faces().size(); ++f) {
+        const std::vector<int>& raw = importer.faces()[f];
+        if (raw.size() < 3) {
+            throw InputError(path.string() + ": face " + std::to_string(f) + " has " +
+                             std::to_string(raw.size()) + " vertices (at least 3 needed)");
+        }
         std::vector<std::uint32_t> face;
-        for (const auto vh : mesh.fv_range(fh)) face.push_back(static_cast<std::uint32_t>(vh.idx()));
+        for (const int index : raw) {
+            if (index < 0 || static_cast<std::size_t>(index) >= vertex_count) {
+                throw InputError(path.string() + ": face " + std::to_string(f) + ": face index " +
+                                 std::to_string(index) + " out of range (" +
+                                 std::to_string(vertex_count) + " vertices)");
+            }
+            face.push_back(static_cast<std::uint32_t>(index));
+        }
         model.faces.push_back(std::move(face));
         model.face_line.push_back(0);
         model.face_slot.push_back(0);
     }
-    const std::size_t declared = header.face_count.value_or(0);
-    if (model.faces.size() < declared) model.dropped_faces = declared - model.faces.size();
     return model;
 }
 

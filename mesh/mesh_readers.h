@@ -7,10 +7,9 @@
 
 namespace radbake::mesh {
 
-/// Reads a PLY file with OpenMesh into polygons. OpenMesh refuses faces it cannot add to a
-/// manifold polygon mesh (non-manifold edges, repeated corners); their number is compared with
-/// the header's face count and reported in PolygonModel::dropped_faces.
-/// Throws InputError "file.ply: ..." (PLY errors from OpenMesh carry no line number).
+/// Reads a PLY file (ascii or binary) with OpenMesh's reader into polygons, faces exactly as
+/// written (non-manifold faces included). Throws InputError "file.ply: ..." naming the face for
+/// an index out of range (binary PLY has no lines, so errors name the element instead).
 PolygonModel read_ply(const std::filesystem::path& path);
 
 /// Reads an ASCII OFF file (optional OFF/COFF/NOFF/CNOFF/STOFF header; one vertex or face per

@@ -25,9 +25,6 @@ struct PolygonModel {
     /// MTL files named by `mtllib`, resolved relative to the model's folder, in file order.
     std::vector<std::filesystem::path> material_libraries;
     std::vector<int> material_library_line;
-    /// Faces the reader itself dropped (PLY faces OpenMesh refused), for the warning line.
-    std::size_t dropped_faces = 0;
-    std::vector<std::string> warnings;
 };
 
 /// Reads a model by extension (.obj, .ply, .off, case-insensitive).

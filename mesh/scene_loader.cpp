@@ -277,17 +277,11 @@ public:
             }
             if (!kept) ++degenerate;
         }
-        const std::size_t dropped = degenerate + model.dropped_faces;
-        if (dropped > 0) {
+        if (degenerate > 0) {
             m_scene.warnings.push_back(model.path.string() + ": dropped " +
-                                       std::to_string(dropped) + " degenerate face" +
-                                       (dropped == 1 ? "" : "s") +
-                                       (model.dropped_faces > 0 ? " (" +
-                                            std::to_string(model.dropped_faces) +
-                                            " refused by OpenMesh as non-manifold or repeated)"
-                                                                : std::string()));
+                                       std::to_string(degenerate) + " degenerate face" +
+                                       (degenerate == 1 ? "" : "s"));
         }
-        for (const std::string& w : model.warnings) m_scene.warnings.push_back(w);
 
         // Keep only the vertices the triangles use, in file order.
         std::vector<std::uint32_t> remap(model.positions.size(), k_unused);
@@ -380,32 +374,59 @@ std::string read_text(const std::filesystem::path& path) {
     return std::move(buffer).str();
 }
 
+// "file:line:column" of the 0-based byte `offset` of `text`.
+std::string text_position(const std::string& file, const std::string& text, std::size_t offset) {
+    offset = std::min(offset, text.size());
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < offset; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    return file + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+// nlohmann's what() is "[json.exception.<kind>.<id>] <message>"; keep the message, on one line.
+std::string json_message(const std::string& what) {
+    std::string why = what;
+    if (why.rfind("[json.exception.", 0) == 0) {
+        if (const std::size_t close = why.find("] "); close != std::string::npos) {
+            why = why.substr(close + 2);
+        }
+    }
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    return why;
+}
+
 Json parse_json(const std::string& text, const std::string& file) {
     try {
         return Json::parse(text);
     } catch (const Json::parse_error& e) {
         // nlohmann reports the byte index (1-based) of the last character it read.
-        const std::size_t offset =
-            std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-        std::size_t line = 1, column = 1;
-        for (std::size_t i = 0; i < offset; ++i) {
-            if (text[i] == '\n') {
-                ++line;
-                column = 1;
-            } else {
-                ++column;
-            }
-        }
-        std::string why = e.what();
-        // what() is "[json.exception.parse_error.101] parse error at line L, column C: <why>".
-        if (const std::size_t at = why.find("column "); at != std::string::npos) {
-            if (const std::size_t colon = why.find(": ", at); colon != std::string::npos) {
+        const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;
+        std::string why = json_message(e.what());
+        // The message repeats nlohmann's own position: "parse error at line L, column C: ...".
+        if (why.rfind("parse error", 0) == 0) {
+            if (const std::size_t colon = why.find(": "); colon != std::string::npos) {
                 why = why.substr(colon + 2);
             }
         }
-        std::replace(why.begin(), why.end(), '\n', ' ');
-        throw InputError(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
-                         why);
+        throw InputError(text_position(file, text, offset) + ": " + why);
+    } catch (const Json::out_of_range& e) {
+        // A number too large for a double ("number overflow parsing '1e999'") carries no byte
+        // offset: locate the literal it quotes.
+        const std::string why = json_message(e.what());
+        const std::size_t open = why.find('\''), close = why.rfind('\'');
+        if (open != std::string::npos && close > open) {
+            const std::size_t at = text.find(why.substr(open + 1, close - open - 1));
+            if (at != std::string::npos) {
+                throw InputError(text_position(file, text, at) + ": " + why);
+            }
+        }
+        throw InputError(file + ": " + why);
     }
 }
 
