@@ -118,7 +118,10 @@ TEST(Patches, PatchCountFollowsTheTargetAndTheSize) {
         const double density = double(mesh.patches.size()) / mesh.total_area();
         for (std::size_t o = 0; o < scene.meshes.size(); ++o) {
             if (area[o] < 0.05 * mesh.total_area()) continue;  // the lamp: a handful of patches
-            EXPECT_NEAR(patches[o] / (area[o] * density), 1.0, 0.5) << scene.meshes[o].name;
+            // Within a factor 2: bisection levels are a factor 2 apart in count.
+            const double relative = patches[o] / (area[o] * density);
+            EXPECT_GT(relative, 0.5) << scene.meshes[o].name;
+            EXPECT_LT(relative, 2.0) << scene.meshes[o].name;
         }
     }
     PatchOptions defaults;
