@@ -401,9 +401,70 @@ std::string json_message(const std::string& what) {
     return why;
 }
 
+// JSON allows a key twice in one object and nlohmann keeps the last; a scene with a repeated key
+// is almost certainly a mistake, so the parser callback rejects it, naming its key path.
+class DuplicateKeyCheck {
+public:
+    explicit DuplicateKeyCheck(const std::string& file) : m_file(file) {}
+
+    bool operator()(int, nlohmann::json::parse_event_t event, const Json& parsed) {
+        using Event = nlohmann::json::parse_event_t;
+        switch (event) {
+            case Event::object_start:
+            case Event::array_start:
+                count_element();
+                m_frames.push_back(Frame{event == Event::array_start, 0, {}, {}});
+                break;
+            case Event::object_end:
+            case Event::array_end:
+                if (!m_frames.empty()) m_frames.pop_back();
+                break;
+            case Event::key: {
+                Frame& top = m_frames.back();
+                top.key = parsed.get<std::string>();
+                if (!top.keys.insert(top.key).second) {
+                    throw InputError(m_file + ": " + path() + ": duplicate key");
+                }
+                break;
+            }
+            case Event::value:
+                count_element();
+                break;
+        }
+        return true;
+    }
+
+private:
+    struct Frame {
+        bool is_array;
+        std::size_t count;
+        std::string key;
+        std::set<std::string> keys;
+    };
+
+    void count_element() {
+        if (!m_frames.empty() && m_frames.back().is_array) ++m_frames.back().count;
+    }
+
+    std::string path() const {
+        std::string out;
+        for (const Frame& f : m_frames) {
+            if (f.is_array) {
+                out += "[" + std::to_string(f.count == 0 ? 0 : f.count - 1) + "]";
+            } else {
+                out += (out.empty() ? "" : ".") + f.key;
+            }
+        }
+        return out;
+    }
+
+    std::string m_file;
+    std::vector<Frame> m_frames;
+};
+
 Json parse_json(const std::string& text, const std::string& file) {
     try {
-        return Json::parse(text);
+        return Json::parse(text, DuplicateKeyCheck(file));
     } catch (const Json::parse_error& e) {
         // nlohmann reports the byte index (1-based) of the last character it read.
         const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;

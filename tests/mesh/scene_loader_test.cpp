@@ -615,6 +615,10 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "height": 0})"),
               "bad.json: camera.height: must be a positive integer up to 1048576");
     EXPECT_EQ(scene_error(R"({"materials": {}})"), "bad.json: missing \"objects\"");
+    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj"}, {"group": [{"mesh": "tri.obj"},
+        {"mesh": "tri.obj", "transform": {"scale": 2, "scale": 3}}]})"),
+              "bad.json: objects[1].group[1].transform.scale: duplicate key");
+    EXPECT_EQ(scene_error(R"({"objects": [], "objects": []})"), "bad.json: objects: duplicate key");
     EXPECT_EQ(scene_error("[]"), "bad.json: expected an object, got array");
 }
 
