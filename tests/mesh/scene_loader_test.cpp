@@ -239,11 +239,15 @@ TEST(SceneLoader, DataScenesLoad) {
     EXPECT_EQ(mg.materials[mg.spheres[1].material].type, MaterialType::dielectric);
     EXPECT_FLOAT_EQ(mg.materials[mg.spheres[1].material].ior, 1.5f);
 
-    // The mirror quad stands in front of the back wall, facing the camera (-z).
+    // The mirror quad stands inside the box, turned 150 degrees about y from +z: it faces the
+    // camera (-z) and leans towards the red wall (+x), which it shows the camera.
     const Scene mirror = load_scene(k_data / "scenes/cornell-mirror.json");
     const TriangleMesh& quad = mirror.meshes.back();
     EXPECT_EQ(mirror.materials[quad.face_material[0]].type, MaterialType::mirror);
-    EXPECT_GT(normal_of(quad, 0).dot(Vec3(0, 0, -1)), 0.9999f);
+    for (std::size_t t = 0; t < 2; ++t) {
+        EXPECT_GT(normal_of(quad, t).dot(Vec3(0.5f, 0, -std::sqrt(0.75f))), 0.9999f);
+    }
+    EXPECT_NEAR(area_of(quad), 300.0 * 360.0, 1e-2);
     for (const Point3& p : quad.positions) {
         EXPECT_LT(p.z(), 559.2f);
         EXPECT_GT(p.x(), 0.0f);
