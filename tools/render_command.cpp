@@ -1,11 +1,161 @@
+// `radbake render`: parses options, loads the scene and runs the chosen integrator.
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mesh/errors.h"
+#include "mesh/scene_loader.h"
 #include "tools/commands.h"
+#include "tools/progress_bar.h"
+#include "whitted/image.h"
+#include "whitted/path_tracer.h"
 
 namespace radbake::tools {
+namespace {
 
-// Scaffolding until the render subcommand lands: registered so that --help lists it.
-void add_render_command(CLI::App& app, const CommonOptions&) {
-    auto* cmd = app.add_subcommand("render", "(not built yet)");
-    cmd->callback([] { throw std::runtime_error("radbake render is not built yet"); });
+enum class Integrator { path, whitted };
+
+struct RenderCommandOptions {
+    std::filesystem::path scene;
+    Integrator integrator = Integrator::path;
+    int spp = 16;
+    std::optional<int> width;
+    std::optional<int> height;
+    std::uint64_t seed = 0;
+    std::optional<int> max_depth;
+    float exposure_ev = 0.0f;
+    std::filesystem::path output;
+    std::filesystem::path png;
+    whitted::SamplerKind sampler = whitted::SamplerKind::sobol;
+};
+
+/// Fails before any work when an output could not be written, so a bad path costs no render.
+void check_output(const std::filesystem::path& path, const char* option, const char* extension) {
+    if (path.empty()) return;
+    if (path.extension() != extension) {
+        throw InputError(std::string(option) + ": " + path.string() + " must end in " +
+                         extension);
+    }
+    const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+    if (!std::filesystem::is_directory(folder)) {
+        throw InputError(std::string(option) + ": " + path.string() + ": folder " +
+                         folder.string() + " does not exist");
+    }
+}
+
+void write_outputs(const whitted::Image& image, const RenderCommandOptions& options) {
+    whitted::write_exr(image, options.output);
+    if (!options.png.empty()) {
+        whitted::write_png(whitted::to_srgb(image, options.exposure_ev), options.png);
+    }
+}
+
+std::string rate(double per_second) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2fM", per_second / 1e6);
+    return buf;
+}
+
+void run_path(const RenderCommandOptions& options, const CommonOptions& common) {
+    if (options.output.empty()) throw InputError("-o: the path tracer needs an output .exr");
+    mesh::LoadOptions load;
+    load.width = options.width;
+    load.height = options.height;
+    const mesh::Scene scene = mesh::load_scene(options.scene, load);
+
+    whitted::RenderOptions render;
+    render.samples_per_pixel = options.spp;
+    render.seed = options.seed;
+    render.max_depth = options.max_depth.value_or(whitted::k_unlimited_depth);
+    render.sampler = options.sampler;
+    if (options.width) render.width = *options.width;
+    if (options.height) render.height = *options.height;
+
+    const whitted::SceneGeometry geometry(scene);
+    whitted::PathTraceResult result;
+    {
+        ProgressBar bar(common.quiet, "samples");
+        result = whitted::path_trace_with_stats(geometry, render, bar.callback());
+    }
+    write_outputs(result.image, options);
+    if (!common.quiet) {
+        const whitted::PathTraceStats& s = result.stats;
+        const double rays = static_cast<double>(s.closest_rays + s.shadow_rays);
+        std::printf("rendered %dx%d at %d spp in %.2f s: %s samples/s, %s rays/s (%s closest, %s "
+                    "shadow) -> %s\n",
+                    result.image.width, result.image.height, options.spp, s.seconds,
+                    rate(static_cast<double>(s.samples) / s.seconds).c_str(),
+                    rate(rays / s.seconds).c_str(),
+                    rate(static_cast<double>(s.closest_rays) / s.seconds).c_str(),
+                    rate(static_cast<double>(s.shadow_rays) / s.seconds).c_str(),
+                    options.output.string().c_str());
+    }
+}
+
+void run_whitted(const RenderCommandOptions&, const CommonOptions&) {
+    throw InputError("--integrator whitted needs --bake DIR");
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, const CommonOptions& common) {
+    auto options = std::make_shared<RenderCommandOptions>();
+    auto* cmd = app.add_subcommand(
+        "render",
+        "Render a scene: --integrator path is the reference path tracer (next-event estimation\n"
+        "and MIS), writing linear radiance to a float32 EXR and optionally a tone-mapped PNG.");
+    cmd->add_option("scene", options->scene,
+                    "Scene file (.json) or a single model (.obj with its MTL, .ply, .off)")
+        ->required();
+    const std::map<std::string, Integrator> integrators{{"path", Integrator::path},
+                                                        {"whitted", Integrator::whitted}};
+    cmd->add_option("--integrator", options->integrator,
+                    "path: reference path tracer (default); whitted: ray tracer on a bake")
+        ->transform(CLI::CheckedTransformer(integrators, CLI::ignore_case));
+    cmd->add_option("--spp", options->spp, "Samples (paths) per pixel, at least 1 (default 16)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--width", options->width, "Image width in pixels (default: the scene's)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--height", options->height, "Image height in pixels (default: the scene's)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", options->seed,
+                    "Seed of every random number; same seed, same image (default 0)");
+    cmd->add_option("--max-depth", options->max_depth,
+                    "Most bounces per path: 0 shows emitters only, 1 adds direct light "
+                    "(default: unlimited, paths end by Russian roulette after 3 bounces)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--exposure", options->exposure_ev,
+                    "Exposure in stops for the PNG: radiance is scaled by 2^EV (default 0)");
+    cmd->add_option("-o,--output", options->output, "Output image, float32 RGB OpenEXR (.exr)");
+    cmd->add_option("--png", options->png, "Also write a tone-mapped sRGB PNG (.png)");
+    const std::map<std::string, whitted::SamplerKind> samplers{
+        {"sobol", whitted::SamplerKind::sobol}, {"independent", whitted::SamplerKind::independent}};
+    cmd->add_option("--sampler", options->sampler,
+                    "sobol: Owen-scrambled Sobol' pairs (default); independent: uniform random "
+                    "numbers (the baseline for measurements)")
+        ->transform(CLI::CheckedTransformer(samplers, CLI::ignore_case));
+    cmd->callback([options, &common] {
+        check_output(options->output, "-o", ".exr");
+        check_output(options->png, "--png", ".png");
+        std::optional<tbb::global_control> threads;
+        if (common.threads > 0) {
+            threads.emplace(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(common.threads));
+        }
+        switch (options->integrator) {
+            case Integrator::path:
+                run_path(*options, common);
+                break;
+            case Integrator::whitted:
+                run_whitted(*options, common);
+                break;
+        }
+    });
 }
 
 }  // namespace radbake::tools

@@ -1,0 +1,212 @@
+#include "whitted/path_tracer.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "mesh/errors.h"
+#include "tests/whitted/scene_fixtures.h"
+#include "whitted/image.h"
+
+namespace radbake::whitted {
+namespace {
+
+mesh::Material diffuse(Rgb rho, Rgb le = Rgb::Zero()) {
+    mesh::Material m;
+    m.reflectance = rho;
+    m.emission = le;
+    return m;
+}
+
+// A large diffuse floor (z = 0, front +z, reflectance rho) and a camera looking at the point
+// (0, 0, 0) from the side through a very narrow field of view, so the pixels see about one point.
+mesh::Scene floor_scene(float rho) {
+    mesh::Scene scene;
+    scene.materials = {diffuse(Rgb::Constant(rho))};
+    mesh::TriangleMesh floor;
+    test::add_quad(floor, Point3(-1000, -1000, 0), Point3(1000, -1000, 0), Point3(1000, 1000, 0),
+                   Point3(-1000, 1000, 0), 0);
+    scene.meshes.push_back(floor);
+    scene.camera.position = Point3(30, 0, 20);
+    scene.camera.look_at = Point3(0, 0, 0);
+    scene.camera.up = Vec3(0, 0, 1);
+    scene.camera.fov_y_degrees = 0.05f;
+    scene.camera.width = 4;
+    scene.camera.height = 4;
+    return scene;
+}
+
+Eigen::Array3d image_mean(const Image& image) {
+    Eigen::Array3d sum = Eigen::Array3d::Zero();
+    for (const Rgb& p : image.pixels) sum += p.cast<double>();
+    return sum / static_cast<double>(image.pixels.size());
+}
+
+TEST(PathTracer, FurnaceGivesEmissionOverOneMinusRho) {
+    // Closed enclosure, rho = 0.5 and L_e = 1 everywhere: L = L_e / (1 - rho) = 2 at every pixel
+    // (design.md, "Furnace").
+    // 64 pixels in two tiles; at 16384 spp a pixel's standard error is about 0.003.
+    const mesh::Scene scene = test::furnace(0.5f, 1.0f, 32, 2);
+    RenderOptions options;
+    options.samples_per_pixel = 16384;
+    const Image image = path_trace(scene, options);
+    for (const Rgb& p : image.pixels) {
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], 2.0f, 0.02f);
+    }
+    EXPECT_NEAR(image_mean(image)[0], 2.0, 0.005);
+}
+
+TEST(PathTracer, DirectLightFromASphereMatchesTheClosedForm) {
+    // A sphere light of radius r whose centre is at distance d above a floor point gives it
+    // irradiance E = pi L_e (r / d)^2, so the floor's radiance is rho L_e (r / d)^2.
+    mesh::Scene scene = floor_scene(0.6f);
+    scene.materials.push_back(diffuse(Rgb::Constant(0.0f), Rgb(10.0f, 5.0f, 2.0f)));
+    scene.spheres.push_back(mesh::Sphere{"lamp", Point3(0, 0, 8), 2.0f, 1});
+    RenderOptions options;
+    options.samples_per_pixel = 4096;
+    options.max_depth = 1;
+    const Eigen::Array3d mean = image_mean(path_trace(scene, options));
+    const double k = 0.6 * (2.0 / 8.0) * (2.0 / 8.0);
+    EXPECT_NEAR(mean[0] / (10.0 * k), 1.0, 0.01);
+    EXPECT_NEAR(mean[1] / (5.0 * k), 1.0, 0.01);
+    EXPECT_NEAR(mean[2] / (2.0 * k), 1.0, 0.01);
+}
+
+// Irradiance at the origin (normal +z) from a polygon of radiance L: E = (L / 2) sum over edges
+// of the angle they subtend times n . (unit normal of the edge's plane through the origin)
+// (Lambert 1760; Arvo 1995, "Applications of irradiance tensors").
+double polygon_irradiance(const std::vector<Eigen::Vector3d>& polygon, double radiance) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < polygon.size(); ++i) {
+        const Eigen::Vector3d a = polygon[i].normalized();
+        const Eigen::Vector3d b = polygon[(i + 1) % polygon.size()].normalized();
+        const double angle = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+        sum += angle * a.cross(b).normalized().z();
+    }
+    return 0.5 * radiance * std::fabs(sum);
+}
+
+TEST(PathTracer, DirectLightFromAQuadMatchesLambertsFormula) {
+    mesh::Scene scene = floor_scene(0.5f);
+    scene.materials.push_back(diffuse(Rgb::Constant(0.3f), Rgb::Constant(7.0f)));
+    // A tilted planar quad (z = 6 + 0.2 x + 0.1 y) above the origin, front side facing down.
+    const std::vector<Eigen::Vector3d> quad{
+        {-2, -1, 5.5}, {-1, 3, 6.1}, {3, 2, 6.8}, {2, -2, 6.2}};
+    mesh::TriangleMesh lamp;
+    test::add_quad(lamp, quad[0].cast<float>(), quad[1].cast<float>(), quad[2].cast<float>(),
+                   quad[3].cast<float>(), 1);
+    ASSERT_LT(((quad[1] - quad[0]).cross(quad[2] - quad[0])).z(), 0.0) << "faces down";
+    scene.meshes.push_back(lamp);
+    RenderOptions options;
+    options.samples_per_pixel = 4096;
+    options.max_depth = 1;
+    const Eigen::Array3d mean = image_mean(path_trace(scene, options));
+    const double expected = 0.5 / M_PI * polygon_irradiance(quad, 7.0);
+    EXPECT_NEAR(mean[0] / expected, 1.0, 0.01);
+}
+
+TEST(PathTracer, MaxDepthZeroShowsOnlyEmitters) {
+    const mesh::Scene scene = test::cornell_box(32, 32);
+    RenderOptions options;
+    options.samples_per_pixel = 4;
+    options.max_depth = 0;
+    const Image image = path_trace(scene, options);
+    int lit = 0;
+    for (const Rgb& p : image.pixels) {
+        if (p.maxCoeff() > 0.0f) ++lit;
+        EXPECT_LE(p[0], 18.387f * 1.0001f);
+    }
+    EXPECT_GT(lit, 0);
+    EXPECT_LT(lit, 32 * 4);  // the lamp is a small patch near the top
+}
+
+std::string file_bytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(PathTracer, OneAndTwoThreadsGiveIdenticalExrBytes) {
+    const mesh::Scene scene = test::cornell_box(40, 24);  // partial tiles on both axes
+    const SceneGeometry geometry(scene);
+    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "threads";
+    std::filesystem::create_directories(dir);
+    for (SamplerKind kind : {SamplerKind::sobol, SamplerKind::independent}) {
+        RenderOptions options;
+        options.samples_per_pixel = 40;  // does not divide into the 64 passes evenly
+        options.seed = 7;
+        options.sampler = kind;
+        Image one, two;
+        {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+            one = path_trace_with_stats(geometry, options).image;
+        }
+        {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+            two = path_trace_with_stats(geometry, options).image;
+        }
+        write_exr(one, dir / "one.exr");
+        write_exr(two, dir / "two.exr");
+        EXPECT_EQ(file_bytes(dir / "one.exr"), file_bytes(dir / "two.exr"));
+        EXPECT_FALSE(file_bytes(dir / "one.exr").empty());
+        // A different seed is a different image.
+        options.seed = 8;
+        const Image other = path_trace_with_stats(geometry, options).image;
+        EXPECT_NE(other.pixels[100][0], one.pixels[100][0]);
+    }
+}
+
+TEST(PathTracer, CountsRaysAndReportsProgress) {
+    const mesh::Scene scene = test::cornell_box(16, 16);
+    const SceneGeometry geometry(scene);
+    RenderOptions options;
+    options.samples_per_pixel = 8;
+    std::uint64_t last = 0, calls = 0, total_seen = 0;
+    bool ordered = true;
+    const PathTraceResult r = path_trace_with_stats(
+        geometry, options, [&](std::string_view phase, std::uint64_t done, std::uint64_t total) {
+            EXPECT_EQ(phase, "path tracing");
+            ordered = ordered && done >= last;
+            last = done;
+            total_seen = total;
+            ++calls;
+        });
+    EXPECT_TRUE(ordered);
+    EXPECT_EQ(last, 16u * 16u * 8u);
+    EXPECT_EQ(total_seen, last);
+    EXPECT_GE(calls, 2u);
+    EXPECT_EQ(r.stats.samples, last);
+    EXPECT_GE(r.stats.closest_rays, r.stats.samples);  // at least the camera rays
+    EXPECT_GT(r.stats.shadow_rays, 0u);
+}
+
+TEST(PathTracer, BadOptionsAreInputErrors) {
+    const mesh::Scene scene = test::cornell_box(8, 8);
+    RenderOptions options;
+    options.samples_per_pixel = 0;
+    EXPECT_THROW(path_trace(scene, options), InputError);
+    options.samples_per_pixel = 1;
+    options.max_depth = -2;
+    EXPECT_THROW(path_trace(scene, options), InputError);
+    options.max_depth = k_unlimited_depth;
+    options.width = -3;
+    EXPECT_THROW(path_trace(scene, options), InputError);
+}
+
+TEST(PathTracer, SizeOverrideKeepsTheCamera) {
+    const mesh::Scene scene = test::cornell_box(8, 8);
+    RenderOptions options;
+    options.samples_per_pixel = 1;
+    options.width = 20;
+    options.height = 10;
+    const Image image = path_trace(scene, options);
+    EXPECT_EQ(image.width, 20);
+    EXPECT_EQ(image.height, 10);
+}
+
+}  // namespace
+}  // namespace radbake::whitted

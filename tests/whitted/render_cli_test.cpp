@@ -1,0 +1,176 @@
+// `radbake render` end to end: runs the real binary (RADBAKE_BINARY) on scenes written here.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "whitted/image.h"
+
+namespace radbake {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+    int exit_code = -1;
+    std::string output;  ///< stdout and stderr together
+};
+
+Outcome run(const std::string& arguments) {
+    const std::string command = std::string(RADBAKE_BINARY) + " " + arguments + " 2>&1";
+    Outcome r;
+    std::FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buffer;
+    std::size_t n;
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+    const int status = pclose(pipe);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+fs::path dir() {
+    const fs::path d = fs::path(RADBAKE_TEST_TMP) / "cli";
+    fs::create_directories(d);
+    return d;
+}
+
+fs::path write_file(const std::string& name, const std::string& text) {
+    const fs::path p = dir() / name;
+    std::ofstream(p) << text;
+    return p;
+}
+
+std::string file_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A floor, a lamp facing down and a mirror sphere.
+const char* k_box_obj =
+    "mtllib box.mtl\n"
+    "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"
+    "v -0.3 1 -0.3\nv 0.3 1 -0.3\nv 0.3 1 0.3\nv -0.3 1 0.3\n"
+    "usemtl floor\nf 1 4 3 2\n"
+    "usemtl lamp\nf 5 6 7 8\n";
+const char* k_box_mtl =
+    "newmtl floor\nKd 0.6 0.6 0.6\n"
+    "newmtl lamp\nKd 0.5 0.5 0.5\nKe 10 10 10\n";
+
+std::string scene_json(const std::string& sphere_radius = "0.2",
+                       const std::string& sphere_material = "chrome") {
+    return "{\n"
+           "  \"camera\": {\"position\": [0, 0.5, 3], \"look_at\": [0, 0.4, 0], \"up\": [0, 1, 0],\n"
+           "             \"fov_y\": 45, \"width\": 24, \"height\": 16},\n"
+           "  \"materials\": {\"chrome\": {\"type\": \"mirror\", \"reflectance\": [0.9, 0.9, 0.9]}},\n"
+           "  \"objects\": [\n"
+           "    {\"mesh\": \"box.obj\"},\n"
+           "    {\"sphere\": {\"center\": [0, 0.2, 0], \"radius\": " + sphere_radius + "},\n"
+           "     \"material\": \"" + sphere_material + "\"}\n"
+           "  ]\n"
+           "}\n";
+}
+
+fs::path good_scene() {
+    write_file("box.obj", k_box_obj);
+    write_file("box.mtl", k_box_mtl);
+    return write_file("scene.json", scene_json());
+}
+
+TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
+    const fs::path scene = good_scene();
+    const fs::path exr = dir() / "good.exr", png = dir() / "good.png";
+    fs::remove(exr);
+    fs::remove(png);
+    const Outcome r = run("render " + scene.string() + " --integrator path --spp 8 -o " +
+                      exr.string() + " --png " + png.string() + " --exposure 1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("samples/s"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("rays/s"), std::string::npos) << r.output;
+    const whitted::Image image = whitted::read_exr(exr);
+    EXPECT_EQ(image.width, 24);
+    EXPECT_EQ(image.height, 16);
+    EXPECT_TRUE(fs::exists(png));
+    const Outcome quiet = run("--quiet render " + scene.string() + " --spp 2 --width 8 --height 4 -o " +
+                          exr.string());
+    ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
+    EXPECT_EQ(quiet.output, "");
+    EXPECT_EQ(whitted::read_exr(exr).width, 8);
+}
+
+TEST(RenderCli, OneAndTwoThreadsWriteTheSameBytes) {
+    const fs::path scene = good_scene();
+    const fs::path a = dir() / "t1.exr", b = dir() / "t2.exr";
+    ASSERT_EQ(run("--quiet --threads 1 render " + scene.string() + " --spp 16 --seed 3 -o " +
+                  a.string()).exit_code, 0);
+    ASSERT_EQ(run("--quiet --threads 2 render " + scene.string() + " --spp 16 --seed 3 -o " +
+                  b.string()).exit_code, 0);
+    EXPECT_EQ(file_bytes(a), file_bytes(b));
+}
+
+// Runs a render that must fail with exit code 2, a message containing `needle`, and no output.
+void expect_input_error(const std::string& arguments, const std::string& needle) {
+    const fs::path out = dir() / "must_not_exist.exr";
+    fs::remove(out);
+    const Outcome r = run("render " + arguments + " -o " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << arguments << "\n" << r.output;
+    EXPECT_NE(r.output.find(needle), std::string::npos) << arguments << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out)) << arguments;
+    // No temporary left behind either.
+    for (const auto& entry : fs::directory_iterator(dir())) {
+        EXPECT_EQ(entry.path().filename().string().find(".must_not_exist"), std::string::npos);
+    }
+}
+
+TEST(RenderCli, MissingSceneFile) {
+    expect_input_error((dir() / "nothing_here.json").string(), "nothing_here.json");
+}
+
+TEST(RenderCli, MalformedObjLineNamesFileAndLine) {
+    const fs::path obj = write_file("bad_line.obj", "v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n");
+    expect_input_error(obj.string(), "bad_line.obj:3");
+}
+
+TEST(RenderCli, NanVertex) {
+    const fs::path obj = write_file("nan_vertex.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    expect_input_error(obj.string(), "nan_vertex.obj");
+}
+
+TEST(RenderCli, UnknownMaterial) {
+    good_scene();
+    const fs::path scene = write_file("unknown_material.json", scene_json("0.2", "chrom"));
+    expect_input_error(scene.string(), "unknown_material.json");
+}
+
+TEST(RenderCli, NegativeRadius) {
+    good_scene();
+    const fs::path scene = write_file("negative_radius.json", scene_json("-0.2"));
+    expect_input_error(scene.string(), "negative_radius.json");
+}
+
+TEST(RenderCli, BadOptions) {
+    const std::string scene = good_scene().string();
+    expect_input_error(scene + " --spp 0", "--spp");
+    expect_input_error(scene + " --spp many", "--spp");
+    expect_input_error(scene + " --max-depth -1", "--max-depth");
+    expect_input_error(scene + " --width 0", "--width");
+    expect_input_error(scene + " --integrator photon", "--integrator");
+    expect_input_error(scene + " --png " + (dir() / "x.jpg").string(), "--png");
+    expect_input_error(scene + " --integrator whitted", "--bake");
+    // Wrong output extension and a missing output folder.
+    const fs::path png_out = dir() / "out.png";
+    Outcome r = run("render " + scene + " -o " + png_out.string());
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_FALSE(fs::exists(png_out));
+    r = run("render " + scene + " -o " + (dir() / "no_dir" / "x.exr").string());
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("no_dir"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace radbake

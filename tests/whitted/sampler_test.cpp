@@ -1,0 +1,97 @@
+#include "whitted/sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <vector>
+
+namespace radbake::whitted {
+namespace {
+
+// Every elementary interval of area 2^-k (2^a by 2^(k-a) cells, for every a) holds exactly one
+// of 2^k points: the (0, k, 2)-net property of the Sobol' (0,2)-sequence, which Owen
+// scrambling and index shuffling keep.
+bool is_zero_net(const std::vector<Vec2>& points, int k) {
+    for (int a = 0; a <= k; ++a) {
+        const int nx = 1 << a, ny = 1 << (k - a);
+        std::vector<int> count(static_cast<std::size_t>(nx * ny), 0);
+        for (const Vec2& p : points) {
+            const int x = static_cast<int>(p.x() * nx), y = static_cast<int>(p.y() * ny);
+            if (++count[static_cast<std::size_t>(y * nx + x)] > 1) return false;
+        }
+    }
+    return true;
+}
+
+TEST(Sobol, FirstDimensionsAreKnownValues) {
+    // Van der Corput and Sobol' dimension 2: 0, 1/2, 1/4, 3/4 and 0, 1/2, 3/4, 1/4.
+    const double x[] = {0, 0.5, 0.25, 0.75}, y[] = {0, 0.5, 0.75, 0.25};
+    for (std::uint32_t i = 0; i < 4; ++i) {
+        EXPECT_EQ(sobol_dimension0(i) * 0x1p-32, x[i]);
+        EXPECT_EQ(sobol_dimension1(i) * 0x1p-32, y[i]);
+    }
+}
+
+TEST(Sobol, ScrambledPrefixesAreZeroNets) {
+    for (std::uint64_t seed : {0ull, 1ull, 12345ull}) {
+        for (int k : {2, 5, 8, 10}) {
+            std::vector<Vec2> points;
+            for (std::uint32_t i = 0; i < (1u << k); ++i) points.push_back(scrambled_sobol_2d(i, seed));
+            EXPECT_TRUE(is_zero_net(points, k)) << "seed " << seed << " k " << k;
+        }
+    }
+}
+
+TEST(Sobol, OwenScrambleIsABijectionThatKeepsPrefixes) {
+    // Values that share their top b bits still share them after scrambling (nested permutation).
+    std::set<std::uint32_t> seen;
+    for (std::uint32_t i = 0; i < 4096; ++i) {
+        const std::uint32_t x = i << 20;
+        seen.insert(owen_scramble(x, 77u) >> 20);
+        EXPECT_EQ(owen_scramble(x, 77u) >> 20, owen_scramble(x | 0xfffffu, 77u) >> 20);
+    }
+    EXPECT_EQ(seen.size(), 4096u);
+}
+
+TEST(PixelSampler, SameKeySameNumbersAndPairsAreDecorrelated) {
+    for (SamplerKind kind : {SamplerKind::sobol, SamplerKind::independent}) {
+        PixelSampler a(kind, 9, 1234, 17), b(kind, 9, 1234, 17), c(kind, 9, 1235, 17);
+        for (int d = 0; d < 40; ++d) {  // past k_sobol_pairs: the Rng fallback too
+            const Vec2 va = a.next_2d(), vb = b.next_2d(), vc = c.next_2d();
+            EXPECT_EQ(va, vb);
+            EXPECT_NE(va, vc);
+            EXPECT_GE(va.minCoeff(), 0.0f);
+            EXPECT_LT(va.maxCoeff(), 1.0f);
+        }
+    }
+    // Two dimension pairs of one pixel: their correlation over 4096 samples is small.
+    double sum_xy = 0, sum_x = 0, sum_y = 0;
+    constexpr int n = 4096;
+    for (int s = 0; s < n; ++s) {
+        PixelSampler p(SamplerKind::sobol, 3, 99, static_cast<std::uint32_t>(s));
+        const float x = p.next_2d().x();
+        const float y = p.next_2d().x();
+        sum_x += x;
+        sum_y += y;
+        sum_xy += x * y;
+    }
+    const double cov = sum_xy / n - (sum_x / n) * (sum_y / n);
+    EXPECT_NEAR(cov / (1.0 / 12.0), 0.0, 0.08);
+}
+
+TEST(PixelSampler, EachPairOfAPixelIsStratified) {
+    // The 256 samples of one pixel form a (0, 8, 2)-net in every Sobol' dimension pair.
+    for (int pair = 0; pair < 6; ++pair) {
+        std::vector<Vec2> points;
+        for (std::uint32_t s = 0; s < 256; ++s) {
+            PixelSampler p(SamplerKind::sobol, 5, 4321, s);
+            Vec2 v;
+            for (int d = 0; d <= pair; ++d) v = p.next_2d();
+            points.push_back(v);
+        }
+        EXPECT_TRUE(is_zero_net(points, 8)) << "pair " << pair;
+    }
+}
+
+}  // namespace
+}  // namespace radbake::whitted

@@ -1,0 +1,42 @@
+// Path tracing throughput on the Cornell box at 256x256: samples/s and rays/s (closest-hit and
+// shadow queries together), for the Sobol' and the independent sampler.
+#include <benchmark/benchmark.h>
+
+#include "tests/whitted/scene_fixtures.h"
+#include "whitted/path_tracer.h"
+
+namespace {
+
+using namespace radbake;
+
+void run(benchmark::State& state, whitted::SamplerKind kind) {
+    const mesh::Scene scene = test::cornell_box(256, 256);
+    const whitted::SceneGeometry geometry(scene);
+    whitted::RenderOptions options;
+    options.samples_per_pixel = static_cast<int>(state.range(0));
+    options.sampler = kind;
+    std::uint64_t samples = 0, rays = 0;
+    for (auto _ : state) {
+        const whitted::PathTraceResult r = whitted::path_trace_with_stats(geometry, options);
+        benchmark::DoNotOptimize(r.image.pixels.data());
+        samples += r.stats.samples;
+        rays += r.stats.closest_rays + r.stats.shadow_rays;
+    }
+    state.counters["samples/s"] = benchmark::Counter(static_cast<double>(samples),
+                                                     benchmark::Counter::kIsRate);
+    state.counters["rays/s"] =
+        benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+    state.counters["rays/sample"] = static_cast<double>(rays) / static_cast<double>(samples);
+}
+
+void BM_PathTraceSobol(benchmark::State& state) { run(state, whitted::SamplerKind::sobol); }
+void BM_PathTraceIndependent(benchmark::State& state) {
+    run(state, whitted::SamplerKind::independent);
+}
+
+BENCHMARK(BM_PathTraceSobol)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PathTraceIndependent)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
