@@ -40,7 +40,7 @@ void add_rgb_array(vtkDataSetAttributes* data, const char* name, std::size_t n, 
     data->AddArray(array);
 }
 
-nlohmann::json rgb_json(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+nlohmann::ordered_json rgb_json(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
 
 std::string hex(std::uint64_t v) {
     char buf[24];
@@ -168,7 +168,7 @@ void write_ply(const Bake& bake, const std::filesystem::path& file) {
 }
 
 void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
-    using nlohmann::json;
+    using json = nlohmann::ordered_json;
     const BakeStats& s = bake.stats;
     const BakeOptions& o = s.options;
     const FormFactorStats& ff = s.form_factors;
