@@ -44,6 +44,8 @@ LineReader::LineReader(const std::filesystem::path& path) : m_path(path) {
     buffer << in.rdbuf();
     if (in.bad()) throw InputError(path.string() + ": cannot read: " + std::strerror(errno));
     m_text = std::move(buffer).str();
+    // Some editors start UTF-8 files with a byte-order mark; it is not part of the first line.
+    if (m_text.rfind("\xEF\xBB\xBF", 0) == 0) m_offset = 3;
 }
 
 bool LineReader::next() {

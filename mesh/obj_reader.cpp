@@ -137,11 +137,21 @@ PolygonModel read_obj(const std::filesystem::path& path) {
             slot = slot_for(std::string(t[1]), in.line_number());
             slot_known = true;
         } else if (word == "mtllib") {
-            // File names may contain spaces; OBJ exporters write one library per line in practice.
+            // The OBJ format allows several libraries on one line, but exporters also write file
+            // names with spaces: the whole rest of the line is one name if such a file exists.
             const std::string_view name = in.rest();
             if (name.empty()) in.fail("mtllib needs a file name");
-            model.material_libraries.push_back(path.parent_path() / std::string(name));
-            model.material_library_line.push_back(in.line_number());
+            std::error_code ec;
+            const std::filesystem::path whole = path.parent_path() / std::string(name);
+            if (args == 1 || std::filesystem::exists(whole, ec)) {
+                model.material_libraries.push_back(whole);
+                model.material_library_line.push_back(in.line_number());
+            } else {
+                for (std::size_t a = 1; a <= args; ++a) {
+                    model.material_libraries.push_back(path.parent_path() / std::string(t[a]));
+                    model.material_library_line.push_back(in.line_number());
+                }
+            }
         } else if (is_ignored_obj(word)) {
             continue;
         } else if (is_free_form(word)) {

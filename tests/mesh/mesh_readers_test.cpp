@@ -177,6 +177,24 @@ TEST(MeshReaders, PlyErrorsNameFileAndFace) {
     EXPECT_EQ(without_dir(missing), "missing.ply: cannot open: no such file");
 }
 
+TEST(MeshReaders, BinaryPlyErrorsNameTheFace) {
+    std::string bytes =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 2\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    auto put = [&](const auto& value) {
+        char raw[sizeof value];
+        std::memcpy(raw, &value, sizeof value);
+        bytes.append(raw, sizeof value);
+    };
+    for (const float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(c);
+    put(std::uint8_t{3});
+    for (const std::int32_t i : {0, 1, 2}) put(i);
+    put(std::uint8_t{3});
+    for (const std::int32_t i : {2, 1, 3}) put(i);
+    EXPECT_EQ(ply_error(bytes), "bad.ply: face 1: face index 3 out of range (3 vertices)");
+}
+
 TEST(MeshReaders, PlyKeepsNonManifoldFacesAsWritten) {
     // Three triangles on one edge: OpenMesh's own importer would split the third off onto copied
     // vertices; radbake keeps the faces as written.

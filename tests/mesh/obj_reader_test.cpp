@@ -87,6 +87,7 @@ TEST(ObjReader, ReadsAllCornerFormsAndNegativeIndices) {
 }
 
 TEST(ObjReader, UsemtlAppliesPerFaceAndMtllibIsRelativeToTheModel) {
+    write_file("my materials.mtl", "newmtl red\nKd 0.5 0 0\n");  // a name with a space
     const auto path = write_file("slots.obj",
                                  "mtllib my materials.mtl\n"
                                  "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
@@ -104,6 +105,14 @@ TEST(ObjReader, UsemtlAppliesPerFaceAndMtllibIsRelativeToTheModel) {
     EXPECT_EQ(m.material_names[m.face_slot[2]], "blue");
     EXPECT_EQ(m.face_slot[3], m.face_slot[1]);
     EXPECT_EQ(m.material_line[m.face_slot[1]], 6);
+}
+
+TEST(ObjReader, SeveralMtllibsOnOneLineAndByteOrderMark) {
+    const auto path = write_file("libs.obj", "\xEF\xBB\xBFmtllib a.mtl b.mtl\nv 0 0 0\n");
+    const PolygonModel m = read_obj(path);
+    ASSERT_EQ(m.material_libraries.size(), 2u);
+    EXPECT_EQ(m.material_libraries[1], tmp_dir() / "b.mtl");
+    EXPECT_EQ(m.positions.size(), 1u);
 }
 
 TEST(ObjReader, MalformedLinesNameFileAndLine) {

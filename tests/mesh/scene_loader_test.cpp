@@ -661,6 +661,27 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "option height: must be a positive number of pixels");
 }
 
+TEST(SceneLoader, PathsAreRelativeToTheSceneFileAndAbsolutePathsWork) {
+    // Load the Cornell box by a relative path from another working directory.
+    const std::filesystem::path before = std::filesystem::current_path();
+    std::filesystem::current_path(k_data / "test");
+    const Scene s = load_scene("../cornell-box/scene.json");
+    std::filesystem::current_path(before);
+    EXPECT_EQ(s.triangle_count(), 32u);
+    // A scene in the scratch folder naming fixtures by absolute path, in all three formats.
+    const std::string cube = (k_data / "test/cube").string();
+    const Scene abs = load_scene(write_file("absolute.json", R"({"materials": {"lamp":
+        {"type": "diffuse", "reflectance": 0.5, "emission": 1}}, "objects": [
+        {"mesh": ")" + cube + R"(.off", "material": "lamp", "transform": {"scale": 2}},
+        {"mesh": ")" + cube + R"(-ascii.ply", "material": "lamp", "transform": {"scale": [1, 2, 3]}},
+        {"mesh": ")" + cube + R"(-binary.ply", "material": "lamp"}]})"));
+    ASSERT_EQ(abs.meshes.size(), 3u);
+    EXPECT_NEAR(area_of(abs.meshes[0]), 24.0, 1e-4);
+    EXPECT_NEAR(area_of(abs.meshes[1]), 2 * (2.0 + 3.0 + 6.0), 1e-4);
+    EXPECT_NEAR(area_of(abs.meshes[2]), 6.0, 1e-6);
+    EXPECT_TRUE(abs.warnings.empty());
+}
+
 TEST(SceneLoader, SceneFileWithoutCameraGetsAFramingCamera) {
     write_models();
     const auto path = write_file("nocamera.json", R"({"objects": [{"mesh": "square.obj",
