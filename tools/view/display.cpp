@@ -2,8 +2,10 @@
 
 #include <dlfcn.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <string>
+#include <thread>
 
 #include "mesh/errors.h"
 
@@ -16,40 +18,69 @@ namespace {
 using OpenDisplayFn = void* (*)(const char*);
 using CloseDisplayFn = int (*)(void*);
 
-bool x_display_opens(const char* name) {
-    void* x11 = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
-    if (x11 == nullptr) return false;
-    auto open_display = reinterpret_cast<OpenDisplayFn>(dlsym(x11, "XOpenDisplay"));
-    auto close_display = reinterpret_cast<CloseDisplayFn>(dlsym(x11, "XCloseDisplay"));
-    bool opened = false;
-    if (open_display != nullptr && close_display != nullptr) {
-        if (void* display = open_display(name)) {
-            opened = true;
-            close_display(display);
-        }
+const char* display_name() {
+    const char* name = std::getenv("DISPLAY");
+    return (name == nullptr || *name == '\0') ? nullptr : name;
+}
+
+// XOpenDisplay on a busy machine sometimes fails at connect() with EAGAIN or ECONNRESET (seen
+// on Xvfb here in about 3% of attempts); a real absence of a server fails every time. So try a
+// few times, 50 ms apart, before calling the display missing.
+void* open_with_retries(void* library, const char* name) {
+    auto open_display = reinterpret_cast<OpenDisplayFn>(dlsym(library, "XOpenDisplay"));
+    if (open_display == nullptr) return nullptr;
+    constexpr int k_attempts = 20;
+    for (int attempt = 0; attempt < k_attempts; ++attempt) {
+        if (void* display = open_display(name)) return display;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    dlclose(x11);
-    return opened;
+    return nullptr;
+}
+
+void close_display(void* library, void* display) {
+    if (auto close = reinterpret_cast<CloseDisplayFn>(dlsym(library, "XCloseDisplay"))) {
+        close(display);
+    }
 }
 
 }  // namespace
 
-bool display_available() {
-    const char* name = std::getenv("DISPLAY");
-    if (name == nullptr || *name == '\0') return false;
-    return x_display_opens(name);
-}
-
-void require_display(std::string_view command) {
-    if (display_available()) return;
-    const char* name = std::getenv("DISPLAY");
-    const std::string why = (name == nullptr || *name == '\0')
+XDisplay::XDisplay(std::string_view command) {
+    const char* name = display_name();
+    if (name != nullptr) {
+        m_library = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
+        if (m_library != nullptr) m_display = open_with_retries(m_library, name);
+    }
+    if (m_display != nullptr) return;
+    if (m_library != nullptr) dlclose(m_library);
+    const std::string why = name == nullptr
                                 ? "DISPLAY is not set"
                                 : "cannot open X display \"" + std::string(name) + "\"";
-    throw InputError("radbake " + std::string(command) + ": no X display (" + why +
-                     "); VTK renders through X11 even offscreen, so run headless with `xvfb-run "
-                     "-a radbake " +
-                     std::string(command) + " ...`");
+    const std::string example = command.empty() ? "radbake ..." : "radbake " + std::string(command) + " ...";
+    throw InputError("no X display (" + why +
+                     "): VTK renders through X11 even offscreen; run headless with `xvfb-run -a " +
+                     example + "`");
+}
+
+XDisplay::~XDisplay() {
+    if (m_display != nullptr) close_display(m_library, m_display);
+    if (m_library != nullptr) dlclose(m_library);
+}
+
+XDisplay::XDisplay(XDisplay&& other) noexcept
+    : m_display(other.m_display), m_library(other.m_library) {
+    other.m_display = nullptr;
+    other.m_library = nullptr;
+}
+
+bool display_available() {
+    if (display_name() == nullptr) return false;
+    try {
+        XDisplay probe("");
+        return true;
+    } catch (const InputError&) {
+        return false;
+    }
 }
 
 }  // namespace radbake::tools

@@ -86,12 +86,13 @@ void write_plot(const std::vector<PlotSeries>& series, const PlotOptions& option
         throw InputError(png.string() + ": plot size " + std::to_string(options.width) + "x" +
                          std::to_string(options.height) + " is outside 16..16384 pixels");
     }
-    require_display("plots");
+    const XDisplay display("");  // declared before the view: closed after it
     silence_vtk_output();
 
     vtkNew<vtkContextView> view;
     view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
     vtkRenderWindow* window = view->GetRenderWindow();
+    window->SetDisplayId(display.handle());
     window->SetOffScreenRendering(1);
     window->SetMultiSamples(0);
     window->SetSize(options.width, options.height);

@@ -16,6 +16,7 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkProperty2D.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
@@ -174,39 +175,78 @@ ArrayChoice find_array(vtkPolyData& data, const std::string& spec, const std::st
     return choice;
 }
 
-// Everything the window shows, kept so that the interactive keys can switch it.
+double scalar_of(vtkDataArray& array, vtkIdType i) {
+    double v[3] = {0.0, 0.0, 0.0};
+    array.GetTuple(i, v);
+    if (array.GetNumberOfComponents() == 3) {
+        return luminance(Rgb(static_cast<float>(v[0]), static_cast<float>(v[1]),
+                             static_cast<float>(v[2])));
+    }
+    return v[0];
+}
+
+// What one side of the patches shows: `array` (cell or point data) times `scale`.
+struct SideSource {
+    vtkDataArray* array = nullptr;  // nullptr: zero (nothing leaves that side)
+    bool on_points = false;
+    double scale = 1.0;
+};
+
+// Each side of a patch is drawn by its own actor (the other side culled), because the bake keeps
+// one radiosity per side: front faces (counter-clockwise on screen, as docs/design.md defines
+// them) show the front arrays, back faces the back side's.
 class ViewScene {
 public:
     ViewScene(const ViewOptions& options, vtkSmartPointer<vtkPolyData> data)
         : m_options(options), m_data(std::move(data)) {
-        m_mapper->SetInputData(m_data);
-        m_actor->SetMapper(m_mapper);
-        // Unlit: a pixel shows the patch's own tone-mapped radiance, as the renders do.
-        m_actor->GetProperty()->LightingOff();
-        m_actor->GetProperty()->SetEdgeColor(0.12, 0.12, 0.12);
-        m_actor->GetProperty()->SetLineWidth(1.0f);
-        m_renderer->AddActor(m_actor);
-        m_renderer->SetBackground(0.0, 0.0, 0.0);
-        m_bar->SetNumberOfLabels(5);
+        for (int side = 0; side < 2; ++side) {
+            // Each side gets its own shallow copy so that it can carry its own colour array.
+            m_side_data[side] = vtkSmartPointer<vtkPolyData>::New();
+            m_side_data[side]->ShallowCopy(m_data);
+            m_mappers[side]->SetInputData(m_side_data[side]);
+            m_actors[side]->SetMapper(m_mappers[side]);
+            vtkProperty* property = m_actors[side]->GetProperty();
+            // Unlit: a pixel shows the patch's own tone-mapped radiance, as the renders do.
+            property->LightingOff();
+            property->SetEdgeColor(0.12, 0.12, 0.12);
+            property->SetLineWidth(1.0f);
+            if (side == 0) {
+                property->BackfaceCullingOn();
+            } else {
+                property->FrontfaceCullingOn();
+            }
+            m_renderer->AddActor(m_actors[side]);
+        }
+        // Dark grey, not black: the unlit back of a wall is black and should stand out.
+        m_renderer->SetBackground(0.16, 0.17, 0.19);
+        m_bar->SetOrientationToHorizontal();
         m_bar->SetLabelFormat("%.3g");
-        m_bar->SetPosition(0.86, 0.08);
-        m_bar->SetWidth(0.12);
-        m_bar->SetHeight(0.84);
-        m_bar->SetMaximumWidthInPixels(90);
-        m_bar->UnconstrainedFontSizeOn();
-        m_bar->GetTitleTextProperty()->SetFontSize(14);
-        m_bar->GetLabelTextProperty()->SetFontSize(12);
-        m_bar->GetTitleTextProperty()->SetColor(1.0, 1.0, 1.0);
-        m_bar->GetLabelTextProperty()->SetColor(1.0, 1.0, 1.0);
-        m_bar->GetTitleTextProperty()->ItalicOff();
-        m_bar->GetLabelTextProperty()->ItalicOff();
-        m_bar->GetTitleTextProperty()->ShadowOff();
-        m_bar->GetLabelTextProperty()->ShadowOff();
+        m_bar->SetMaximumNumberOfColors(256);  // every entry of the table, ends included
+        m_bar->SetBarRatio(0.3);
+        m_bar->SetTitleRatio(0.45);
+        m_bar->DrawBackgroundOn();
+        m_bar->GetBackgroundProperty()->SetColor(0.0, 0.0, 0.0);
+        m_bar->GetBackgroundProperty()->SetOpacity(0.55);
+        for (vtkTextProperty* text : {m_bar->GetTitleTextProperty(), m_bar->GetLabelTextProperty()}) {
+            text->SetColor(1.0, 1.0, 1.0);
+            text->ItalicOff();
+            text->ShadowOff();
+            text->BoldOff();
+        }
         m_renderer->AddViewProp(m_bar);
         set_edges(options.edges);
     }
 
     vtkRenderer* renderer() { return m_renderer; }
+
+    /// Lays the scalar bar along the bottom: its text scales with the box, so the box keeps a
+    /// legible height in pixels and the label count follows the width (about 85 px a label).
+    void fit_bar(int width, int height) {
+        const double bar_pixels = std::clamp(0.16 * height, 44.0, 72.0);
+        m_bar->SetPosition(0.05, 0.01);
+        m_bar->SetPosition2(0.90, std::min(0.5, bar_pixels / height));
+        m_bar->SetNumberOfLabels(std::clamp(width / 85, 3, 6));
+    }
 
     void show(ViewColouring colouring) {
         if (colouring == ViewColouring::true_colour) {
@@ -223,102 +263,134 @@ public:
     }
     void set_edges(bool on) {
         m_edges = on;
-        m_actor->GetProperty()->SetEdgeVisibility(on);
+        for (auto& actor : m_actors) actor->GetProperty()->SetEdgeVisibility(on);
     }
     void toggle_edges() { set_edges(!m_edges); }
     void toggle_log() {
         m_options.log_scale = !m_options.log_scale;
-        m_false_scalars = nullptr;
+        m_false_ready = false;
         if (m_colouring == ViewColouring::false_colour) show_false_colour();
     }
 
 private:
+    vtkDataArray* cell_array(const char* name) { return m_data->GetCellData()->GetArray(name); }
+
     void show_true_colour() {
-        if (m_true_colours == nullptr) m_true_colours = make_true_colours();
-        m_data->GetCellData()->AddArray(m_true_colours);
-        m_mapper->SetScalarModeToUseCellFieldData();
-        m_mapper->SelectColorArray(m_true_colours->GetName());
-        m_mapper->SetColorModeToDirectScalars();
-        m_mapper->InterpolateScalarsBeforeMappingOff();
-        m_mapper->ScalarVisibilityOn();
+        if (!m_true_ready) make_true_colours();
+        for (int side = 0; side < 2; ++side) {
+            vtkPolyDataMapper* mapper = m_mappers[side];
+            m_side_data[side]->GetCellData()->AddArray(m_true_colours[side]);
+            mapper->SetScalarModeToUseCellFieldData();
+            mapper->SelectColorArray(m_true_colours[side]->GetName());
+            mapper->SetColorModeToDirectScalars();
+            mapper->InterpolateScalarsBeforeMappingOff();
+            mapper->ScalarVisibilityOn();
+        }
         m_bar->SetVisibility(false);
     }
 
     void show_false_colour() {
-        if (m_false_scalars == nullptr) make_false_colour();
-        auto* attributes = m_choice.on_points
-                               ? static_cast<vtkDataSetAttributes*>(m_data->GetPointData())
-                               : static_cast<vtkDataSetAttributes*>(m_data->GetCellData());
-        attributes->AddArray(m_false_scalars);
-        if (m_choice.on_points) {
-            m_mapper->SetScalarModeToUsePointFieldData();
-            m_mapper->InterpolateScalarsBeforeMappingOn();  // the colour map, not colours, is interpolated
-        } else {
-            m_mapper->SetScalarModeToUseCellFieldData();
-            m_mapper->InterpolateScalarsBeforeMappingOff();
+        if (!m_false_ready) make_false_colour();
+        for (int side = 0; side < 2; ++side) {
+            vtkPolyDataMapper* mapper = m_mappers[side];
+            vtkPolyData& data = *m_side_data[side];
+            if (m_false_on_points[side]) {
+                data.GetPointData()->AddArray(m_false_scalars[side]);
+                mapper->SetScalarModeToUsePointFieldData();
+                // Interpolate the value and colour it per pixel, not the colours of the corners.
+                mapper->InterpolateScalarsBeforeMappingOn();
+            } else {
+                data.GetCellData()->AddArray(m_false_scalars[side]);
+                mapper->SetScalarModeToUseCellFieldData();
+                mapper->InterpolateScalarsBeforeMappingOff();
+            }
+            mapper->SelectColorArray(m_false_scalars[side]->GetName());
+            mapper->SetColorModeToMapScalars();
+            mapper->SetLookupTable(m_table);
+            mapper->UseLookupTableScalarRangeOn();
+            mapper->ScalarVisibilityOn();
         }
-        m_mapper->SelectColorArray(m_false_scalars->GetName());
-        m_mapper->SetColorModeToMapScalars();
-        m_mapper->SetLookupTable(m_table);
-        m_mapper->UseLookupTableScalarRangeOn();
-        m_mapper->ScalarVisibilityOn();
         m_bar->SetLookupTable(m_table);
         m_bar->SetTitle(m_title.c_str());
         m_bar->SetVisibility(m_options.scalar_bar);
     }
 
-    vtkSmartPointer<vtkUnsignedCharArray> make_true_colours() {
-        vtkDataArray* radiance = m_data->GetCellData()->GetArray("radiance");
+    void make_true_colours() {
+        vtkDataArray* radiance = cell_array("radiance");
         if (radiance == nullptr || radiance->GetNumberOfComponents() != 3) {
             throw InputError(m_options.vtp.string() +
                              ": no 3-component cell array \"radiance\" for true colour");
         }
+        // The back side is diffuse and emits nothing: L = B_back / pi (docs/design.md).
+        vtkDataArray* back = cell_array("radiosity_back");
+        const bool have_back = back != nullptr && back->GetNumberOfComponents() == 3 &&
+                               back->GetNumberOfTuples() == radiance->GetNumberOfTuples();
+        const SideSource sources[2] = {{radiance, false, 1.0},
+                                       have_back ? SideSource{back, false, k_inv_pi}
+                                                 : SideSource{radiance, false, 1.0}};
         const vtkIdType n = radiance->GetNumberOfTuples();
-        // whitted::to_srgb on a one-row image, so the view's colours are the renders' colours.
-        whitted::Image row(static_cast<int>(n), 1);
-        for (vtkIdType i = 0; i < n; ++i) {
-            double v[3];
-            radiance->GetTuple(i, v);
-            row.pixels[static_cast<std::size_t>(i)] =
-                Rgb(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
-        }
-        const whitted::Picture srgb = whitted::to_srgb(row, m_options.exposure_ev);
-        auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
-        colours->SetName("radbake true colour");
-        colours->SetNumberOfComponents(3);
-        colours->SetNumberOfTuples(n);
-        for (vtkIdType i = 0; i < n; ++i) {
-            for (int c = 0; c < 3; ++c) {
-                colours->SetTypedComponent(i, c, srgb.rgb[3 * static_cast<std::size_t>(i) + c]);
+        for (int side = 0; side < 2; ++side) {
+            // whitted::to_srgb on a one-row image, so the view's colours are the renders' colours.
+            whitted::Image row(static_cast<int>(n), 1);
+            for (vtkIdType i = 0; i < n; ++i) {
+                double v[3];
+                sources[side].array->GetTuple(i, v);
+                row.pixels[static_cast<std::size_t>(i)] =
+                    Rgb(static_cast<float>(v[0]), static_cast<float>(v[1]),
+                        static_cast<float>(v[2])) *
+                    static_cast<float>(sources[side].scale);
             }
+            const whitted::Picture srgb = whitted::to_srgb(row, m_options.exposure_ev);
+            auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
+            colours->SetName("radbake true colour");
+            colours->SetNumberOfComponents(3);
+            colours->SetNumberOfTuples(n);
+            for (vtkIdType i = 0; i < n; ++i) {
+                for (int c = 0; c < 3; ++c) {
+                    colours->SetTypedComponent(i, c,
+                                               srgb.rgb[3 * static_cast<std::size_t>(i) + c]);
+                }
+            }
+            m_true_colours[side] = colours;
         }
-        return colours;
+        m_true_ready = true;
+    }
+
+    // The back side's counterpart of the chosen front array, where the bake has one.
+    SideSource back_source(const ArrayChoice& front) {
+        vtkDataArray* back = cell_array("radiosity_back");
+        const bool have_back = back != nullptr && back->GetNumberOfComponents() == 3;
+        if (have_back && front.name == "radiosity" && !front.on_points) return {back, false, 1.0};
+        if (have_back && front.name == "radiance") return {back, false, k_inv_pi};
+        if (front.name == "emission" && !front.on_points) return {nullptr, false, 0.0};
+        return {front.array, front.on_points, 1.0};
     }
 
     void make_false_colour() {
         const std::string file = m_options.vtp.string();
-        m_choice = find_array(*m_data, m_options.array, file);
-        vtkDataArray* source = m_choice.array;
-        const int components = source->GetNumberOfComponents();
-        const vtkIdType n = source->GetNumberOfTuples();
-        m_false_scalars = vtkSmartPointer<vtkDoubleArray>::New();
-        m_false_scalars->SetName(m_options.log_scale ? "radbake false colour (log)"
-                                                     : "radbake false colour");
-        m_false_scalars->SetNumberOfTuples(n);
+        const ArrayChoice choice = find_array(*m_data, m_options.array, file);
+        const SideSource sources[2] = {{choice.array, choice.on_points, 1.0},
+                                       back_source(choice)};
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
         double lowest_positive = std::numeric_limits<double>::infinity();
-        for (vtkIdType i = 0; i < n; ++i) {
-            double v[3] = {0.0, 0.0, 0.0};
-            source->GetTuple(i, v);
-            const double value = components == 3 ? luminance(Rgb(static_cast<float>(v[0]),
-                                                                 static_cast<float>(v[1]),
-                                                                 static_cast<float>(v[2])))
-                                                 : v[0];
-            m_false_scalars->SetValue(i, value);
-            if (!std::isfinite(value)) continue;
-            lo = std::min(lo, value);
-            hi = std::max(hi, value);
-            if (value > 0.0) lowest_positive = std::min(lowest_positive, value);
+        for (int side = 0; side < 2; ++side) {
+            const SideSource& source = sources[side];
+            const vtkIdType n = source.on_points ? m_data->GetNumberOfPoints()
+                                                 : m_data->GetNumberOfCells();
+            auto values = vtkSmartPointer<vtkDoubleArray>::New();
+            values->SetName("radbake false colour");
+            values->SetNumberOfTuples(n);
+            const bool usable = source.array != nullptr && source.array->GetNumberOfTuples() == n;
+            for (vtkIdType i = 0; i < n; ++i) {
+                const double value = usable ? source.scale * scalar_of(*source.array, i) : 0.0;
+                values->SetValue(i, value);
+                if (!std::isfinite(value)) continue;
+                lo = std::min(lo, value);
+                hi = std::max(hi, value);
+                if (value > 0.0) lowest_positive = std::min(lowest_positive, value);
+            }
+            m_false_scalars[side] = values;
+            m_false_on_points[side] = source.on_points;
         }
         if (!std::isfinite(lo)) {
             throw InputError(file + ": --array " + m_options.array + ": no finite values");
@@ -334,19 +406,23 @@ private:
             hi = lo + std::max(1.0, std::abs(lo)) * 1e-3;  // a constant array still maps
         }
         m_table = make_viridis(lo, hi, m_options.log_scale);
-        m_title = false_colour_title(m_options.array, components, m_options.log_scale);
+        m_title = false_colour_title(m_options.array, choice.array->GetNumberOfComponents(),
+                                     m_options.log_scale);
+        m_false_ready = true;
     }
 
     ViewOptions m_options;
     vtkSmartPointer<vtkPolyData> m_data;
-    vtkNew<vtkPolyDataMapper> m_mapper;
-    vtkNew<vtkActor> m_actor;
+    std::array<vtkSmartPointer<vtkPolyData>, 2> m_side_data;  // [0] front, [1] back
+    std::array<vtkNew<vtkPolyDataMapper>, 2> m_mappers;
+    std::array<vtkNew<vtkActor>, 2> m_actors;
     vtkNew<vtkRenderer> m_renderer;
     vtkNew<vtkScalarBarActor> m_bar;
-    vtkSmartPointer<vtkUnsignedCharArray> m_true_colours;
-    vtkSmartPointer<vtkDoubleArray> m_false_scalars;
+    std::array<vtkSmartPointer<vtkUnsignedCharArray>, 2> m_true_colours;
+    std::array<vtkSmartPointer<vtkDoubleArray>, 2> m_false_scalars;
+    std::array<bool, 2> m_false_on_points = {false, false};
+    bool m_true_ready = false, m_false_ready = false;
     vtkSmartPointer<vtkLookupTable> m_table;
-    ArrayChoice m_choice;
     std::string m_title;
     ViewColouring m_colouring = ViewColouring::true_colour;
     bool m_edges = false;
@@ -454,17 +530,19 @@ void render_view(const ViewOptions& options) {
     }
     ViewScene scene(options, data);
     scene.show(options.colouring);  // array errors surface before any window opens
-    require_display("view");
+    const XDisplay display("view");  // declared before the window: closed after it
 
     int width = options.width, height = options.height;
     if (width == 0) width = options.camera ? options.camera->width : k_default_width;
     if (height == 0) height = options.camera ? options.camera->height : k_default_height;
 
     vtkNew<vtkRenderWindow> window;
+    window->SetDisplayId(display.handle());
     window->AddRenderer(scene.renderer());
     window->SetSize(width, height);
     window->SetMultiSamples(0);  // exact patch colours: no blending across patch boundaries
     place_camera(*scene.renderer(), options);
+    scene.fit_bar(width, height);
 
     if (options.png) {
         window->SetOffScreenRendering(1);
