@@ -1,122 +1,23 @@
 #include "mesh/scene_loader.h"
 
-#include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <initializer_list>
-#include <limits>
-#include <map>
-#include <nlohmann/json.hpp>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <string_view>
 
 #include "mesh/errors.h"
+#include "mesh/json_reader.h"
 #include "mesh/line_reader.h"
+#include "mesh/model_loader.h"
 #include "mesh/model_reader.h"
-#include "mesh/obj_reader.h"
 
 namespace radbake::mesh {
 namespace {
 
-// ordered_json keeps the file's key order, so materials get indices in the order they are written.
-using Json = nlohmann::ordered_json;
 using Affine = Eigen::Affine3d;
 
-constexpr float k_default_grey = 0.8f;
 constexpr float k_model_fov_y_degrees = 40.0f;
 constexpr int k_default_image_size = 256;
-
-std::string join(std::initializer_list<std::string_view> words) {
-    std::string out;
-    for (std::string_view w : words) {
-        if (!out.empty()) out += ", ";
-        out += w;
-    }
-    return out;
-}
-
-// Reads and checks JSON values; every error names the scene file and the key path of the value
-// ("objects[2].transform.scale").
-class JsonChecker {
-public:
-    explicit JsonChecker(std::string file) : m_file(std::move(file)) {}
-
-    [[noreturn]] void fail(const std::string& key, const std::string& message) const {
-        throw InputError(m_file + ": " + (key.empty() ? "" : key + ": ") + message);
-    }
-
-    void expect_object(const Json& j, const std::string& key) const {
-        if (!j.is_object()) fail(key, "expected an object, got " + type_of(j));
-    }
-
-    void check_keys(const Json& j, const std::string& key,
-                    std::initializer_list<std::string_view> allowed) const {
-        expect_object(j, key);
-        for (const auto& item : j.items()) {
-            if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
-                fail(child(key, item.key()), "unknown key (expected one of: " + join(allowed) + ")");
-            }
-        }
-    }
-
-    double number(const Json& j, const std::string& key) const {
-        if (!j.is_number()) fail(key, "expected a number, got " + type_of(j));
-        const double v = j.get<double>();
-        if (!std::isfinite(v) || std::abs(v) > std::numeric_limits<float>::max()) {
-            fail(key, "number is not finite in single precision");
-        }
-        return v;
-    }
-
-    int positive_int(const Json& j, const std::string& key) const {
-        if (!j.is_number_integer()) fail(key, "expected a positive integer, got " + type_of(j));
-        const auto v = j.get<std::int64_t>();
-        if (v <= 0 || v > 1 << 20) fail(key, "must be a positive integer up to 1048576");
-        return static_cast<int>(v);
-    }
-
-    Eigen::Vector3d vec3(const Json& j, const std::string& key) const {
-        if (!j.is_array() || j.size() != 3) {
-            fail(key, "expected an array of 3 numbers, got " + describe(j));
-        }
-        Eigen::Vector3d v;
-        for (int a = 0; a < 3; ++a) v[a] = number(j[a], key + "[" + std::to_string(a) + "]");
-        return v;
-    }
-
-    /// An RGB value: one number (grey) or [r, g, b].
-    Rgb rgb(const Json& j, const std::string& key) const {
-        if (j.is_number()) return Rgb::Constant(static_cast<float>(number(j, key)));
-        if (!j.is_array() || j.size() != 3) {
-            fail(key, "expected a number or an array of 3 numbers, got " + describe(j));
-        }
-        return vec3(j, key).cast<float>().array();
-    }
-
-    std::string string(const Json& j, const std::string& key) const {
-        if (!j.is_string()) fail(key, "expected a string, got " + type_of(j));
-        return j.get<std::string>();
-    }
-
-    static std::string child(const std::string& key, std::string_view name) {
-        return key.empty() ? std::string(name) : key + "." + std::string(name);
-    }
-    static std::string index(const std::string& key, std::size_t i) {
-        return key + "[" + std::to_string(i) + "]";
-    }
-
-    const std::string& file() const { return m_file; }
-
-private:
-    static std::string type_of(const Json& j) { return j.is_null() ? "null" : j.type_name(); }
-    static std::string describe(const Json& j) {
-        if (j.is_array()) return "an array of " + std::to_string(j.size());
-        return type_of(j);
-    }
-    std::string m_file;
-};
 
 std::string format_rgb(const Rgb& c) {
     std::ostringstream s;
@@ -143,351 +44,6 @@ void validate_material(const Material& m, const Fail& fail) {
     }
     if (m.type == MaterialType::dielectric && !(m.ior > 0.0f)) {
         fail("ior", "ior must be positive");
-    }
-}
-
-// All materials of the scene: the scene file's own, then MTL materials as faces use them (shared
-// when the same MTL file is used twice, renamed where a name is already taken), then the default
-// grey if a model without MTL needs it.
-class MaterialTable {
-public:
-    explicit MaterialTable(std::vector<Material>& materials) : m_materials(materials) {}
-
-    std::uint32_t add_named(Material m) {
-        const std::string name = m.name;
-        const std::uint32_t index = push(std::move(m));
-        m_by_name[name] = index;
-        return index;
-    }
-
-    std::optional<std::uint32_t> find_named(const std::string& name) const {
-        const auto it = m_by_name.find(name);
-        if (it == m_by_name.end()) return std::nullopt;
-        return it->second;
-    }
-
-    std::string named_list() const {
-        std::string out;
-        for (const auto& [name, index] : m_by_name) out += (out.empty() ? "" : ", ") + name;
-        return out.empty() ? "none defined" : out;
-    }
-
-    std::uint32_t default_grey() {
-        if (!m_default) {
-            Material m;
-            m.name = unique_name("default", "model default");
-            m.type = MaterialType::diffuse;
-            m.reflectance = Rgb::Constant(k_default_grey);
-            m_default = push(std::move(m));
-        }
-        return *m_default;
-    }
-
-    /// Index of MTL material `name` from `library` (already parsed, `library_key` its canonical
-    /// path), or nullopt when the library does not define it.
-    std::optional<std::uint32_t> from_mtl(const std::string& library_key,
-                                          const std::filesystem::path& library,
-                                          const std::vector<MtlMaterial>& parsed,
-                                          const std::string& name) {
-        const auto key = std::make_pair(library_key, name);
-        if (const auto it = m_by_mtl.find(key); it != m_by_mtl.end()) return it->second;
-        for (const MtlMaterial& candidate : parsed) {
-            if (candidate.material.name != name) continue;
-            Material m = candidate.material;
-            m.name = unique_name(name, library.filename().string());
-            const std::uint32_t index = push(std::move(m));
-            m_by_mtl[key] = index;
-            return index;
-        }
-        return std::nullopt;
-    }
-
-private:
-    std::uint32_t push(Material m) {
-        m_taken.insert(m.name);
-        m_materials.push_back(std::move(m));
-        return static_cast<std::uint32_t>(m_materials.size() - 1);
-    }
-
-    // `base` if free, else "base (suffix)", else "base (suffix) #k".
-    std::string unique_name(const std::string& base, const std::string& suffix) const {
-        if (!m_taken.count(base)) return base;
-        const std::string with_suffix = base + " (" + suffix + ")";
-        if (!m_taken.count(with_suffix)) return with_suffix;
-        for (int k = 2;; ++k) {
-            const std::string numbered = with_suffix + " #" + std::to_string(k);
-            if (!m_taken.count(numbered)) return numbered;
-        }
-    }
-
-    std::vector<Material>& m_materials;
-    std::map<std::string, std::uint32_t> m_by_name;
-    std::map<std::pair<std::string, std::string>, std::uint32_t> m_by_mtl;
-    std::set<std::string> m_taken;
-    std::optional<std::uint32_t> m_default;
-};
-
-std::string canonical_key(const std::filesystem::path& p) {
-    std::error_code ec;
-    const auto c = std::filesystem::weakly_canonical(p, ec);
-    return ec ? p.lexically_normal().string() : c.string();
-}
-
-// Builds the scene: materials, then meshes and spheres in world space.
-class SceneBuilder {
-public:
-    explicit SceneBuilder(Scene& scene) : m_scene(scene), m_materials(scene.materials) {}
-
-    MaterialTable& materials() { return m_materials; }
-
-    /// Adds one model as a TriangleMesh named `name`; `material` overrides its MTL materials.
-    void add_model(const PolygonModel& model, const std::string& name, const Affine& world,
-                   std::optional<std::uint32_t> material) {
-        std::vector<std::uint32_t> slot_material(model.material_names.size(), 0);
-        for (std::size_t s = 0; s < model.material_names.size(); ++s) {
-            slot_material[s] = material ? *material : resolve_slot(model, s);
-        }
-
-        TriangleMesh mesh;
-        mesh.name = name;
-        // Fan triangulation (v0, vk, vk+1) keeps the polygon's winding. A face with a repeated
-        // corner, or whose triangles all have zero area, is degenerate and dropped as a whole;
-        // a zero-area fan triangle of an otherwise valid polygon covers nothing and is left out.
-        std::size_t degenerate = 0;
-        std::vector<std::array<std::uint32_t, 3>> triangles;
-        std::vector<std::uint32_t> triangle_material;
-        for (std::size_t f = 0; f < model.faces.size(); ++f) {
-            const auto& face = model.faces[f];
-            std::vector<std::uint32_t> sorted = face;
-            std::sort(sorted.begin(), sorted.end());
-            if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
-                ++degenerate;
-                continue;
-            }
-            bool kept = false;
-            for (std::size_t k = 1; k + 1 < face.size(); ++k) {
-                const std::array<std::uint32_t, 3> tri{face[0], face[k], face[k + 1]};
-                if (zero_area(model.positions[tri[0]], model.positions[tri[1]],
-                              model.positions[tri[2]])) {
-                    continue;
-                }
-                triangles.push_back(tri);
-                triangle_material.push_back(slot_material[model.face_slot[f]]);
-                kept = true;
-            }
-            if (!kept) ++degenerate;
-        }
-        if (degenerate > 0) {
-            m_scene.warnings.push_back(model.path.string() + ": dropped " +
-                                       std::to_string(degenerate) + " degenerate face" +
-                                       (degenerate == 1 ? "" : "s"));
-        }
-
-        // Keep only the vertices the triangles use, in file order.
-        std::vector<std::uint32_t> remap(model.positions.size(), k_unused);
-        for (const auto& tri : triangles) {
-            for (std::uint32_t v : tri) remap[v] = 0;
-        }
-        for (std::size_t v = 0; v < model.positions.size(); ++v) {
-            if (remap[v] == k_unused) continue;
-            remap[v] = static_cast<std::uint32_t>(mesh.positions.size());
-            const Eigen::Vector3d p = world * model.positions[v].cast<double>();
-            const Point3 q = p.cast<float>();
-            if (!q.allFinite()) {
-                throw InputError(model.path.string() + ": vertex " + std::to_string(v + 1) +
-                                 " is not finite after the object's transform");
-            }
-            mesh.positions.push_back(q);
-        }
-        // A mirroring transform (negative determinant) reverses the winding; swapping two
-        // corners turns it back, so front faces stay front.
-        const bool flip = world.linear().determinant() < 0.0;
-        for (const auto& tri : triangles) {
-            std::array<std::uint32_t, 3> t{remap[tri[0]], remap[tri[1]], remap[tri[2]]};
-            if (flip) std::swap(t[1], t[2]);
-            mesh.triangles.push_back(t);
-        }
-        mesh.face_material = std::move(triangle_material);
-        if (mesh.triangles.empty()) {
-            m_scene.warnings.push_back(model.path.string() + ": no faces to render");
-        }
-        m_scene.meshes.push_back(std::move(mesh));
-    }
-
-    void add_sphere(Sphere s) { m_scene.spheres.push_back(std::move(s)); }
-
-private:
-    static constexpr std::uint32_t k_unused = std::numeric_limits<std::uint32_t>::max();
-
-    // Zero area relative to the triangle's size: |e1 x e2| <= 1e-7 * (longest edge)^2, about
-    // single-precision rounding, computed in double on the file's coordinates.
-    static bool zero_area(const Point3& a, const Point3& b, const Point3& c) {
-        const Eigen::Vector3d e1 = (b - a).cast<double>(), e2 = (c - a).cast<double>();
-        const double longest =
-            std::max({e1.squaredNorm(), e2.squaredNorm(), (e2 - e1).squaredNorm()});
-        return longest == 0.0 || e1.cross(e2).norm() <= 1e-7 * longest;
-    }
-
-    std::uint32_t resolve_slot(const PolygonModel& model, std::size_t slot) {
-        const std::string& name = model.material_names[slot];
-        if (name.empty() || model.material_libraries.empty()) return m_materials.default_grey();
-        for (std::size_t l = 0; l < model.material_libraries.size(); ++l) {
-            const std::filesystem::path& library = model.material_libraries[l];
-            const std::string key = canonical_key(library);
-            auto it = m_mtl_cache.find(key);
-            if (it == m_mtl_cache.end()) {
-                std::error_code ec;
-                if (!std::filesystem::is_regular_file(library, ec)) {
-                    throw InputError(model.path.string() + ":" +
-                                     std::to_string(model.material_library_line[l]) +
-                                     ": cannot open MTL file " + in_quotes(library.string()));
-                }
-                it = m_mtl_cache.emplace(key, read_mtl(library)).first;
-            }
-            if (auto index = m_materials.from_mtl(key, library, it->second, name)) return *index;
-        }
-        std::string libraries;
-        for (const auto& l : model.material_libraries) {
-            libraries += (libraries.empty() ? "" : ", ") + l.filename().string();
-        }
-        throw InputError(model.path.string() + ":" + std::to_string(model.material_line[slot]) +
-                         ": usemtl " + in_quotes(name) + ": no such material in " + libraries);
-    }
-
-    Scene& m_scene;
-    MaterialTable m_materials;
-    std::map<std::string, std::vector<MtlMaterial>> m_mtl_cache;
-};
-
-std::string read_text(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) {
-        throw InputError(path.string() + ": cannot open: no such file");
-    }
-    if (std::filesystem::is_directory(path, ec)) {
-        throw InputError(path.string() + ": cannot open: is a directory");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string() + ": cannot open: permission denied or unreadable");
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    return std::move(buffer).str();
-}
-
-// "file:line:column" of the 0-based byte `offset` of `text`.
-std::string text_position(const std::string& file, const std::string& text, std::size_t offset) {
-    offset = std::min(offset, text.size());
-    std::size_t line = 1, column = 1;
-    for (std::size_t i = 0; i < offset; ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            column = 1;
-        } else {
-            ++column;
-        }
-    }
-    return file + ":" + std::to_string(line) + ":" + std::to_string(column);
-}
-
-// nlohmann's what() is "[json.exception.<kind>.<id>] <message>"; keep the message, on one line.
-std::string json_message(const std::string& what) {
-    std::string why = what;
-    if (why.rfind("[json.exception.", 0) == 0) {
-        if (const std::size_t close = why.find("] "); close != std::string::npos) {
-            why = why.substr(close + 2);
-        }
-    }
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    return why;
-}
-
-// JSON allows a key twice in one object and nlohmann keeps the last; a scene with a repeated key
-// is almost certainly a mistake, so the parser callback rejects it, naming its key path.
-class DuplicateKeyCheck {
-public:
-    explicit DuplicateKeyCheck(const std::string& file) : m_file(file) {}
-
-    bool operator()(int, nlohmann::json::parse_event_t event, const Json& parsed) {
-        using Event = nlohmann::json::parse_event_t;
-        switch (event) {
-            case Event::object_start:
-            case Event::array_start:
-                count_element();
-                m_frames.push_back(Frame{event == Event::array_start, 0, {}, {}});
-                break;
-            case Event::object_end:
-            case Event::array_end:
-                if (!m_frames.empty()) m_frames.pop_back();
-                break;
-            case Event::key: {
-                Frame& top = m_frames.back();
-                top.key = parsed.get<std::string>();
-                if (!top.keys.insert(top.key).second) {
-                    throw InputError(m_file + ": " + path() + ": duplicate key");
-                }
-                break;
-            }
-            case Event::value:
-                count_element();
-                break;
-        }
-        return true;
-    }
-
-private:
-    struct Frame {
-        bool is_array;
-        std::size_t count;
-        std::string key;
-        std::set<std::string> keys;
-    };
-
-    void count_element() {
-        if (!m_frames.empty() && m_frames.back().is_array) ++m_frames.back().count;
-    }
-
-    std::string path() const {
-        std::string out;
-        for (const Frame& f : m_frames) {
-            if (f.is_array) {
-                out += "[" + std::to_string(f.count == 0 ? 0 : f.count - 1) + "]";
-            } else {
-                out += (out.empty() ? "" : ".") + f.key;
-            }
-        }
-        return out;
-    }
-
-    std::string m_file;
-    std::vector<Frame> m_frames;
-};
-
-Json parse_json(const std::string& text, const std::string& file) {
-    try {
-        return Json::parse(text, DuplicateKeyCheck(file));
-    } catch (const Json::parse_error& e) {
-        // nlohmann reports the byte index (1-based) of the last character it read.
-        const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;
-        std::string why = json_message(e.what());
-        // The message repeats nlohmann's own position: "parse error at line L, column C: ...".
-        if (why.rfind("parse error", 0) == 0) {
-            if (const std::size_t colon = why.find(": "); colon != std::string::npos) {
-                why = why.substr(colon + 2);
-            }
-        }
-        throw InputError(text_position(file, text, offset) + ": " + why);
-    } catch (const Json::out_of_range& e) {
-        // A number too large for a double ("number overflow parsing '1e999'") carries no byte
-        // offset: locate the literal it quotes.
-        const std::string why = json_message(e.what());
-        const std::size_t open = why.find('\''), close = why.rfind('\'');
-        if (open != std::string::npos && close > open) {
-            const std::size_t at = text.find(why.substr(open + 1, close - open - 1));
-            if (at != std::string::npos) {
-                throw InputError(text_position(file, text, at) + ": " + why);
-            }
-        }
-        throw InputError(file + ": " + why);
     }
 }
 
@@ -602,16 +158,16 @@ Affine parse_transform(const JsonChecker& in, const Json& j, const std::string& 
 class JsonSceneLoader {
 public:
     JsonSceneLoader(const std::filesystem::path& path, Scene& scene)
-        : m_path(path), m_in(path.string()), m_builder(scene), m_scene(scene) {}
+        : m_path(path), m_in(path.string()), m_models(scene), m_scene(scene) {}
 
     void load() {
-        const Json root = parse_json(read_text(m_path), m_in.file());
+        const Json root = read_json_file(m_path);
         m_in.check_keys(root, "", {"camera", "materials", "objects"});
         if (root.contains("materials")) {
             const Json& materials = root["materials"];
             m_in.expect_object(materials, "materials");
             for (const auto& item : materials.items()) {
-                m_builder.materials().add_named(parse_material(
+                m_models.add_named_material(parse_material(
                     m_in, item.key(), item.value(), "materials." + item.key()));
             }
         }
@@ -658,10 +214,10 @@ private:
 
     std::uint32_t material_ref(const Json& j, const std::string& key) {
         const std::string name = m_in.string(j, key);
-        const auto index = m_builder.materials().find_named(name);
+        const auto index = m_models.find_named_material(name);
         if (!index) {
             m_in.fail(key, "unknown material " + in_quotes(name) + " (defined: " +
-                               m_builder.materials().named_list() + ")");
+                               m_models.named_material_list() + ")");
         }
         return *index;
     }
@@ -683,7 +239,7 @@ private:
             m_in.fail(mesh_key, "unsupported model format " + in_quotes(ext) +
                                     " (expected .obj, .ply or .off)");
         }
-        m_builder.add_model(read_model(path), file, world, material);
+        m_models.add_model(read_model(path), file, world, material);
     }
 
     void parse_sphere(const Json& j, const std::string& key, const Affine& world) {
@@ -712,12 +268,12 @@ private:
         if (!sphere.center.allFinite() || !std::isfinite(sphere.radius)) {
             m_in.fail(key, "sphere is not finite after its transform");
         }
-        m_builder.add_sphere(std::move(sphere));
+        m_scene.spheres.push_back(std::move(sphere));
     }
 
     std::filesystem::path m_path;
     JsonChecker m_in;
-    SceneBuilder m_builder;
+    ModelLoader m_models;
     Scene& m_scene;
     bool m_has_camera = false;
 };
@@ -778,8 +334,8 @@ Scene load_scene(const std::filesystem::path& path, const LoadOptions& options) 
         loader.load();
         has_camera = loader.has_camera();
     } else if (ext == ".obj" || ext == ".ply" || ext == ".off") {
-        SceneBuilder builder(scene);
-        builder.add_model(read_model(path), path.filename().string(), Affine::Identity(),
+        ModelLoader models(scene);
+        models.add_model(read_model(path), path.filename().string(), Affine::Identity(),
                           std::nullopt);
     } else {
         throw InputError(path.string() + ": unknown scene format " + in_quotes(ext) +

@@ -1,0 +1,259 @@
+#include "mesh/model_loader.h"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <map>
+#include <set>
+#include <vector>
+
+#include "mesh/errors.h"
+#include "mesh/line_reader.h"
+#include "mesh/obj_reader.h"
+
+namespace radbake::mesh {
+namespace {
+
+constexpr float k_default_grey = 0.8f;
+
+// All materials of the scene: the scene file's own, then MTL materials as faces use them (shared
+// when the same MTL file is used twice, renamed where a name is already taken), then the default
+// grey if a model without MTL needs it.
+class MaterialTable {
+public:
+    explicit MaterialTable(std::vector<Material>& materials) : m_materials(materials) {}
+
+    std::uint32_t add_named(Material m) {
+        const std::string name = m.name;
+        const std::uint32_t index = push(std::move(m));
+        m_by_name[name] = index;
+        return index;
+    }
+
+    std::optional<std::uint32_t> find_named(const std::string& name) const {
+        const auto it = m_by_name.find(name);
+        if (it == m_by_name.end()) return std::nullopt;
+        return it->second;
+    }
+
+    std::string named_list() const {
+        std::string out;
+        for (const auto& [name, index] : m_by_name) out += (out.empty() ? "" : ", ") + name;
+        return out.empty() ? "none defined" : out;
+    }
+
+    std::uint32_t default_grey() {
+        if (!m_default) {
+            Material m;
+            m.name = unique_name("default", "model default");
+            m.type = MaterialType::diffuse;
+            m.reflectance = Rgb::Constant(k_default_grey);
+            m_default = push(std::move(m));
+        }
+        return *m_default;
+    }
+
+    /// Index of MTL material `name` from `library` (already parsed, `library_key` its canonical
+    /// path), or nullopt when the library does not define it.
+    std::optional<std::uint32_t> from_mtl(const std::string& library_key,
+                                          const std::filesystem::path& library,
+                                          const std::vector<MtlMaterial>& parsed,
+                                          const std::string& name) {
+        const auto key = std::make_pair(library_key, name);
+        if (const auto it = m_by_mtl.find(key); it != m_by_mtl.end()) return it->second;
+        for (const MtlMaterial& candidate : parsed) {
+            if (candidate.material.name != name) continue;
+            Material m = candidate.material;
+            m.name = unique_name(name, library.filename().string());
+            const std::uint32_t index = push(std::move(m));
+            m_by_mtl[key] = index;
+            return index;
+        }
+        return std::nullopt;
+    }
+
+private:
+    std::uint32_t push(Material m) {
+        m_taken.insert(m.name);
+        m_materials.push_back(std::move(m));
+        return static_cast<std::uint32_t>(m_materials.size() - 1);
+    }
+
+    // `base` if free, else "base (suffix)", else "base (suffix) #k".
+    std::string unique_name(const std::string& base, const std::string& suffix) const {
+        if (!m_taken.count(base)) return base;
+        const std::string with_suffix = base + " (" + suffix + ")";
+        if (!m_taken.count(with_suffix)) return with_suffix;
+        for (int k = 2;; ++k) {
+            const std::string numbered = with_suffix + " #" + std::to_string(k);
+            if (!m_taken.count(numbered)) return numbered;
+        }
+    }
+
+    std::vector<Material>& m_materials;
+    std::map<std::string, std::uint32_t> m_by_name;
+    std::map<std::pair<std::string, std::string>, std::uint32_t> m_by_mtl;
+    std::set<std::string> m_taken;
+    std::optional<std::uint32_t> m_default;
+};
+
+std::string canonical_key(const std::filesystem::path& p) {
+    std::error_code ec;
+    const auto c = std::filesystem::weakly_canonical(p, ec);
+    return ec ? p.lexically_normal().string() : c.string();
+}
+
+// Builds the scene: materials, then meshes and spheres in world space.
+class SceneBuilder {
+public:
+    explicit SceneBuilder(Scene& scene) : m_scene(scene), m_materials(scene.materials) {}
+
+    MaterialTable& materials() { return m_materials; }
+    const MaterialTable& materials() const { return m_materials; }
+
+    /// Adds one model as a TriangleMesh named `name`; `material` overrides its MTL materials.
+    void add_model(const PolygonModel& model, const std::string& name, const Eigen::Affine3d& world,
+                   std::optional<std::uint32_t> material) {
+        std::vector<std::uint32_t> slot_material(model.material_names.size(), 0);
+        for (std::size_t s = 0; s < model.material_names.size(); ++s) {
+            slot_material[s] = material ? *material : resolve_slot(model, s);
+        }
+
+        TriangleMesh mesh;
+        mesh.name = name;
+        // Fan triangulation (v0, vk, vk+1) keeps the polygon's winding. A face with a repeated
+        // corner, or whose triangles all have zero area, is degenerate and dropped as a whole;
+        // a zero-area fan triangle of an otherwise valid polygon covers nothing and is left out.
+        std::size_t degenerate = 0;
+        std::vector<std::array<std::uint32_t, 3>> triangles;
+        std::vector<std::uint32_t> triangle_material;
+        for (std::size_t f = 0; f < model.faces.size(); ++f) {
+            const auto& face = model.faces[f];
+            std::vector<std::uint32_t> sorted = face;
+            std::sort(sorted.begin(), sorted.end());
+            if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+                ++degenerate;
+                continue;
+            }
+            bool kept = false;
+            for (std::size_t k = 1; k + 1 < face.size(); ++k) {
+                const std::array<std::uint32_t, 3> tri{face[0], face[k], face[k + 1]};
+                if (zero_area(model.positions[tri[0]], model.positions[tri[1]],
+                              model.positions[tri[2]])) {
+                    continue;
+                }
+                triangles.push_back(tri);
+                triangle_material.push_back(slot_material[model.face_slot[f]]);
+                kept = true;
+            }
+            if (!kept) ++degenerate;
+        }
+        if (degenerate > 0) {
+            m_scene.warnings.push_back(model.path.string() + ": dropped " +
+                                       std::to_string(degenerate) + " degenerate face" +
+                                       (degenerate == 1 ? "" : "s"));
+        }
+
+        // Keep only the vertices the triangles use, in file order.
+        std::vector<std::uint32_t> remap(model.positions.size(), k_unused);
+        for (const auto& tri : triangles) {
+            for (std::uint32_t v : tri) remap[v] = 0;
+        }
+        for (std::size_t v = 0; v < model.positions.size(); ++v) {
+            if (remap[v] == k_unused) continue;
+            remap[v] = static_cast<std::uint32_t>(mesh.positions.size());
+            const Eigen::Vector3d p = world * model.positions[v].cast<double>();
+            const Point3 q = p.cast<float>();
+            if (!q.allFinite()) {
+                throw InputError(model.path.string() + ": vertex " + std::to_string(v + 1) +
+                                 " is not finite after the object's transform");
+            }
+            mesh.positions.push_back(q);
+        }
+        // A mirroring transform (negative determinant) reverses the winding; swapping two
+        // corners turns it back, so front faces stay front.
+        const bool flip = world.linear().determinant() < 0.0;
+        for (const auto& tri : triangles) {
+            std::array<std::uint32_t, 3> t{remap[tri[0]], remap[tri[1]], remap[tri[2]]};
+            if (flip) std::swap(t[1], t[2]);
+            mesh.triangles.push_back(t);
+        }
+        mesh.face_material = std::move(triangle_material);
+        if (mesh.triangles.empty()) {
+            m_scene.warnings.push_back(model.path.string() + ": no faces to render");
+        }
+        m_scene.meshes.push_back(std::move(mesh));
+    }
+
+private:
+    static constexpr std::uint32_t k_unused = std::numeric_limits<std::uint32_t>::max();
+
+    // Zero area relative to the triangle's size: |e1 x e2| <= 1e-7 * (longest edge)^2, about
+    // single-precision rounding, computed in double on the file's coordinates.
+    static bool zero_area(const Point3& a, const Point3& b, const Point3& c) {
+        const Eigen::Vector3d e1 = (b - a).cast<double>(), e2 = (c - a).cast<double>();
+        const double longest =
+            std::max({e1.squaredNorm(), e2.squaredNorm(), (e2 - e1).squaredNorm()});
+        return longest == 0.0 || e1.cross(e2).norm() <= 1e-7 * longest;
+    }
+
+    std::uint32_t resolve_slot(const PolygonModel& model, std::size_t slot) {
+        const std::string& name = model.material_names[slot];
+        if (name.empty() || model.material_libraries.empty()) return m_materials.default_grey();
+        for (std::size_t l = 0; l < model.material_libraries.size(); ++l) {
+            const std::filesystem::path& library = model.material_libraries[l];
+            const std::string key = canonical_key(library);
+            auto it = m_mtl_cache.find(key);
+            if (it == m_mtl_cache.end()) {
+                std::error_code ec;
+                if (!std::filesystem::is_regular_file(library, ec)) {
+                    throw InputError(model.path.string() + ":" +
+                                     std::to_string(model.material_library_line[l]) +
+                                     ": cannot open MTL file " + in_quotes(library.string()));
+                }
+                it = m_mtl_cache.emplace(key, read_mtl(library)).first;
+            }
+            if (auto index = m_materials.from_mtl(key, library, it->second, name)) return *index;
+        }
+        std::string libraries;
+        for (const auto& l : model.material_libraries) {
+            libraries += (libraries.empty() ? "" : ", ") + l.filename().string();
+        }
+        throw InputError(model.path.string() + ":" + std::to_string(model.material_line[slot]) +
+                         ": usemtl " + in_quotes(name) + ": no such material in " + libraries);
+    }
+
+    Scene& m_scene;
+    MaterialTable m_materials;
+    std::map<std::string, std::vector<MtlMaterial>> m_mtl_cache;
+};
+
+}  // namespace
+
+struct ModelLoader::Impl {
+    explicit Impl(Scene& scene) : builder(scene) {}
+    SceneBuilder builder;
+};
+
+ModelLoader::ModelLoader(Scene& scene) : m_impl(std::make_unique<Impl>(scene)) {}
+ModelLoader::~ModelLoader() = default;
+
+std::uint32_t ModelLoader::add_named_material(Material material) {
+    return m_impl->builder.materials().add_named(std::move(material));
+}
+
+std::optional<std::uint32_t> ModelLoader::find_named_material(const std::string& name) const {
+    return m_impl->builder.materials().find_named(name);
+}
+
+std::string ModelLoader::named_material_list() const {
+    return m_impl->builder.materials().named_list();
+}
+
+void ModelLoader::add_model(const PolygonModel& model, const std::string& name,
+                            const Eigen::Affine3d& world_from_object,
+                            std::optional<std::uint32_t> material) {
+    m_impl->builder.add_model(model, name, world_from_object, material);
+}
+
+}  // namespace radbake::mesh

@@ -1,0 +1,42 @@
+#pragma once
+// Turns object-space model polygons into the scene's world-space triangle meshes: resolves MTL
+// materials (shared per MTL file, renamed where names clash), fan-triangulates, drops degenerate
+// faces with a warning, applies the object's transform and keeps front faces front.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mesh/model_reader.h"
+#include "mesh/scene.h"
+
+namespace radbake::mesh {
+
+class ModelLoader {
+public:
+    /// Adds materials, meshes and warnings to `scene`, which must outlive the loader.
+    explicit ModelLoader(Scene& scene);
+    ~ModelLoader();
+    ModelLoader(const ModelLoader&) = delete;
+    ModelLoader& operator=(const ModelLoader&) = delete;
+
+    /// Adds a scene-file material under its own name; returns its index in Scene::materials.
+    std::uint32_t add_named_material(Material material);
+    std::optional<std::uint32_t> find_named_material(const std::string& name) const;
+    /// The named materials, sorted and comma-separated, for messages ("none defined" if none).
+    std::string named_material_list() const;
+
+    /// Appends `model` as one TriangleMesh called `name`. With `material` every face uses it
+    /// (the model's MTL files are not read); otherwise faces use their MTL materials, and the
+    /// default grey 0.8 where the model gives none. Throws InputError for a missing MTL file, an
+    /// unknown usemtl name, bad MTL values, or a vertex the transform makes non-finite.
+    void add_model(const PolygonModel& model, const std::string& name,
+                   const Eigen::Affine3d& world_from_object,
+                   std::optional<std::uint32_t> material);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace radbake::mesh
