@@ -72,8 +72,8 @@ bool LineReader::next() {
 
 std::string_view LineReader::rest() const {
     if (m_tokens.empty()) return {};
-    const std::size_t after = static_cast<std::size_t>(m_tokens[0].data() - m_line.data()) +
-                              m_tokens[0].size();
+    const std::size_t after =
+        static_cast<std::size_t>(m_tokens[0].data() - m_line.data()) + m_tokens[0].size();
     return trim(m_line.substr(after));
 }
 

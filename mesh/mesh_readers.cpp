@@ -256,8 +256,8 @@ PolygonModel read_off(const std::filesystem::path& path) {
 
     for (std::int64_t v = 0; v < vertex_count; ++v) {
         if (!next_content()) {
-            in.fail("file ends after " + std::to_string(v) + " of " +
-                    std::to_string(vertex_count) + " vertices");
+            in.fail("file ends after " + std::to_string(v) + " of " + std::to_string(vertex_count) +
+                    " vertices");
         }
         const auto& t = in.tokens();
         if (t.size() < 3) in.fail("vertex needs 3 coordinates");
@@ -268,8 +268,8 @@ PolygonModel read_off(const std::filesystem::path& path) {
     }
     for (std::int64_t f = 0; f < face_count; ++f) {
         if (!next_content()) {
-            in.fail("file ends after " + std::to_string(f) + " of " +
-                    std::to_string(face_count) + " faces");
+            in.fail("file ends after " + std::to_string(f) + " of " + std::to_string(face_count) +
+                    " faces");
         }
         const auto& t = in.tokens();
         const std::int64_t n = in.to_int(t[0], "face corner count");

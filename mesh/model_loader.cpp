@@ -103,20 +103,21 @@ std::string canonical_key(const std::filesystem::path& p) {
     return ec ? p.lexically_normal().string() : c.string();
 }
 
-// Builds the scene: materials, then meshes and spheres in world space.
-class SceneBuilder {
-public:
-    explicit SceneBuilder(Scene& scene) : m_scene(scene), m_materials(scene.materials) {}
+}  // namespace
 
-    MaterialTable& materials() { return m_materials; }
-    const MaterialTable& materials() const { return m_materials; }
+struct ModelLoader::Impl {
+    explicit Impl(Scene& scene) : m_scene(scene), m_materials(scene.materials) {}
 
-    /// Adds one model as a TriangleMesh named `name`; `material` overrides its MTL materials.
-    void add_model(const PolygonModel& model, const std::string& name, const Eigen::Affine3d& world,
+    // See ModelLoader::add_model.
+    void add_model(const PolygonModel& model, const std::string& name,
+                   const Eigen::Affine3d& world_from_object,
                    std::optional<std::uint32_t> material) {
+        // Only slots that faces use are resolved: a trailing `usemtl` names nothing.
+        std::vector<bool> slot_used(model.material_names.size(), false);
+        for (const std::uint32_t slot : model.face_slot) slot_used[slot] = true;
         std::vector<std::uint32_t> slot_material(model.material_names.size(), 0);
         for (std::size_t s = 0; s < model.material_names.size(); ++s) {
-            slot_material[s] = material ? *material : resolve_slot(model, s);
+            if (slot_used[s]) slot_material[s] = material ? *material : resolve_slot(model, s);
         }
 
         TriangleMesh mesh;
@@ -162,7 +163,7 @@ public:
         for (std::size_t v = 0; v < model.positions.size(); ++v) {
             if (remap[v] == k_unused) continue;
             remap[v] = static_cast<std::uint32_t>(mesh.positions.size());
-            const Eigen::Vector3d p = world * model.positions[v].cast<double>();
+            const Eigen::Vector3d p = world_from_object * model.positions[v].cast<double>();
             const Point3 q = p.cast<float>();
             if (!q.allFinite()) {
                 throw InputError(model.path.string() + ": vertex " + std::to_string(v + 1) +
@@ -172,7 +173,7 @@ public:
         }
         // A mirroring transform (negative determinant) reverses the winding; swapping two
         // corners turns it back, so front faces stay front.
-        const bool flip = world.linear().determinant() < 0.0;
+        const bool flip = world_from_object.linear().determinant() < 0.0;
         for (const auto& tri : triangles) {
             std::array<std::uint32_t, 3> t{remap[tri[0]], remap[tri[1]], remap[tri[2]]};
             if (flip) std::swap(t[1], t[2]);
@@ -185,7 +186,6 @@ public:
         m_scene.meshes.push_back(std::move(mesh));
     }
 
-private:
     static constexpr std::uint32_t k_unused = std::numeric_limits<std::uint32_t>::max();
 
     // Zero area relative to the triangle's size: |e1 x e2| <= 1e-7 * (longest edge)^2, about
@@ -228,32 +228,23 @@ private:
     std::map<std::string, std::vector<MtlMaterial>> m_mtl_cache;
 };
 
-}  // namespace
-
-struct ModelLoader::Impl {
-    explicit Impl(Scene& scene) : builder(scene) {}
-    SceneBuilder builder;
-};
-
 ModelLoader::ModelLoader(Scene& scene) : m_impl(std::make_unique<Impl>(scene)) {}
 ModelLoader::~ModelLoader() = default;
 
 std::uint32_t ModelLoader::add_named_material(Material material) {
-    return m_impl->builder.materials().add_named(std::move(material));
+    return m_impl->m_materials.add_named(std::move(material));
 }
 
 std::optional<std::uint32_t> ModelLoader::find_named_material(const std::string& name) const {
-    return m_impl->builder.materials().find_named(name);
+    return m_impl->m_materials.find_named(name);
 }
 
-std::string ModelLoader::named_material_list() const {
-    return m_impl->builder.materials().named_list();
-}
+std::string ModelLoader::named_material_list() const { return m_impl->m_materials.named_list(); }
 
 void ModelLoader::add_model(const PolygonModel& model, const std::string& name,
                             const Eigen::Affine3d& world_from_object,
                             std::optional<std::uint32_t> material) {
-    m_impl->builder.add_model(model, name, world_from_object, material);
+    m_impl->add_model(model, name, world_from_object, material);
 }
 
 }  // namespace radbake::mesh

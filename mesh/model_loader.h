@@ -31,8 +31,7 @@ public:
     /// default grey 0.8 where the model gives none. Throws InputError for a missing MTL file, an
     /// unknown usemtl name, bad MTL values, or a vertex the transform makes non-finite.
     void add_model(const PolygonModel& model, const std::string& name,
-                   const Eigen::Affine3d& world_from_object,
-                   std::optional<std::uint32_t> material);
+                   const Eigen::Affine3d& world_from_object, std::optional<std::uint32_t> material);
 
 private:
     struct Impl;

@@ -34,7 +34,7 @@ std::uint32_t resolve_index(const LineReader& in, std::string_view token, std::s
     const std::int64_t n = static_cast<std::int64_t>(count);
     const std::int64_t resolved = index < 0 ? n + index : index - 1;
     if (index == 0 || resolved < 0 || resolved >= n) {
-        const std::string plural = kind == "face" ? "vertices"
+        const std::string plural = kind == "face"                 ? "vertices"
                                    : kind == "texture coordinate" ? "texture coordinates"
                                                                   : "normals";
         in.fail(std::string(kind) + " index " + std::to_string(index) + " out of range (" +
@@ -111,8 +111,8 @@ PolygonModel read_obj(const std::filesystem::path& path) {
                     in.fail("malformed face corner " + in_quotes(corner) +
                             " (expected v, v/vt, v//vn or v/vt/vn)");
                 }
-                const int corner_form = part_count == 1   ? 0
-                                        : part_count == 2 ? 1
+                const int corner_form = part_count == 1    ? 0
+                                        : part_count == 2  ? 1
                                         : parts[1].empty() ? 2
                                                            : 3;
                 if (form >= 0 && corner_form != form) {
@@ -232,8 +232,8 @@ MtlMaterial finish(const MtlBlock& b, const std::filesystem::path& path) {
         m.reflectance = Rgb::Ones();
         m.ior = b.ni.value_or(1.5f);
         if (m.ior <= 0.0f) {
-            fail_at(b.ni_line, "index of refraction Ni must be positive (material " +
-                                   in_quotes(b.name) + ")");
+            fail_at(b.ni_line,
+                    "index of refraction Ni must be positive (material " + in_quotes(b.name) + ")");
         }
     } else {
         m.type = MaterialType::diffuse;
@@ -260,8 +260,8 @@ MtlMaterial finish(const MtlBlock& b, const std::filesystem::path& path) {
 // MTL statements without effect on radbake's materials (ambient, shininess, texture maps, PBR
 // extensions: textures are not supported and are ignored).
 bool is_ignored_mtl(std::string_view word) {
-    return one_of(word, {"Ka", "Ns", "Tf", "sharpness", "bump", "disp", "decal", "refl", "Pr",
-                         "Pm", "Ps", "Pc", "Pcr", "aniso", "anisor", "norm"}) ||
+    return one_of(word, {"Ka", "Ns", "Tf", "sharpness", "bump", "disp", "decal", "refl", "Pr", "Pm",
+                         "Ps", "Pc", "Pcr", "aniso", "anisor", "norm"}) ||
            word.substr(0, 4) == "map_";
 }
 

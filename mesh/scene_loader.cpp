@@ -30,13 +30,13 @@ template <class Fail>
 void validate_material(const Material& m, const Fail& fail) {
     if (m.type == MaterialType::diffuse) {
         if ((m.reflectance < 0.0f).any() || (m.reflectance >= 1.0f).any()) {
-            fail("reflectance", "diffuse reflectance " + format_rgb(m.reflectance) +
-                                    " is outside [0, 1)");
+            fail("reflectance",
+                 "diffuse reflectance " + format_rgb(m.reflectance) + " is outside [0, 1)");
         }
     } else if (m.type == MaterialType::mirror) {
         if ((m.reflectance < 0.0f).any() || (m.reflectance > 1.0f).any()) {
-            fail("reflectance", "mirror reflectance " + format_rgb(m.reflectance) +
-                                    " is outside [0, 1]");
+            fail("reflectance",
+                 "mirror reflectance " + format_rgb(m.reflectance) + " is outside [0, 1]");
         }
     }
     if ((m.emission < 0.0f).any()) {
@@ -63,9 +63,9 @@ Material parse_material(const JsonChecker& in, const std::string& name, const Js
     } else if (type == "mirror") {
         in.check_keys(j, key, {"type", "reflectance"});
         m.type = MaterialType::mirror;
-        m.reflectance =
-            j.contains("reflectance") ? in.rgb(j["reflectance"], in.child(key, "reflectance"))
-                                      : Rgb::Ones();
+        m.reflectance = j.contains("reflectance")
+                            ? in.rgb(j["reflectance"], in.child(key, "reflectance"))
+                            : Rgb::Ones();
     } else if (type == "dielectric") {
         in.check_keys(j, key, {"type", "ior"});
         m.type = MaterialType::dielectric;
@@ -73,8 +73,8 @@ Material parse_material(const JsonChecker& in, const std::string& name, const Js
         m.ior = j.contains("ior") ? static_cast<float>(in.number(j["ior"], in.child(key, "ior")))
                                   : 1.5f;
     } else {
-        in.fail(in.child(key, "type"),
-                "unknown material type " + in_quotes(type) + " (expected diffuse, mirror or dielectric)");
+        in.fail(in.child(key, "type"), "unknown material type " + in_quotes(type) +
+                                           " (expected diffuse, mirror or dielectric)");
     }
     validate_material(m, [&](const std::string& field, const std::string& message) {
         in.fail(in.child(key, field), message);
@@ -93,10 +93,10 @@ Camera parse_camera(const JsonChecker& in, const Json& j) {
     c.look_at = in.vec3(j["look_at"], "camera.look_at").cast<float>();
     if (j.contains("up")) c.up = in.vec3(j["up"], "camera.up").cast<float>();
     c.fov_y_degrees = static_cast<float>(in.number(j["fov_y"], "camera.fov_y"));
-    c.width = j.contains("width") ? in.positive_int(j["width"], "camera.width")
-                                  : k_default_image_size;
-    c.height = j.contains("height") ? in.positive_int(j["height"], "camera.height")
-                                    : k_default_image_size;
+    c.width =
+        j.contains("width") ? in.positive_int(j["width"], "camera.width") : k_default_image_size;
+    c.height =
+        j.contains("height") ? in.positive_int(j["height"], "camera.height") : k_default_image_size;
     if (!(c.fov_y_degrees > 0.0f && c.fov_y_degrees < 180.0f)) {
         in.fail("camera.fov_y", "must be between 0 and 180 degrees");
     }
@@ -143,7 +143,8 @@ Affine parse_transform(const JsonChecker& in, const Json& j, const std::string& 
             const Eigen::Vector3d axis = in.vec3(r["axis"], in.child(k, "axis"));
             if (axis.norm() < 1e-12) in.fail(in.child(k, "axis"), "axis is zero");
             const double degrees = in.number(r["degrees"], in.child(k, "degrees"));
-            rotation = Eigen::AngleAxisd(degrees * 3.14159265358979323846 / 180.0, axis.normalized());
+            rotation =
+                Eigen::AngleAxisd(degrees * 3.14159265358979323846 / 180.0, axis.normalized());
         }
     }
     Eigen::Vector3d translate = Eigen::Vector3d::Zero();
@@ -167,8 +168,8 @@ public:
             const Json& materials = root["materials"];
             m_in.expect_object(materials, "materials");
             for (const auto& item : materials.items()) {
-                m_models.add_named_material(parse_material(
-                    m_in, item.key(), item.value(), "materials." + item.key()));
+                m_models.add_named_material(
+                    parse_material(m_in, item.key(), item.value(), "materials." + item.key()));
             }
         }
         if (!root.contains("objects")) m_in.fail("", "missing \"objects\"");
@@ -191,8 +192,8 @@ private:
 
     void parse_object(const Json& j, const std::string& key, const Affine& parent) {
         m_in.expect_object(j, key);
-        const int kinds = int(j.contains("mesh")) + int(j.contains("sphere")) +
-                          int(j.contains("group"));
+        const int kinds =
+            int(j.contains("mesh")) + int(j.contains("sphere")) + int(j.contains("group"));
         if (kinds != 1) {
             m_in.fail(key, "an object needs exactly one of \"mesh\", \"sphere\" or \"group\"");
         }
@@ -216,8 +217,8 @@ private:
         const std::string name = m_in.string(j, key);
         const auto index = m_models.find_named_material(name);
         if (!index) {
-            m_in.fail(key, "unknown material " + in_quotes(name) + " (defined: " +
-                               m_models.named_material_list() + ")");
+            m_in.fail(key, "unknown material " + in_quotes(name) +
+                               " (defined: " + m_models.named_material_list() + ")");
         }
         return *index;
     }
@@ -227,12 +228,13 @@ private:
         const std::string file = m_in.string(j["mesh"], mesh_key);
         if (file.empty()) m_in.fail(mesh_key, "empty file name");
         std::optional<std::uint32_t> material;
-        if (j.contains("material")) material = material_ref(j["material"], m_in.child(key, "material"));
+        if (j.contains("material"))
+            material = material_ref(j["material"], m_in.child(key, "material"));
         const std::filesystem::path path = m_path.parent_path() / file;
         std::error_code ec;
         if (!std::filesystem::is_regular_file(path, ec)) {
-            m_in.fail(mesh_key, "cannot open " + in_quotes(file) + " (" + path.string() +
-                                    "): no such file");
+            m_in.fail(mesh_key,
+                      "cannot open " + in_quotes(file) + " (" + path.string() + "): no such file");
         }
         const std::string ext = lower_extension(path);
         if (ext != ".obj" && ext != ".ply" && ext != ".off") {
@@ -320,9 +322,11 @@ bool uses_emitter(const Scene& scene) {
 }  // namespace
 
 Scene load_scene(const std::filesystem::path& path, const LoadOptions& options) {
-    for (const auto& [value, name] : {std::pair{options.width, "width"}, {options.height, "height"}}) {
+    for (const auto& [value, name] :
+         {std::pair{options.width, "width"}, {options.height, "height"}}) {
         if (value && *value <= 0) {
-            throw InputError(std::string("option ") + name + ": must be a positive number of pixels");
+            throw InputError(std::string("option ") + name +
+                             ": must be a positive number of pixels");
         }
     }
     Scene scene;
@@ -336,7 +340,7 @@ Scene load_scene(const std::filesystem::path& path, const LoadOptions& options) 
     } else if (ext == ".obj" || ext == ".ply" || ext == ".off") {
         ModelLoader models(scene);
         models.add_model(read_model(path), path.filename().string(), Affine::Identity(),
-                          std::nullopt);
+                         std::nullopt);
     } else {
         throw InputError(path.string() + ": unknown scene format " + in_quotes(ext) +
                          " (expected .json, .obj, .ply or .off)");

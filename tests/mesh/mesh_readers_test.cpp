@@ -7,9 +7,9 @@
 
 #include <algorithm>
 #include <cstring>
-#include <set>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <string>
 
 #include "mesh/errors.h"
@@ -130,30 +130,35 @@ TEST(MeshReaders, OffHeaderVariantsCommentsAndColours) {
     EXPECT_EQ(m.faces[1], (std::vector<std::uint32_t>{0, 2, 3}));
     EXPECT_EQ(m.face_line[1], 9);
     // The header line is optional.
-    const PolygonModel bare = read_off(write_file("bare.off", "3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+    const PolygonModel bare =
+        read_off(write_file("bare.off", "3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
     EXPECT_EQ(bare.faces.size(), 1u);
 }
 
 TEST(MeshReaders, OffErrorsNameFileAndLine) {
     const std::string square = "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n";
-    EXPECT_EQ(off_error(square + "4 0 1 2 9\n"), "bad.off:7: face index 9 out of range (4 vertices)");
+    EXPECT_EQ(off_error(square + "4 0 1 2 9\n"),
+              "bad.off:7: face index 9 out of range (4 vertices)");
     EXPECT_EQ(off_error(square + "4 0 1 2 -1\n"),
               "bad.off:7: face index -1 out of range (4 vertices)");
     EXPECT_EQ(off_error(square + "4 0 1 2\n"), "bad.off:7: face declares 4 vertices but lists 3");
     EXPECT_EQ(off_error(square + "2 0 1\n"), "bad.off:7: face needs at least 3 vertices, got 2");
     EXPECT_EQ(off_error(square), "bad.off:6: file ends after 0 of 1 faces");
-    EXPECT_EQ(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n"), "bad.off:4: file ends after 2 of 4 vertices");
+    EXPECT_EQ(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n"),
+              "bad.off:4: file ends after 2 of 4 vertices");
     EXPECT_EQ(off_error("OFF\n4 1 0\n0 0 0\n1 0\n"), "bad.off:4: vertex needs 3 coordinates");
     EXPECT_EQ(off_error("OFF\n4 1 0\n0 0 0\n1 nan 0\n"),
               "bad.off:4: vertex coordinate: non-finite number \"nan\"");
     EXPECT_EQ(off_error("OFF\n4 1 0\n0 0 0\n1 zero 0\n"),
               "bad.off:4: vertex coordinate: expected a number, got \"zero\"");
-    EXPECT_EQ(off_error("OFF\nfour 1 0\n"), "bad.off:2: vertex count: expected an integer, got \"four\"");
+    EXPECT_EQ(off_error("OFF\nfour 1 0\n"),
+              "bad.off:2: vertex count: expected an integer, got \"four\"");
     EXPECT_EQ(off_error("OFF\n4\n"), "bad.off:2: expected \"vertices faces [edges]\" counts");
     EXPECT_EQ(off_error("4OFF\n1 0 0\n0 0 0 0\n"),
               "bad.off:1: unsupported OFF variant \"4OFF\" (3D ASCII OFF only)");
     EXPECT_EQ(off_error("OFF BINARY\n"), "bad.off:1: binary OFF is not supported");
-    EXPECT_EQ(off_error(square + "3 0 1 2\n3 0 2 3\n"), "bad.off:8: unexpected data after the last face");
+    EXPECT_EQ(off_error(square + "3 0 1 2\n3 0 2 3\n"),
+              "bad.off:8: unexpected data after the last face");
     EXPECT_EQ(off_error("# only a comment\n"), "bad.off:1: empty OFF file");
 }
 

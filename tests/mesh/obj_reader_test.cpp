@@ -116,8 +116,9 @@ TEST(ObjReader, SeveralMtllibsOnOneLineAndByteOrderMark) {
 }
 
 TEST(ObjReader, MalformedLinesNameFileAndLine) {
-    const std::string cube8 = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
-                              "v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+    const std::string cube8 =
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+        "v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
     EXPECT_EQ(suffix_after_dir(obj_error(cube8 + "f 1 2 3\nf 1 2 9\n")),
               "bad.obj:10: face index 9 out of range (8 vertices)");
     EXPECT_EQ(suffix_after_dir(obj_error(cube8 + "f 1 0 3\n")),
@@ -139,8 +140,9 @@ TEST(ObjReader, MalformedLinesNameFileAndLine) {
               "bad.obj:10: face mixes corner forms (\"2/1\")");
     EXPECT_EQ(suffix_after_dir(obj_error(cube8 + "f 1 2 x\n")),
               "bad.obj:9: face index: expected an integer, got \"x\"");
-    EXPECT_EQ(suffix_after_dir(obj_error("v 0 0\n")),
-              "bad.obj:1: vertex needs 3 coordinates (optionally w or an RGB colour), got 2 values");
+    EXPECT_EQ(
+        suffix_after_dir(obj_error("v 0 0\n")),
+        "bad.obj:1: vertex needs 3 coordinates (optionally w or an RGB colour), got 2 values");
     EXPECT_EQ(suffix_after_dir(obj_error("v 0 nan 0\n")),
               "bad.obj:1: vertex coordinate: non-finite number \"nan\"");
     EXPECT_EQ(suffix_after_dir(obj_error("\n\nv 0 0 -inf\n")),
@@ -159,8 +161,7 @@ TEST(ObjReader, MalformedLinesNameFileAndLine) {
 }
 
 TEST(ObjReader, MissingFileNamesIt) {
-    const std::string message =
-        input_error([] { read_obj(tmp_dir() / "does-not-exist.obj"); });
+    const std::string message = input_error([] { read_obj(tmp_dir() / "does-not-exist.obj"); });
     EXPECT_EQ(suffix_after_dir(message), "does-not-exist.obj: cannot open: no such file");
 }
 
@@ -211,8 +212,9 @@ TEST(MtlReader, ConvertsIllumKdKeKsNiToMaterials) {
 TEST(MtlReader, InvalidValuesNameFileAndLine) {
     EXPECT_EQ(suffix_after_dir(mtl_error("newmtl a\nKd 0.5 1 0.5\n")),
               "bad.mtl:2: diffuse reflectance Kd 0.5 1 0.5 is outside [0, 1) (material \"a\")");
-    EXPECT_EQ(suffix_after_dir(mtl_error("newmtl a\nKd -0.1\n")),
-              "bad.mtl:2: diffuse reflectance Kd -0.1 -0.1 -0.1 is outside [0, 1) (material \"a\")");
+    EXPECT_EQ(
+        suffix_after_dir(mtl_error("newmtl a\nKd -0.1\n")),
+        "bad.mtl:2: diffuse reflectance Kd -0.1 -0.1 -0.1 is outside [0, 1) (material \"a\")");
     EXPECT_EQ(suffix_after_dir(mtl_error("newmtl m\nillum 3\n\nKs 1.5 1 1\n")),
               "bad.mtl:4: mirror reflectance Ks 1.5 1 1 is outside [0, 1] (material \"m\")");
     EXPECT_EQ(suffix_after_dir(mtl_error("newmtl e\nKe 1 -2 1\n")),

@@ -103,8 +103,8 @@ double quad_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
 }
 
 void expect_near(const Point3& a, const Point3& b, float tolerance = 1e-4f) {
-    EXPECT_LT((a - b).norm(), tolerance) << "(" << a.transpose() << ") vs (" << b.transpose()
-                                         << ")";
+    EXPECT_LT((a - b).norm(), tolerance)
+        << "(" << a.transpose() << ") vs (" << b.transpose() << ")";
 }
 
 TEST(SceneLoader, CornellBoxCountsMaterialsAndCamera) {
@@ -189,7 +189,8 @@ TEST(SceneLoader, CornellBoxAreasAndNormalsPointIntoTheRoom) {
             centre /= static_cast<float>(m.positions.size());
             for (std::size_t t = 0; t < m.triangles.size(); ++t) {
                 const auto& tri = m.triangles[t];
-                const Point3 mid = (m.positions[tri[0]] + m.positions[tri[1]] + m.positions[tri[2]]) / 3;
+                const Point3 mid =
+                    (m.positions[tri[0]] + m.positions[tri[1]] + m.positions[tri[2]]) / 3;
                 EXPECT_GT(normal_of(m, t).dot(mid - centre), 0.0f) << "triangle " << t;
             }
         }
@@ -218,10 +219,10 @@ TEST(SceneLoader, DataScenesLoad) {
         const char* file;
         std::size_t meshes, spheres;
     };
-    for (const Expected& e : {Expected{"scenes/cornell-mirror-glass.json", 6, 2},
-                              Expected{"scenes/cornell-mirror.json", 7, 0},
-                              Expected{"scenes/glass-sphere.json", 2, 1},
-                              Expected{"scenes/furnace.json", 1, 0}}) {
+    for (const Expected& e :
+         {Expected{"scenes/cornell-mirror-glass.json", 6, 2},
+          Expected{"scenes/cornell-mirror.json", 7, 0}, Expected{"scenes/glass-sphere.json", 2, 1},
+          Expected{"scenes/furnace.json", 1, 0}}) {
         SCOPED_TRACE(e.file);
         const Scene s = load_scene(k_data / e.file);
         EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
@@ -271,7 +272,8 @@ TEST(SceneLoader, DataScenesLoad) {
     EXPECT_NEAR(area_of(cube), 6.0 * 200.0 * 200.0, 1e-3);
     for (std::size_t t = 0; t < cube.triangles.size(); ++t) {
         const auto& tri = cube.triangles[t];
-        const Point3 mid = (cube.positions[tri[0]] + cube.positions[tri[1]] + cube.positions[tri[2]]) / 3;
+        const Point3 mid =
+            (cube.positions[tri[0]] + cube.positions[tri[1]] + cube.positions[tri[2]]) / 3;
         EXPECT_LT(normal_of(cube, t).dot(mid), 0.0f);
         const Material& m = furnace.materials[cube.face_material[t]];
         EXPECT_TRUE((m.reflectance == Rgb::Constant(0.5f)).all());
@@ -286,11 +288,15 @@ TEST(SceneLoader, TranslateThenRotateDiffersFromRotateThenTranslate) {
     const std::string rot = R"({"axis": [0, 0, 2], "degrees": )" + std::to_string(degrees) + "}";
     // One object: scale, then rotate, then translate: p' = R (S p) + t.
     const Scene one = load_text(R"({"mesh": "tri.obj", "material": "lamp",
-        "transform": {"translate": [10, 20, 30], "rotate": )" + rot + R"(, "scale": [2, 3, 4]}})");
+        "transform": {"translate": [10, 20, 30], "rotate": )" +
+                                rot + R"(, "scale": [2, 3, 4]}})");
     // A group that rotates an object translated inside it: p' = R (p + t).
     const Scene nested = load_text(R"({"group": [{"mesh": "tri.obj", "material": "lamp",
-        "transform": {"translate": [10, 20, 30]}}], "transform": {"rotate": )" + rot + "}}");
-    auto rz = [&](const Point3& p) { return Point3(c * p.x() - sn * p.y(), sn * p.x() + c * p.y(), p.z()); };
+        "transform": {"translate": [10, 20, 30]}}], "transform": {"rotate": )" +
+                                   rot + "}}");
+    auto rz = [&](const Point3& p) {
+        return Point3(c * p.x() - sn * p.y(), sn * p.x() + c * p.y(), p.z());
+    };
     const Point3 corners[] = {Point3(0, 0, 0), Point3(1, 0, 0), Point3(0, 1, 0)};
     for (int k = 0; k < 3; ++k) {
         const Point3 scaled = corners[k].cwiseProduct(Point3(2, 3, 4));
@@ -328,8 +334,10 @@ TEST(SceneLoader, QuaternionEqualsAxisAngle) {
 
 TEST(SceneLoader, MirroringTransformKeepsFrontFacesFront) {
     // square.obj faces +z. Mirrored in x it still faces +z; mirrored in z it faces -z.
-    const Scene mx = load_text(R"({"mesh": "square.obj", "material": "lamp", "transform": {"scale": [-1, 1, 1]}})");
-    const Scene mz = load_text(R"({"mesh": "square.obj", "material": "lamp", "transform": {"scale": [1, 1, -1]}})");
+    const Scene mx = load_text(
+        R"({"mesh": "square.obj", "material": "lamp", "transform": {"scale": [-1, 1, 1]}})");
+    const Scene mz = load_text(
+        R"({"mesh": "square.obj", "material": "lamp", "transform": {"scale": [1, 1, -1]}})");
     const Scene both = load_text(R"({"group": [{"mesh": "square.obj", "material": "lamp",
         "transform": {"scale": [-1, 1, 1]}}], "transform": {"scale": [1, -1, 1]}})");
     for (std::size_t t = 0; t < 2; ++t) {
@@ -352,7 +360,8 @@ TEST(SceneLoader, SpheresTakeSimilarityTransformsOnly) {
     EXPECT_EQ(s.materials[s.spheres[0].material].name, "chrome");
     EXPECT_EQ(s.spheres[0].name, "objects[0].group[0]");
     // A negative uniform scale is still a similarity.
-    const Scene neg = load_text(R"({"sphere": {"center": [1, 2, 3], "radius": 1}, "material": "lamp",
+    const Scene neg =
+        load_text(R"({"sphere": {"center": [1, 2, 3], "radius": 1}, "material": "lamp",
         "transform": {"scale": -2}})");
     expect_near(neg.spheres[0].center, Point3(-2, -4, -6));
     EXPECT_NEAR(neg.spheres[0].radius, 2.0f, 1e-6f);
@@ -466,21 +475,24 @@ TEST(SceneLoader, DegenerateFacesAreDroppedAndCounted) {
     EXPECT_EQ(s.meshes[0].triangles.size(), 3u);
     EXPECT_EQ(s.meshes[0].positions.size(), 4u);  // the four coinciding vertices are unused
     ASSERT_EQ(s.warnings.size(), 2u);
-    EXPECT_EQ(s.warnings[0], (k_data / "test/degenerate.obj").string() +
-                                 ": dropped 3 degenerate faces");
+    EXPECT_EQ(s.warnings[0],
+              (k_data / "test/degenerate.obj").string() + ": dropped 3 degenerate faces");
     EXPECT_NE(s.warnings[1].find("no emitter"), std::string::npos);
 }
 
 TEST(SceneLoader, NoEmitterIsAWarningNotAnError) {
     const Scene s = load_text(R"({"mesh": "square.obj", "material": "white"},
-        {"mesh": "tri.obj"})", "dark.json");
+        {"mesh": "tri.obj"})",
+                              "dark.json");
     ASSERT_EQ(s.warnings.size(), 1u);
-    EXPECT_EQ(without_dir(s.warnings[0]),
-              "dark.json: no emitter (no surface uses an emissive material); the render will be black");
+    EXPECT_EQ(
+        without_dir(s.warnings[0]),
+        "dark.json: no emitter (no surface uses an emissive material); the render will be black");
     // An emissive material that is defined but not used still leaves the scene dark.
     EXPECT_EQ(s.meshes.size(), 2u);
     // tri.obj has no MTL: default grey.
-    EXPECT_TRUE((s.materials[s.meshes[1].face_material[0]].reflectance == Rgb::Constant(0.8f)).all());
+    EXPECT_TRUE(
+        (s.materials[s.meshes[1].face_material[0]].reflectance == Rgb::Constant(0.8f)).all());
     EXPECT_EQ(s.materials[s.meshes[1].face_material[0]].name, "default");
 }
 
@@ -498,8 +510,9 @@ TEST(SceneLoader, ContentHashFollowsMaterialsAndGeometryNotCamera) {
     EXPECT_EQ(a.content_hash(), d.content_hash());
     // Changing a material in the file changes the hash of what is loaded.
     write_models();
-    const auto path = write_file("hash.json", std::string("{") + k_materials +
-        R"(, "objects": [{"mesh": "square.obj", "material": "lamp"}]})");
+    const auto path = write_file(
+        "hash.json", std::string("{") + k_materials +
+                         R"(, "objects": [{"mesh": "square.obj", "material": "lamp"}]})");
     const std::uint64_t before = load_scene(path).content_hash();
     write_file("hash.json", R"({"materials": {"white": {"type": "diffuse", "reflectance": 0.5},
         "lamp": {"type": "diffuse", "reflectance": 0.5, "emission": [1, 2, 3.25]},
@@ -542,50 +555,70 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
     // Unknown keys anywhere.
     EXPECT_EQ(scene_error(R"({"objects": [], "lights": []})"),
               "bad.json: lights: unknown key (expected one of: camera, materials, objects)");
-    EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "fov": 3})"),
-              "bad.json: camera.fov: unknown key (expected one of: position, look_at, up, fov_y, width, height)");
+    EXPECT_EQ(
+        with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "fov": 3})"),
+        "bad.json: camera.fov: unknown key (expected one of: position, look_at, up, fov_y, width, "
+        "height)");
     EXPECT_EQ(with_material(R"({"type": "mirror", "reflectance": 1, "emission": 2})"),
               "bad.json: materials.x.emission: unknown key (expected one of: type, reflectance)");
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"axis": [0, 1, 0], "degrees": 4, "angle": 3}}})"),
-              "bad.json: objects[0].transform.rotate.angle: unknown key (expected one of: axis, degrees, quaternion)");
+    EXPECT_EQ(
+        objects_error(
+            R"({"mesh": "tri.obj", "transform": {"rotate": {"axis": [0, 1, 0], "degrees": 4, "angle": 3}}})"),
+        "bad.json: objects[0].transform.rotate.angle: unknown key (expected one of: axis, degrees, "
+        "quaternion)");
     EXPECT_EQ(objects_error(R"({"group": [{"mesh": "tri.obj", "colour": "red"}]})"),
-              "bad.json: objects[0].group[0].colour: unknown key (expected one of: mesh, material, transform)");
-    EXPECT_EQ(objects_error(R"({"sphere": {"centre": [0, 0, 0], "radius": 1}, "material": "white"})"),
-              "bad.json: objects[0].sphere.centre: unknown key (expected one of: center, radius)");
+              "bad.json: objects[0].group[0].colour: unknown key (expected one of: mesh, material, "
+              "transform)");
+    EXPECT_EQ(
+        objects_error(R"({"sphere": {"centre": [0, 0, 0], "radius": 1}, "material": "white"})"),
+        "bad.json: objects[0].sphere.centre: unknown key (expected one of: center, radius)");
     // Unknown material names.
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj"}, {"mesh": "tri.obj"}, {"mesh": "tri.obj", "material": "chrom"})"),
-              "bad.json: objects[2].material: unknown material \"chrom\" (defined: chrome, lamp, white)");
+    EXPECT_EQ(
+        objects_error(
+            R"({"mesh": "tri.obj"}, {"mesh": "tri.obj"}, {"mesh": "tri.obj", "material": "chrom"})"),
+        "bad.json: objects[2].material: unknown material \"chrom\" (defined: chrome, lamp, white)");
     EXPECT_EQ(objects_error(R"({"sphere": {"center": [0, 0, 0], "radius": 1}})"),
               "bad.json: objects[0]: a sphere needs a \"material\"");
     // Wrong JSON types.
     EXPECT_EQ(scene_error(R"({"objects": {}})"), "bad.json: objects: expected an array of objects");
-    EXPECT_EQ(objects_error(R"({"mesh": 3})"), "bad.json: objects[0].mesh: expected a string, got number");
+    EXPECT_EQ(objects_error(R"({"mesh": 3})"),
+              "bad.json: objects[0].mesh: expected a string, got number");
     EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"translate": [1, 2]}})"),
-              "bad.json: objects[0].transform.translate: expected an array of 3 numbers, got an array of 2");
+              "bad.json: objects[0].transform.translate: expected an array of 3 numbers, got an "
+              "array of 2");
     EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"translate": [1, "2", 3]}})"),
               "bad.json: objects[0].transform.translate[1]: expected a number, got string");
-    EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "width": 12.5})"),
-              "bad.json: camera.width: expected a positive integer, got number");
+    EXPECT_EQ(
+        with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "width": 12.5})"),
+        "bad.json: camera.width: expected a positive integer, got number");
     EXPECT_EQ(with_material(R"({"type": "diffuse", "reflectance": "grey"})"),
-              "bad.json: materials.x.reflectance: expected a number or an array of 3 numbers, got string");
+              "bad.json: materials.x.reflectance: expected a number or an array of 3 numbers, got "
+              "string");
     EXPECT_EQ(with_material("[1, 2]"), "bad.json: materials.x: expected an object, got array");
     EXPECT_EQ(objects_error("3"), "bad.json: objects[0]: expected an object, got number");
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "sphere": {}})"),
-              "bad.json: objects[0]: an object needs exactly one of \"mesh\", \"sphere\" or \"group\"");
-    EXPECT_EQ(objects_error(R"({"material": "white"})"),
-              "bad.json: objects[0]: an object needs exactly one of \"mesh\", \"sphere\" or \"group\"");
+    EXPECT_EQ(
+        objects_error(R"({"mesh": "tri.obj", "sphere": {}})"),
+        "bad.json: objects[0]: an object needs exactly one of \"mesh\", \"sphere\" or \"group\"");
+    EXPECT_EQ(
+        objects_error(R"({"material": "white"})"),
+        "bad.json: objects[0]: an object needs exactly one of \"mesh\", \"sphere\" or \"group\"");
     // Numbers that do not fit in single precision (JSON has no NaN or infinity literal).
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"translate": [0, 1e300, 0]}})"),
-              "bad.json: objects[0].transform.translate[1]: number is not finite in single precision");
-    EXPECT_EQ(objects_error(R"({"sphere": {"center": [0, 0, 1e39], "radius": 1}, "material": "white"})"),
-              "bad.json: objects[0].sphere.center[2]: number is not finite in single precision");
+    EXPECT_EQ(
+        objects_error(R"({"mesh": "tri.obj", "transform": {"translate": [0, 1e300, 0]}})"),
+        "bad.json: objects[0].transform.translate[1]: number is not finite in single precision");
+    EXPECT_EQ(
+        objects_error(R"({"sphere": {"center": [0, 0, 1e39], "radius": 1}, "material": "white"})"),
+        "bad.json: objects[0].sphere.center[2]: number is not finite in single precision");
     // Material values out of range.
-    EXPECT_EQ(with_material(R"({"type": "diffuse", "reflectance": [0.5, 1, 0.5]})"),
-              "bad.json: materials.x.reflectance: diffuse reflectance [0.5, 1, 0.5] is outside [0, 1)");
+    EXPECT_EQ(
+        with_material(R"({"type": "diffuse", "reflectance": [0.5, 1, 0.5]})"),
+        "bad.json: materials.x.reflectance: diffuse reflectance [0.5, 1, 0.5] is outside [0, 1)");
     EXPECT_EQ(with_material(R"({"type": "diffuse", "reflectance": -0.25})"),
-              "bad.json: materials.x.reflectance: diffuse reflectance [-0.25, -0.25, -0.25] is outside [0, 1)");
-    EXPECT_EQ(with_material(R"({"type": "mirror", "reflectance": [1, 1.01, 1]})"),
-              "bad.json: materials.x.reflectance: mirror reflectance [1, 1.01, 1] is outside [0, 1]");
+              "bad.json: materials.x.reflectance: diffuse reflectance [-0.25, -0.25, -0.25] is "
+              "outside [0, 1)");
+    EXPECT_EQ(
+        with_material(R"({"type": "mirror", "reflectance": [1, 1.01, 1]})"),
+        "bad.json: materials.x.reflectance: mirror reflectance [1, 1.01, 1] is outside [0, 1]");
     EXPECT_EQ(with_material(R"({"type": "diffuse", "reflectance": 0.5, "emission": [1, -1, 1]})"),
               "bad.json: materials.x.emission: emission [1, -1, 1] is negative");
     EXPECT_EQ(with_material(R"({"type": "dielectric", "ior": 0})"),
@@ -593,31 +626,40 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
     EXPECT_EQ(with_material(R"({"type": "dielectric", "ior": -1.5})"),
               "bad.json: materials.x.ior: ior must be positive");
     EXPECT_EQ(with_material(R"({"type": "plastic"})"),
-              "bad.json: materials.x.type: unknown material type \"plastic\" (expected diffuse, mirror or dielectric)");
+              "bad.json: materials.x.type: unknown material type \"plastic\" (expected diffuse, "
+              "mirror or dielectric)");
     EXPECT_EQ(with_material(R"({"reflectance": 0.5})"),
               "bad.json: materials.x: missing \"type\" (diffuse, mirror or dielectric)");
     // Spheres, transforms, camera.
-    EXPECT_EQ(objects_error(R"({"sphere": {"center": [0, 0, 0], "radius": 0}, "material": "white"})"),
-              "bad.json: objects[0].sphere.radius: must be positive");
-    EXPECT_EQ(objects_error(R"({"sphere": {"center": [0, 0, 0], "radius": -2}, "material": "white"})"),
-              "bad.json: objects[0].sphere.radius: must be positive");
+    EXPECT_EQ(
+        objects_error(R"({"sphere": {"center": [0, 0, 0], "radius": 0}, "material": "white"})"),
+        "bad.json: objects[0].sphere.radius: must be positive");
+    EXPECT_EQ(
+        objects_error(R"({"sphere": {"center": [0, 0, 0], "radius": -2}, "material": "white"})"),
+        "bad.json: objects[0].sphere.radius: must be positive");
     EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"scale": [1, 0, 1]}})"),
               "bad.json: objects[0].transform.scale: scale must not be zero");
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"quaternion": [0, 0, 0, 0]}}})"),
+    EXPECT_EQ(objects_error(
+                  R"({"mesh": "tri.obj", "transform": {"rotate": {"quaternion": [0, 0, 0, 0]}}})"),
               "bad.json: objects[0].transform.rotate.quaternion: quaternion is zero");
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"axis": [0, 0, 0], "degrees": 5}}})"),
-              "bad.json: objects[0].transform.rotate.axis: axis is zero");
-    EXPECT_EQ(objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"degrees": 5}}})"),
-              "bad.json: objects[0].transform.rotate: needs \"axis\" and \"degrees\", or \"quaternion\"");
+    EXPECT_EQ(
+        objects_error(
+            R"({"mesh": "tri.obj", "transform": {"rotate": {"axis": [0, 0, 0], "degrees": 5}}})"),
+        "bad.json: objects[0].transform.rotate.axis: axis is zero");
+    EXPECT_EQ(
+        objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"degrees": 5}}})"),
+        "bad.json: objects[0].transform.rotate: needs \"axis\" and \"degrees\", or \"quaternion\"");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 180})"),
               "bad.json: camera.fov_y: must be between 0 and 180 degrees");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 0], "fov_y": 40})"),
               "bad.json: camera.look_at: equals camera.position");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 5, 0], "fov_y": 40})"),
               "bad.json: camera.up: is zero or parallel to the view direction");
-    EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "fov_y": 40})"), "bad.json: camera: missing \"look_at\"");
-    EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "height": 0})"),
-              "bad.json: camera.height: must be a positive integer up to 1048576");
+    EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "fov_y": 40})"),
+              "bad.json: camera: missing \"look_at\"");
+    EXPECT_EQ(
+        with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "height": 0})"),
+        "bad.json: camera.height: must be a positive integer up to 1048576");
     EXPECT_EQ(scene_error(R"({"materials": {}})"), "bad.json: missing \"objects\"");
     EXPECT_EQ(objects_error(R"({"mesh": "tri.obj"}, {"group": [{"mesh": "tri.obj"},
         {"mesh": "tri.obj", "transform": {"scale": 2, "scale": 3}}]})"),
@@ -634,8 +676,11 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "bad.json: objects[0].mesh: cannot open \"flor.obj\" (flor.obj): no such file");
     write_file("model.txt", "v 0 0 0\n");
     EXPECT_EQ(objects_error(R"({"mesh": "model.txt"})"),
-              "bad.json: objects[0].mesh: unsupported model format \".txt\" (expected .obj, .ply or .off)");
-    write_file("nomtl.obj", "# no such library\nmtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+              "bad.json: objects[0].mesh: unsupported model format \".txt\" (expected .obj, .ply "
+              "or .off)");
+    write_file(
+        "nomtl.obj",
+        "# no such library\nmtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
     EXPECT_EQ(objects_error(R"({"mesh": "nomtl.obj"})"),
               "nomtl.obj:2: cannot open MTL file \"missing.mtl\"");
     // With a material override the MTL is not needed.
@@ -646,10 +691,13 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "wrongname.obj:5: usemtl \"b\": no such material in one.mtl");
     write_file("badmtl.mtl", "newmtl a\nKd 0.5 1.5 0.5\n");
     write_file("badmtl.obj", "mtllib badmtl.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
-    EXPECT_EQ(objects_error(R"({"mesh": "badmtl.obj"})"),
-              "badmtl.mtl:2: diffuse reflectance Kd 0.5 1.5 0.5 is outside [0, 1) (material \"a\")");
-    write_file("floor.obj", "# eight corners, six faces, then a bad one\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
-                            "f 1 2 3\nf 2 4 3\nf 5 6 7\nf 6 8 7\nf 1 2 5\nf 2 6 5\n\nf 1 2 9\n");
+    EXPECT_EQ(
+        objects_error(R"({"mesh": "badmtl.obj"})"),
+        "badmtl.mtl:2: diffuse reflectance Kd 0.5 1.5 0.5 is outside [0, 1) (material \"a\")");
+    write_file("floor.obj",
+               "# eight corners, six faces, then a bad one\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv "
+               "0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+               "f 1 2 3\nf 2 4 3\nf 5 6 7\nf 6 8 7\nf 1 2 5\nf 2 6 5\n\nf 1 2 9\n");
     EXPECT_EQ(objects_error(R"({"mesh": "floor.obj"})"),
               "floor.obj:17: face index 9 out of range (8 vertices)");
     // Model files by themselves.
@@ -670,10 +718,12 @@ TEST(SceneLoader, PathsAreRelativeToTheSceneFileAndAbsolutePathsWork) {
     EXPECT_EQ(s.triangle_count(), 32u);
     // A scene in the scratch folder naming fixtures by absolute path, in all three formats.
     const std::string cube = (k_data / "test/cube").string();
-    const Scene abs = load_scene(write_file("absolute.json", R"({"materials": {"lamp":
+    const Scene abs = load_scene(write_file(
+        "absolute.json", R"({"materials": {"lamp":
         {"type": "diffuse", "reflectance": 0.5, "emission": 1}}, "objects": [
         {"mesh": ")" + cube + R"(.off", "material": "lamp", "transform": {"scale": 2}},
-        {"mesh": ")" + cube + R"(-ascii.ply", "material": "lamp", "transform": {"scale": [1, 2, 3]}},
+        {"mesh": ")" + cube +
+                             R"(-ascii.ply", "material": "lamp", "transform": {"scale": [1, 2, 3]}},
         {"mesh": ")" + cube + R"(-binary.ply", "material": "lamp"}]})"));
     ASSERT_EQ(abs.meshes.size(), 3u);
     EXPECT_NEAR(area_of(abs.meshes[0]), 24.0, 1e-4);
