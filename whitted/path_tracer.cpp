@@ -58,10 +58,10 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         }
         if ((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap) break;
 
-        // Three dimension pairs per bounce, always drawn so that dimensions keep their meaning
-        // across the samples of a pixel: light point; (light choice, roulette); BSDF.
+        // Dimension pairs are always drawn in the same order so that each keeps its meaning
+        // across the samples of a pixel: light (choice and point), BSDF, and from the third
+        // bounce on (Russian roulette, unused).
         const Vec2 u_light = sampler.next_2d();
-        const Vec2 u_choice = sampler.next_2d();
         const Vec2 u_bsdf = sampler.next_2d();
 
         const mesh::Material& material = geometry.material(hit->material);
@@ -70,7 +70,7 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         const Vec3 n_wo = hit->front ? n : Vec3(-n);
         if (material.type == mesh::MaterialType::diffuse) {
             const std::optional<LightSample> light =
-                geometry.sample_light(hit->position, u_choice.x(), u_light);
+                geometry.sample_light(hit->position, u_light);
             if (light && light->direction.dot(n_wo) > 0.0f) {
                 const Rgb f = eval_bsdf_cos(material, wo, light->direction, n);
                 radiosity::Ray shadow;
@@ -102,8 +102,9 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         ray.t_far = radiosity::k_infinity;
 
         if (depth + 1 >= k_roulette_start) {
+            const float u_roulette = sampler.next_1d();
             const float survive = std::min(1.0f, throughput.maxCoeff());
-            if (u_choice.y() >= survive) break;
+            if (u_roulette >= survive) break;
             throughput /= survive;
         }
     }

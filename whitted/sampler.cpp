@@ -1,14 +1,48 @@
 #include "whitted/sampler.h"
 
+#include <array>
+
 namespace radbake::whitted {
 namespace {
 
-std::uint32_t reverse_bits(std::uint32_t x) {
+constexpr std::uint32_t reverse_bits(std::uint32_t x) {
     x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
     x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
     x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
     x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
     return (x >> 16) | (x << 16);
+}
+
+// Column k of the generator matrix of Sobol's second dimension: row k of Pascal's triangle
+// mod 2, most significant bit first (Kollig and Keller 2002).
+constexpr std::uint32_t sobol1_column(int k) {
+    std::uint32_t v = 1u << 31;
+    for (int i = 0; i < k; ++i) v ^= v >> 1;
+    return v;
+}
+
+// The same linear map on bit-reversed input and output, reverse(sobol1(reverse(s))), as XOR
+// tables over the four bytes of s: shuffled indices use all 32 bits, so a loop over bits would
+// cost 32 steps per sample.
+using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
+constexpr ByteTables make_reversed_sobol1_tables() {
+    ByteTables tables{};
+    for (int b = 0; b < 4; ++b) {
+        for (std::uint32_t e = 0; e < 256; ++e) {
+            std::uint32_t r = 0;
+            for (int j = 0; j < 8; ++j) {
+                if (e & (1u << j)) r ^= reverse_bits(sobol1_column(31 - (8 * b + j)));
+            }
+            tables[static_cast<std::size_t>(b)][e] = r;
+        }
+    }
+    return tables;
+}
+constexpr ByteTables k_reversed_sobol1 = make_reversed_sobol1_tables();
+
+std::uint32_t reversed_sobol1(std::uint32_t s) {
+    return k_reversed_sobol1[0][s & 0xffu] ^ k_reversed_sobol1[1][(s >> 8) & 0xffu] ^
+           k_reversed_sobol1[2][(s >> 16) & 0xffu] ^ k_reversed_sobol1[3][s >> 24];
 }
 
 // Laine and Karras (2011): a hash in which each bit depends only on the bits below it, so on
@@ -29,8 +63,6 @@ float to_unit_float(std::uint32_t x) { return static_cast<float>(x >> 8) * 0x1p-
 std::uint32_t sobol_dimension0(std::uint32_t index) { return reverse_bits(index); }
 
 std::uint32_t sobol_dimension1(std::uint32_t index) {
-    // Generator matrix of Sobol's second dimension: column k is the k-th row of Pascal's
-    // triangle mod 2 (Kollig and Keller 2002).
     std::uint32_t r = 0;
     for (std::uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1) {
         if (index & 1u) r ^= v;
@@ -45,11 +77,17 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
 Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
     // Shuffling the index by an Owen scramble keeps every power-of-two prefix a (0, k, 2)-net
     // while decorrelating dimension pairs from each other (Burley 2020, section 4).
+    // Equal to owen_scramble(sobol_dimension{0,1}(shuffled), ...) with shuffled =
+    // owen_scramble(index, ...), with the bit reversals that cancel taken out.
     const std::uint64_t a = mix64(seed);
     const std::uint64_t b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
-    const auto shuffled = owen_scramble(index, static_cast<std::uint32_t>(a));
-    const auto x = owen_scramble(sobol_dimension0(shuffled), static_cast<std::uint32_t>(a >> 32));
-    const auto y = owen_scramble(sobol_dimension1(shuffled), static_cast<std::uint32_t>(b >> 32));
+    const std::uint32_t reversed_shuffled =
+        laine_karras_permutation(reverse_bits(index), static_cast<std::uint32_t>(a));
+    const std::uint32_t shuffled = reverse_bits(reversed_shuffled);
+    const std::uint32_t x =
+        reverse_bits(laine_karras_permutation(shuffled, static_cast<std::uint32_t>(a >> 32)));
+    const std::uint32_t y = reverse_bits(laine_karras_permutation(
+        reversed_sobol1(reversed_shuffled), static_cast<std::uint32_t>(b >> 32)));
     return Vec2(to_unit_float(x), to_unit_float(y));
 }
 
@@ -59,15 +97,16 @@ PixelSampler::PixelSampler(SamplerKind kind, std::uint64_t seed, std::uint32_t p
       m_seed(seed),
       m_pixel(pixel),
       m_sample(sample_index),
-      m_pixel_key(hash_key(seed, pixel)),
-      m_rng(kind == SamplerKind::independent ? Rng(seed, pixel, sample_index) : Rng(0)) {}
+      m_pixel_key(mix64(seed ^ mix64(pixel + 0x9e3779b97f4a7c15ull))) {
+    if (kind == SamplerKind::independent) m_rng.emplace(seed, pixel, sample_index);
+}
 
 Vec2 PixelSampler::next_2d() {
     const std::uint32_t pair = m_pair++;
     if (m_kind == SamplerKind::independent) return uniform_pair();
     if (pair >= k_sobol_pairs) {
         // Deep dimensions: an Rng of their own, started on first use.
-        if (pair == k_sobol_pairs) m_rng = Rng(m_seed, m_pixel, 0x8000000000000000ull | m_sample);
+        if (pair == k_sobol_pairs) m_rng.emplace(m_seed, m_pixel, 0x8000000000000000ull | m_sample);
         return uniform_pair();
     }
     return scrambled_sobol_2d(m_sample, m_pixel_key + 0x632be59bd9b4e019ull * (pair + 1));

@@ -2,6 +2,7 @@
 // Sample values for the path tracer. Each value depends only on (seed, pixel, sample index,
 // dimension), never on thread or order, so images are the same bytes for any thread count.
 #include <cstdint>
+#include <optional>
 
 #include "mesh/math.h"
 #include "mesh/random.h"
@@ -38,8 +39,8 @@ public:
 
 private:
     Vec2 uniform_pair() {
-        const float a = m_rng.uniform();
-        return Vec2(a, m_rng.uniform());
+        const float a = m_rng->uniform();
+        return Vec2(a, m_rng->uniform());
     }
 
     SamplerKind m_kind;
@@ -48,7 +49,7 @@ private:
     std::uint32_t m_sample;
     std::uint64_t m_pixel_key;
     std::uint32_t m_pair = 0;
-    Rng m_rng;
+    std::optional<Rng> m_rng;  ///< started only when needed: it costs several hashes
 };
 
 }  // namespace radbake::whitted

@@ -123,13 +123,31 @@ std::optional<SurfaceHit> SceneGeometry::intersect(const radiosity::Ray& ray) co
     return s;
 }
 
+std::uint32_t SceneGeometry::select_emitter(float u) const {
+    const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u);
+    return static_cast<std::uint32_t>(std::min<std::size_t>(
+        static_cast<std::size_t>(it - m_selection_cdf.begin()), m_emitters.size() - 1));
+}
+
 std::optional<LightSample> SceneGeometry::sample_light(const Point3& reference, float u_select,
                                                        const Vec2& u) const {
     if (m_emitters.empty()) return std::nullopt;
-    const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u_select);
-    const auto index = static_cast<std::uint32_t>(
-        std::min<std::ptrdiff_t>(it - m_selection_cdf.begin(),
-                                 static_cast<std::ptrdiff_t>(m_emitters.size()) - 1));
+    return sample_emitter(select_emitter(u_select), reference, u);
+}
+
+std::optional<LightSample> SceneGeometry::sample_light(const Point3& reference,
+                                                       const Vec2& u) const {
+    if (m_emitters.empty()) return std::nullopt;
+    const std::uint32_t index = select_emitter(u.x());
+    const float low = index == 0 ? 0.0f : m_selection_cdf[index - 1];
+    const float stretched =
+        std::clamp((u.x() - low) / m_selection_pdf[index], 0.0f, 0x1.fffffep-1f);
+    return sample_emitter(index, reference, Vec2(stretched, u.y()));
+}
+
+std::optional<LightSample> SceneGeometry::sample_emitter(std::uint32_t index,
+                                                         const Point3& reference,
+                                                         const Vec2& u) const {
     const Emitter& e = m_emitters[index];
     const float select = m_selection_pdf[index];
     LightSample ls;

@@ -76,11 +76,18 @@ public:
     /// the scene has no emitter or the point cannot receive light from the chosen one.
     std::optional<LightSample> sample_light(const Point3& reference, float u_select,
                                             const Vec2& u) const;
+    /// As above with one pair: u.x() picks the emitter and is then stretched back to [0, 1)
+    /// within the chosen emitter's share, so a stratified pair stays stratified on each light.
+    std::optional<LightSample> sample_light(const Point3& reference, const Vec2& u) const;
     /// Solid-angle density with which sample_light, called at `reference`, returns the point
     /// `hit` on an emitter (selection included); zero for non-emitters and back sides.
     float light_pdf(const Point3& reference, const SurfaceHit& hit) const;
 
 private:
+    std::uint32_t select_emitter(float u) const;
+    std::optional<LightSample> sample_emitter(std::uint32_t index, const Point3& reference,
+                                              const Vec2& u) const;
+
     const mesh::Scene* m_scene;
     radiosity::RayScene m_rays;
     /// Flattened per-triangle data: m_first_triangle[mesh] + prim_id indexes both arrays.

@@ -32,6 +32,24 @@ TEST(Sobol, FirstDimensionsAreKnownValues) {
     }
 }
 
+TEST(Sobol, FastScrambledPointEqualsTheDefinition) {
+    // scrambled_sobol_2d takes shortcuts (cancelled bit reversals, byte tables); it must equal
+    // the plain composition of Burley's steps, with its seeds derived as it documents.
+    for (std::uint64_t seed : {0ull, 99ull}) {
+        const std::uint64_t a = mix64(seed), b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
+        for (std::uint32_t i : {0u, 1u, 2u, 77u, 1000u, 65535u, 4000000000u}) {
+            const std::uint32_t shuffled = owen_scramble(i, static_cast<std::uint32_t>(a));
+            const std::uint32_t x =
+                owen_scramble(sobol_dimension0(shuffled), static_cast<std::uint32_t>(a >> 32));
+            const std::uint32_t y =
+                owen_scramble(sobol_dimension1(shuffled), static_cast<std::uint32_t>(b >> 32));
+            const Vec2 p = scrambled_sobol_2d(i, seed);
+            EXPECT_EQ(p.x(), static_cast<float>(x >> 8) * 0x1p-24f) << i;
+            EXPECT_EQ(p.y(), static_cast<float>(y >> 8) * 0x1p-24f) << i;
+        }
+    }
+}
+
 TEST(Sobol, ScrambledPrefixesAreZeroNets) {
     for (std::uint64_t seed : {0ull, 1ull, 12345ull}) {
         for (int k : {2, 5, 8, 10}) {

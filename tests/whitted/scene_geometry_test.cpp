@@ -86,6 +86,21 @@ TEST(SceneGeometry, LightsAreChosenInProportionToPower) {
     }
     // Binomial: standard deviation sqrt(n p q) ~ 82; 5 sigma.
     EXPECT_NEAR(first, n * 2.0 / 3.0, 5 * std::sqrt(n * 2.0 / 9.0));
+    // The one-pair form picks with u.x() and reuses it, stretched, on the chosen light: the
+    // choice frequencies and the point distribution (uniform in area) stay right.
+    first = 0;
+    double mean_x_on_first = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const auto ls = g.sample_light(Point3(1, 1, 3), next_pair(rng));
+        ASSERT_TRUE(ls.has_value());
+        if (ls->emitter == 0) {
+            ++first;
+            mean_x_on_first += ls->position.x();
+        }
+    }
+    EXPECT_NEAR(first, n * 2.0 / 3.0, 5 * std::sqrt(n * 2.0 / 9.0));
+    // The centroid of triangle (0,0), (2,0), (0,2) has x = 2/3; x has variance 2/9 there.
+    EXPECT_NEAR(mean_x_on_first / first, 2.0 / 3.0, 5 * std::sqrt(2.0 / 9.0 / first));
 }
 
 TEST(SceneGeometry, TriangleLightDensityIntegratesToItsSolidAngle) {
