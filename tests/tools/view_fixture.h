@@ -15,6 +15,7 @@
 #include <vtkStringArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -24,6 +25,7 @@
 
 #include "mesh/math.h"
 #include "mesh/scene.h"
+#include "view_png.h"
 
 namespace radbake::test {
 
@@ -194,6 +196,57 @@ inline Vec2 project(const mesh::Camera& camera, const Point3& p) {
     const float half_h = 0.5f * float(camera.height);
     return Vec2(0.5f * float(camera.width) + d.dot(right) / (z * tan_half) * half_h,
                 half_h - d.dot(up) / (z * tan_half) * half_h);
+}
+
+/// How the lamp stands out in a true-colour view from `camera`: whether the brightest pixel is
+/// on the lamp's outline (its projected trapezoid, 1.5 px of slack), the dimmest pixel at least
+/// 1 px inside it, and the brightest pixel more than 1.5 px outside it.
+struct LampCheck {
+    bool brightest_on_lamp = false;
+    double dimmest_inside = 1e9;
+    double brightest_outside = -1.0;
+    double outline_area = 0.0;  ///< pixels^2
+};
+
+inline LampCheck check_lamp(const Rgb8Image& image, const mesh::Camera& camera) {
+    std::vector<Vec2> outline;
+    for (const Point3& corner : cornell_lamp()) outline.push_back(project(camera, corner));
+    double area = 0.0;
+    for (std::size_t i = 0; i < 4; ++i) {
+        const Vec2& a = outline[i];
+        const Vec2& b = outline[(i + 1) % 4];
+        area += 0.5 * (a.x() * b.y() - b.x() * a.y());
+    }
+    // Signed distance of the pixel centre to every edge, positive inside, at least `margin`.
+    auto inside = [&](int x, int y, float margin) {
+        const Vec2 p(float(x) + 0.5f, float(y) + 0.5f);
+        for (std::size_t i = 0; i < 4; ++i) {
+            const Vec2 a = outline[i], b = outline[(i + 1) % 4];
+            const Vec2 e = (b - a).normalized();
+            const float d = (area > 0 ? 1.0f : -1.0f) *
+                            (e.x() * (p.y() - a.y()) - e.y() * (p.x() - a.x()));
+            if (d < margin) return false;
+        }
+        return true;
+    };
+    LampCheck check;
+    check.outline_area = std::abs(area);
+    double brightest = -1.0;
+    int bx = -1, by = -1;
+    for (int y = 0; y < image.height; ++y) {
+        for (int x = 0; x < image.width; ++x) {
+            const double b = image.brightness(x, y);
+            if (b > brightest) {
+                brightest = b;
+                bx = x;
+                by = y;
+            }
+            if (!inside(x, y, -1.5f)) check.brightest_outside = std::max(check.brightest_outside, b);
+            if (inside(x, y, 1.0f)) check.dimmest_inside = std::min(check.dimmest_inside, b);
+        }
+    }
+    check.brightest_on_lamp = bx >= 0 && inside(bx, by, -1.5f);
+    return check;
 }
 
 }  // namespace radbake::test

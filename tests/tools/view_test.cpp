@@ -127,50 +127,13 @@ TEST(View, TrueColourShowsTheLampBrightestWhereTheSceneCameraPutsIt) {
     ASSERT_EQ(image.height, 256);
     EXPECT_GT(image.distinct_colours(), 30u);
 
-    // The lamp's outline in the picture (a trapezoid), by the pinhole projection of
-    // docs/design.md; `inside` is true for pixel centres at least `margin` px inside it.
-    const auto camera = radbake::test::cornell_camera();
-    std::vector<radbake::Vec2> outline;
-    for (const Point3& corner : radbake::test::cornell_lamp()) {
-        outline.push_back(radbake::test::project(camera, corner));
-    }
-    float area = 0.0f;
-    for (std::size_t i = 0; i < 4; ++i) {
-        const auto& a = outline[i];
-        const auto& b = outline[(i + 1) % 4];
-        area += 0.5f * (a.x() * b.y() - b.x() * a.y());
-    }
-    ASSERT_GT(std::abs(area), 100.0f);
-    auto inside = [&](int x, int y, float margin) {
-        const radbake::Vec2 p(x + 0.5f, y + 0.5f);
-        for (std::size_t i = 0; i < 4; ++i) {
-            const radbake::Vec2 a = outline[i], b = outline[(i + 1) % 4];
-            const radbake::Vec2 e = (b - a).normalized();
-            // Signed distance to the edge, positive on the polygon's side.
-            const float d = (area > 0 ? 1.0f : -1.0f) * (e.x() * (p.y() - a.y()) - e.y() * (p.x() - a.x()));
-            if (d < margin) return false;
-        }
-        return true;
-    };
-    double brightest = -1.0, brightest_outside = -1.0, dimmest_inside = 1e9;
-    int bx = -1, by = -1;
-    for (int y = 0; y < image.height; ++y) {
-        for (int x = 0; x < image.width; ++x) {
-            const double b = image.brightness(x, y);
-            if (b > brightest) {
-                brightest = b;
-                bx = x;
-                by = y;
-            }
-            if (!inside(x, y, -1.5f)) brightest_outside = std::max(brightest_outside, b);
-            if (inside(x, y, 1.0f)) dimmest_inside = std::min(dimmest_inside, b);
-        }
-    }
-    EXPECT_TRUE(inside(bx, by, -1.5f))
-        << "brightest pixel (" << bx << ", " << by << ") is outside the lamp";
+    // Where the pinhole projection of docs/design.md puts the lamp, the picture is brightest.
+    const auto lamp = radbake::test::check_lamp(image, radbake::test::cornell_camera());
+    ASSERT_GT(lamp.outline_area, 100.0);
+    EXPECT_TRUE(lamp.brightest_on_lamp);
     // The lamp clamps to white; the brightest wall stays well below it.
-    EXPECT_GT(dimmest_inside, 250.0);
-    EXPECT_LT(brightest_outside, 0.9 * dimmest_inside);
+    EXPECT_GT(lamp.dimmest_inside, 250.0);
+    EXPECT_LT(lamp.brightest_outside, 0.9 * lamp.dimmest_inside);
 
     // docs/design.md: with this camera the red wall is on the left, the green one on the right.
     double red_left = 0.0, green_right = 0.0;

@@ -78,10 +78,15 @@ vtkSmartPointer<vtkPolyData> read_vtp(const std::filesystem::path& path) {
     if (reader->CanReadFile(name.c_str()) == 0) {
         throw InputError(name + ": not a VTK XML PolyData (.vtp) file");
     }
-    vtkNew<ErrorCatcher> errors;
+    // The XML parser's message says where the file breaks; the reader's only that it did.
+    vtkNew<ErrorCatcher> errors, parser_errors;
     reader->AddObserver(vtkCommand::ErrorEvent, errors);
+    reader->SetParserErrorObserver(parser_errors);
     reader->SetFileName(name.c_str());
     reader->Update();
+    if (parser_errors->caught()) {
+        throw InputError(name + ": malformed .vtp: " + parser_errors->what());
+    }
     if (errors->caught()) throw InputError(name + ": malformed .vtp: " + errors->what());
     if (reader->GetErrorCode() != 0) throw InputError(name + ": malformed .vtp");
     vtkSmartPointer<vtkPolyData> data = reader->GetOutput();
