@@ -1,0 +1,103 @@
+// `radbake bake` end to end: the files it writes and how it refuses bad options.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <vtkCellData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataReader.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "radiosity/bake.h"
+
+namespace radbake::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandRun {
+    int exit_code;
+    std::string output;  ///< stdout and stderr
+};
+
+CommandRun radbake(const std::string& arguments) {
+    const std::string command = std::string(RADBAKE_BINARY) + " " + arguments + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    CommandRun run{-1, {}};
+    if (!pipe) return run;
+    char buffer[4096];
+    while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) run.output.append(buffer, n);
+    const int status = pclose(pipe);
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return run;
+}
+
+const std::string k_scene = RADBAKE_DATA_DIR "/cornell-box/scene.json";
+
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::path(RADBAKE_TEST_TMP) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir.parent_path());
+    return dir;
+}
+
+TEST(BakeCommand, WritesEveryFileAndASummary) {
+    const fs::path out = scratch("cornell");
+    const CommandRun run = radbake("bake " + k_scene + " -o " + out.string() +
+                            " --patches 800 --rays-per-patch 64 --solver jacobi --seed 7");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_NE(run.output.find("baked"), std::string::npos) << run.output;
+    for (const char* f : {"radiosity.vtp", "baked.ply", "bake.json", "bake.bin"}) {
+        EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+    }
+    const radiosity::Bake bake = radiosity::read_bake(out);
+    EXPECT_NEAR(double(bake.patches.patches.size()), 800.0, 8.0);
+    vtkNew<vtkXMLPolyDataReader> reader;
+    reader->SetFileName((out / "radiosity.vtp").c_str());
+    reader->Update();
+    ASSERT_EQ(reader->GetErrorCode(), 0u);
+    EXPECT_EQ(reader->GetOutput()->GetNumberOfCells(), vtkIdType(bake.patches.patches.size()));
+    for (const char* name : {"radiosity", "radiosity_back", "radiance", "emission", "reflectance",
+                             "area", "patch_id", "material"}) {
+        EXPECT_NE(reader->GetOutput()->GetCellData()->GetArray(name), nullptr) << name;
+    }
+    EXPECT_NE(reader->GetOutput()->GetPointData()->GetArray("radiance"), nullptr);
+
+    // --quiet prints nothing on success; --patch-size sets the longest edge.
+    const fs::path sized = scratch("sized");
+    const CommandRun quiet = radbake("--quiet bake " + k_scene + " -o " + sized.string() +
+                              " --patch-size 80 --rays-per-patch 16");
+    ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
+    EXPECT_TRUE(quiet.output.empty()) << quiet.output;
+    EXPECT_LE(radiosity::read_bake(sized).patches.max_edge, 80.0f);
+}
+
+TEST(BakeCommand, BadOptionsExitTwoWithAMessageNamingThem) {
+    const fs::path out = scratch("bad");
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--patch-size -5", "--patch-size"},
+        {"--patch-size 0", "--patch-size"},
+        {"--patches 0", "--patches"},
+        {"--rays-per-patch 0", "--rays-per-patch"},
+        {"--solver conjugate", "solver"},
+        {"--tolerance 0", "--tolerance"},
+        {"--crease-angle 270", "--crease-angle"},
+        {"--specular-paths maybe", "--specular-paths"},
+        {"--patch-size 10 --patches 100", "patch"},
+    };
+    for (const auto& [options, mention] : cases) {
+        const CommandRun run = radbake("bake " + k_scene + " -o " + out.string() + " " + options);
+        EXPECT_EQ(run.exit_code, 2) << options << ": " << run.output;
+        EXPECT_NE(run.output.find(mention), std::string::npos) << options << ": " << run.output;
+        EXPECT_FALSE(fs::exists(out / "bake.bin")) << options;
+    }
+    const CommandRun missing = radbake("bake " + out.string() + "/no-such-scene.json -o " + out.string());
+    EXPECT_EQ(missing.exit_code, 2) << missing.output;
+    EXPECT_NE(missing.output.find("no-such-scene.json"), std::string::npos) << missing.output;
+}
+
+}  // namespace
+}  // namespace radbake::tools
