@@ -293,32 +293,63 @@ void make_side_rays(const FormFactorScene& fs, std::uint32_t u, int count, Rng& 
     }
 }
 
-/// Row u's analytic exchange with every emitter: (1/N) sum_k F(x_k -> e) V(x_k, y_k).
+/// How many times `samples` receiver points the analytic estimator takes when an emitter is
+/// close compared with the receiver's size (the point-to-polygon factor then varies a lot across
+/// the receiver): (3 h / r)^2 for receiver edge h at centroid distance r, between 1 and 16.
+int near_multiplier(const FormFactorScene& fs, std::size_t receiver, std::size_t emitter) {
+    const mesh::Patch& r = fs.patches.patches[receiver];
+    const Point3 a = fs.vertex(receiver, 0), b = fs.vertex(receiver, 1), c = fs.vertex(receiver, 2);
+    const float h = std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(),
+                                        (a - c).squaredNorm()}));
+    const float dist = (fs.patches.patches[emitter].centroid - r.centroid).norm();
+    if (!(dist > 0.0f)) return 16;
+    const float ratio = 3.0f * h / dist;
+    return std::clamp(static_cast<int>(ratio * ratio), 1, 16);
+}
+
+/// Row u's analytic exchange with every emitter: (1/N) sum_k F(x_k -> e) V(x_k, y_k), the
+/// point-to-polygon factor at stratified receiver points times a shadow ray to a stratified
+/// point of the emitter. All emitters share the receiver points, so that where the emitters
+/// close the receiver's hemisphere the row sums to exactly 1; N grows for the nearest emitter.
 void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, std::uint64_t seed,
                      std::vector<std::pair<std::uint32_t, float>>& out, RowData& stats) {
     const std::size_t rp = u / 2;
     const Vec3 n = fs.side_normal(u);
     const Point3 r0 = fs.vertex(rp, 0), r1 = fs.vertex(rp, 1), r2 = fs.vertex(rp, 2);
-    Rng rng(seed, k_stream_emitter_points, u);
-    const int m = grid_side(samples);
-    std::vector<Point3> xs(static_cast<std::size_t>(samples));
-    for (int k = 0; k < samples; ++k) xs[static_cast<std::size_t>(k)] = fs.point_on(rp, stratified(k, k, m, rng));
 
-    std::vector<Ray> shadow;
-    std::vector<float> factor;
-    std::vector<std::uint32_t> owner;
-    std::vector<int> perm;
+    // Pairs that can exchange: not the emitter wholly below the receiver's horizon, nor the
+    // receiver wholly behind the emitting side.
+    std::vector<std::uint32_t> facing;
+    int multiplier = 1;
     for (const std::uint32_t e : fs.emitters) {
         const std::size_t ep = e / 2;
         if (ep == rp) continue;
         const Point3 e0 = fs.vertex(ep, 0), e1 = fs.vertex(ep, 1), e2 = fs.vertex(ep, 2);
         const Vec3& ne = fs.patches.patches[ep].normal;
-        // Cull pairs that cannot exchange: emitter wholly below the receiver's horizon, or the
-        // receiver wholly behind the emitting side.
         if (std::max({(e0 - r0).dot(n), (e1 - r0).dot(n), (e2 - r0).dot(n)}) <= 0.0f) continue;
         if (std::max({(r0 - e0).dot(ne), (r1 - e0).dot(ne), (r2 - e0).dot(ne)}) <= 0.0f) continue;
+        facing.push_back(e);
+        multiplier = std::max(multiplier, near_multiplier(fs, rp, ep));
+    }
+    if (facing.empty()) return;
+
+    Rng rng(seed, k_stream_emitter_points, u);
+    const int count = samples * multiplier;
+    const int m = grid_side(count);
+    std::vector<Point3> xs(static_cast<std::size_t>(count));
+    for (int k = 0; k < count; ++k) xs[static_cast<std::size_t>(k)] = fs.point_on(rp, stratified(k, k, m, rng));
+
+    std::vector<Ray> shadow;
+    std::vector<float> weight;
+    std::vector<std::uint32_t> owner;
+    std::vector<int> perm;
+    const float inv_count = 1.0f / static_cast<float>(count);
+    for (const std::uint32_t e : facing) {
+        const std::size_t ep = e / 2;
+        const Point3 e0 = fs.vertex(ep, 0), e1 = fs.vertex(ep, 1), e2 = fs.vertex(ep, 2);
+        const Vec3& ne = fs.patches.patches[ep].normal;
         shuffle_strata(perm, m * m, rng);
-        for (int k = 0; k < samples; ++k) {
+        for (int k = 0; k < count; ++k) {
             const Point3& x = xs[static_cast<std::size_t>(k)];
             if ((x - e0).dot(ne) <= 0.0f) continue;
             const double f = point_triangle_form_factor(x, n, e0, e1, e2);
@@ -328,7 +359,7 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
             const Point3 from = offset_ray_origin(x, n);
             const Point3 to = offset_ray_origin(y, ne);
             shadow.push_back(Ray{from, to - from, 0.0f, 1.0f});
-            factor.push_back(static_cast<float>(f));
+            weight.push_back(static_cast<float>(f) * inv_count);
             owner.push_back(e);
         }
     }
@@ -337,11 +368,10 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
     fs.rays->occluded(shadow, blocked);
     stats.shadow_rays += shadow.size();
     stats.rays += shadow.size();
-    const float inv_n = 1.0f / static_cast<float>(samples);
     for (std::size_t i = 0; i < shadow.size(); ++i) {
         if (blocked[i]) continue;
         if (out.empty() || out.back().first != owner[i]) out.emplace_back(owner[i], 0.0f);
-        out.back().second += factor[i] * inv_n;
+        out.back().second += weight[i];
     }
 }
 

@@ -203,11 +203,15 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
     std::vector<Rgbd> bd(n);
     for (std::size_t v = 0; v < n; ++v) bd[v] = b[v].cast<double>();
 
-    // Ambient term for intermediate results: the unshot power spread uniformly and reflected
-    // with the mean reflectance, 1 / (1 - rho_avg) times (Cohen et al. 1988, sec. 4).
+    // Ambient term for intermediate results: the unshot power spread uniformly over the sides
+    // that can receive light and reflected 1 / (1 - rho_avg) times (Cohen et al. 1988).
+    // Only sides that gather from something can ever receive light, so only they share it.
+    std::vector<std::uint8_t> receives(n, 0);
     double total_area = 0.0;
     Rgbd rho_avg = Rgbd::Zero();
     for (std::size_t u = 0; u < n; ++u) {
+        receives[u] = !sys.ff.columns(u).empty() || !sys.ff.rgb_columns(u).empty();
+        if (!receives[u]) continue;
         total_area += sys.area[u];
         rho_avg += sys.area[u] * sys.reflectance[u].cast<double>();
     }
@@ -223,7 +227,9 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
         const Rgbd ambient = total_area > 0.0 ? Rgbd(overall * unshot_power / total_area)
                                               : Rgbd::Zero();
         for (std::size_t u = 0; u < n; ++u) {
-            shown[u] = (bd[u] + sys.reflectance[u].cast<double>() * ambient).cast<float>();
+            const Rgbd lit = receives[u] ? Rgbd(sys.reflectance[u].cast<double>() * ambient)
+                                         : Rgbd::Zero();
+            shown[u] = (bd[u] + lit).cast<float>();
         }
         options.intermediate(it, shown);
     };
