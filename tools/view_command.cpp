@@ -30,7 +30,10 @@ void run_view(ViewCommandOptions& o, const CommonOptions& common) {
         if (view.height > 0) load.height = view.height;
         view.camera = mesh::load_scene(o.scene, load).camera;
     }
-    if (!view.png && !common.quiet) std::printf("%s\n", view_key_help().c_str());
+    if (!view.png && !common.quiet) {
+        std::printf("%s\n", view_key_help().c_str());
+        std::fflush(stdout);  // before the window's event loop takes over
+    }
     render_view(view);
 }
 

@@ -310,6 +310,42 @@ TEST(View, AutomaticFramingShowsTheWholeBake) {
     }
 }
 
+TEST(View, WindowKeysSwitchColouringEdgesAndScale) {
+    REQUIRE_DISPLAY();
+    ViewOptions o = cornell_options();
+    const Rgb8Image plain = render(o, "keys_plain.png");
+    o.edges = true;
+    const Rgb8Image edges = render(o, "keys_edges.png");
+    o.edges = false;
+    o.colouring = ViewColouring::false_colour;
+    const Rgb8Image false_linear = render(o, "keys_false.png");
+    o.log_scale = true;
+    const Rgb8Image false_log = render(o, "keys_false_log.png");
+    ASSERT_GT(count_differing(plain, false_linear), 0u);
+    ASSERT_GT(count_differing(false_linear, false_log), 0u);
+
+    struct Case {
+        const char* keys;
+        const Rgb8Image* expected;
+    };
+    for (const Case& c : {Case{"e", &edges}, Case{"ee", &plain}, Case{"c", &false_linear},
+                          Case{"cc", &plain}, Case{"cl", &false_log}, Case{"lc", &false_log},
+                          Case{"cll", &false_linear}, Case{"clc", &plain}}) {
+        ViewOptions k = cornell_options();
+        k.keys = c.keys;
+        const Rgb8Image got = render(k, "keys.png");
+        EXPECT_EQ(count_differing(got, *c.expected), 0u) << "keys \"" << c.keys << "\"";
+    }
+    // 'l' where nothing is positive keeps the linear scale rather than failing.
+    ViewOptions k = cornell_options();
+    k.colouring = ViewColouring::false_colour;
+    k.array = "radiosity_back";
+    k.keys = "l";
+    EXPECT_NO_THROW(render(k, "keys_zero.png"));
+    k.keys = "x";
+    EXPECT_THROW(render(k, "keys_bad.png"), radbake::InputError);
+}
+
 TEST(View, MissingFileIsInputErrorNamingIt) {
     ViewOptions o;
     o.vtp = scratch("does-not-exist.vtp");

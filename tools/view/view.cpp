@@ -274,7 +274,16 @@ public:
     void toggle_log() {
         m_options.log_scale = !m_options.log_scale;
         m_false_ready = false;
-        if (m_colouring == ViewColouring::false_colour) show_false_colour();
+        if (m_colouring != ViewColouring::false_colour) return;
+        try {
+            show_false_colour();
+        } catch (const InputError&) {
+            // Nothing positive to put on a log scale: back to the scale that worked.
+            m_options.log_scale = !m_options.log_scale;
+            m_false_ready = false;
+            show_false_colour();
+            throw;
+        }
     }
 
 private:
@@ -456,7 +465,34 @@ void place_camera(vtkRenderer& renderer, const ViewOptions& options) {
     renderer.ResetCameraClippingRange();
 }
 
-// Trackball camera plus the view's own keys; 'e' (exit in VTK's default style) toggles edges.
+// The view's own keys: c true/false colour, e edges, l linear/log. Returns false for any other
+// key. A key whose colouring cannot be shown (no such array) leaves the view as it was.
+bool apply_key(ViewScene& scene, char key) {
+    const ViewColouring before = scene.colouring();
+    try {
+        switch (key) {
+            case 'c':
+            case 'C':
+                scene.toggle_colouring();
+                return true;
+            case 'e':
+            case 'E':
+                scene.toggle_edges();
+                return true;
+            case 'l':
+            case 'L':
+                scene.toggle_log();
+                return true;
+            default:
+                return false;
+        }
+    } catch (const InputError&) {
+        scene.show(before);
+        return true;
+    }
+}
+
+// Trackball camera plus the view's own keys ('e', exit in VTK's default style, toggles edges).
 class ViewInteractorStyle : public vtkInteractorStyleTrackballCamera {
 public:
     static ViewInteractorStyle* New();
@@ -466,38 +502,14 @@ public:
 
     void OnChar() override {
         vtkRenderWindowInteractor* interactor = GetInteractor();
-        switch (interactor->GetKeyCode()) {
-            case 'c':
-            case 'C':
-                run_safely([this] { m_scene->toggle_colouring(); });
-                break;
-            case 'e':
-            case 'E':
-                m_scene->toggle_edges();
-                break;
-            case 'l':
-            case 'L':
-                run_safely([this] { m_scene->toggle_log(); });
-                break;
-            default:
-                vtkInteractorStyleTrackballCamera::OnChar();
-                return;
+        if (apply_key(*m_scene, interactor->GetKeyCode())) {
+            interactor->Render();
+        } else {
+            vtkInteractorStyleTrackballCamera::OnChar();
         }
-        interactor->Render();
     }
 
 private:
-    // A key must not throw through VTK's C event loop; an unusable array just keeps the view.
-    template <class F>
-    void run_safely(F&& f) {
-        const ViewColouring before = m_scene->colouring();
-        try {
-            f();
-        } catch (const InputError&) {
-            m_scene->show(before);
-        }
-    }
-
     ViewScene* m_scene = nullptr;
 };
 vtkStandardNewMacro(ViewInteractorStyle);
@@ -535,6 +547,11 @@ void render_view(const ViewOptions& options) {
     }
     ViewScene scene(options, data);
     scene.show(options.colouring);  // array errors surface before any window opens
+    for (const char key : options.keys) {
+        if (!apply_key(scene, key)) {
+            throw InputError(std::string("keys: '") + key + "' is not a key of the view (c, e, l)");
+        }
+    }
     const XDisplay display("view");  // declared before the window: closed after it
 
     int width = options.width, height = options.height;

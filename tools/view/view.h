@@ -36,6 +36,9 @@ struct ViewOptions {
     /// Camera rotations about the focal point (degrees): azimuth about the view up vector, then
     /// elevation about the right vector (VTK's vtkCamera::Azimuth and Elevation).
     double azimuth_degrees = 0.0, elevation_degrees = 0.0;
+    /// Keys of the interactive window (view_key_help) pressed in order before the first picture:
+    /// c true/false colour, e edges, l linear/log. Lets the tests drive the window's keys offscreen.
+    std::string keys;
 };
 
 /// Renders the view. Throws radbake::InputError (one line) when there is no X display (with the
