@@ -3,8 +3,8 @@
 // camera puts it), and exit code 2 with a one-line message for a missing or malformed .vtp, a
 // missing X display (with the xvfb-run hint) and bad options.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -45,8 +45,10 @@ struct Outcome {
 // Runs the radbake binary with `args` (shell words), `env` prefixed (e.g. "env -u DISPLAY").
 Outcome run_radbake(const std::string& args, const std::string& env = "") {
     static int counter = 0;
-    const fs::path out = scratch("stdout" + std::to_string(counter) + ".txt");
-    const fs::path err = scratch("stderr" + std::to_string(counter++) + ".txt");
+    // Per process: ctest runs the tests of this program in parallel processes.
+    const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter++);
+    const fs::path out = scratch("stdout-" + tag + ".txt");
+    const fs::path err = scratch("stderr-" + tag + ".txt");
     const std::string command = env + " " + quoted(RADBAKE_BINARY) + " " + args + " > " +
                                 quoted(out) + " 2> " + quoted(err);
     const int status = std::system(command.c_str());
@@ -84,8 +86,8 @@ const fs::path& cornell_bake() {
     static const fs::path dir = [] {
         const fs::path d = scratch("cornell-bake");
         fs::create_directories(d);
-        const Outcome run = run_radbake("-q bake " + quoted(k_scene) + " -o " + quoted(d) +
-                                " --patches 1500");
+        const Outcome run =
+            run_radbake("-q bake " + quoted(k_scene) + " -o " + quoted(d) + " --patches 1500");
         if (run.exit_code != 0) return fs::path();
         return d;
     }();
@@ -99,7 +101,7 @@ TEST(ViewCommand, WritesAPngOfTheRequestedSize) {
     const fs::path png = scratch("sized.png");
     fs::remove(png);
     const Outcome run = run_radbake("view " + quoted(fixture_vtp()) + " -o " + quoted(png) +
-                            " --width 200 --height 150 --azimuth 20 --elevation 10");
+                                    " --width 200 --height 150 --azimuth 20 --elevation 10");
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const Rgb8Image image = radbake::test::read_png_rgb(png);
     EXPECT_EQ(image.width, 200);
@@ -117,8 +119,8 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
     // The bake folder stands for its radiosity.vtp; the size is the scene camera's.
     const fs::path png = scratch("cornell.png");
     fs::remove(png);
-    Outcome run = run_radbake("view " + quoted(bake) + " -o " + quoted(png) + " --scene " +
-                      quoted(k_scene));
+    Outcome run =
+        run_radbake("view " + quoted(bake) + " -o " + quoted(png) + " --scene " + quoted(k_scene));
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const Rgb8Image image = radbake::test::read_png_rgb(png);
     ASSERT_EQ(image.width, camera.width);
@@ -133,12 +135,13 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
     // --edges draws the bake's patch edges over the same picture.
     const fs::path edged = scratch("cornell_edges.png");
     run = run_radbake("view " + quoted(bake / "radiosity.vtp") + " -o " + quoted(edged) +
-                  " --edges --scene " + quoted(k_scene));
+                      " --edges --scene " + quoted(k_scene));
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const Rgb8Image with_edges = radbake::test::read_png_rgb(edged);
     std::size_t differing = 0;
     for (std::size_t i = 0; i < image.rgb.size(); i += 3) {
-        differing += image.rgb[i] != with_edges.rgb[i] || image.rgb[i + 1] != with_edges.rgb[i + 1] ||
+        differing += image.rgb[i] != with_edges.rgb[i] ||
+                     image.rgb[i + 1] != with_edges.rgb[i + 1] ||
                      image.rgb[i + 2] != with_edges.rgb[i + 2];
     }
     EXPECT_GT(differing, image.rgb.size() / 3 / 50);
@@ -148,7 +151,7 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
         const fs::path false_png = scratch("cornell_false.png");
         fs::remove(false_png);
         run = run_radbake("view " + quoted(bake) + " -o " + quoted(false_png) + " " + args +
-                      " --scene " + quoted(k_scene));
+                          " --scene " + quoted(k_scene));
         ASSERT_EQ(run.exit_code, 0) << args << ": " << run.err;
         EXPECT_GT(radbake::test::read_png_rgb(false_png).distinct_colours(), 50u) << args;
     }
@@ -190,7 +193,8 @@ TEST(ViewCommand, NoDisplayExitsTwoWithTheHeadlessHint) {
     const fs::path png = scratch("headless.png");
     fs::remove(png);
     for (const std::string env : {"env -u DISPLAY", "env DISPLAY=:9987"}) {
-        const Outcome run = run_radbake("view " + quoted(fixture_vtp()) + " -o " + quoted(png), env);
+        const Outcome run =
+            run_radbake("view " + quoted(fixture_vtp()) + " -o " + quoted(png), env);
         EXPECT_EQ(run.exit_code, 2) << env << ": " << run.err;
         EXPECT_NE(run.err.find("no X display"), std::string::npos) << run.err;
         EXPECT_NE(run.err.find("xvfb-run -a radbake view"), std::string::npos) << run.err;
@@ -206,8 +210,9 @@ TEST(ViewCommand, NoDisplayExitsTwoWithTheHeadlessHint) {
 TEST(ViewCommand, BadOptionsExitTwo) {
     const std::string vtp = quoted(fixture_vtp());
     const std::string png = " -o " + quoted(scratch("bad.png"));
-    for (const std::string& args : std::vector<std::string>{"--array radiosty", "--elevation 100", "--width 0", "--height -5", "--exposure x",
-          "--scene " + quoted(scratch("no-scene.json"))}) {
+    for (const std::string& args :
+         std::vector<std::string>{"--array radiosty", "--elevation 100", "--width 0", "--height -5",
+                                  "--exposure x", "--scene " + quoted(scratch("no-scene.json"))}) {
         const Outcome run = run_radbake("view " + vtp + png + " " + args);
         EXPECT_EQ(run.exit_code, 2) << args << ": " << run.err;
         EXPECT_FALSE(run.err.empty()) << args;

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/atomic_file.h"
 #include "mesh/math.h"
 #include "mesh/scene.h"
 #include "view_png.h"
@@ -34,8 +35,8 @@ namespace radbake::test {
 /// times (1 + gradient * (i + j) / (2n)), so a wall is not one flat colour.
 struct FixtureQuad {
     std::array<Point3, 4> corners;
-    Rgb radiance = Rgb::Zero();      ///< front, W sr^-1 m^-2
-    Rgb back_radiance = Rgb::Zero(); ///< back side, W sr^-1 m^-2 (stored as radiosity_back)
+    Rgb radiance = Rgb::Zero();       ///< front, W sr^-1 m^-2
+    Rgb back_radiance = Rgb::Zero();  ///< back side, W sr^-1 m^-2 (stored as radiosity_back)
     Rgb emission = Rgb::Zero();
     Rgb reflectance = Rgb::Constant(0.5f);
     int material = 0;
@@ -110,8 +111,9 @@ inline void write_fixture_vtp(const std::vector<FixtureQuad>& quads,
     vtkNew<vtkPolyData> data;
     data->SetPoints(points);
     data->SetPolys(polys);
-    for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{
-             radiosity, radiosity_back, radiance, emission, reflectance, area, patch_id, material}) {
+    for (vtkDataArray* a :
+         std::initializer_list<vtkDataArray*>{radiosity, radiosity_back, radiance, emission,
+                                              reflectance, area, patch_id, material}) {
         data->GetCellData()->AddArray(a);
     }
     data->GetPointData()->AddArray(point_radiance);
@@ -120,13 +122,17 @@ inline void write_fixture_vtp(const std::vector<FixtureQuad>& quads,
     for (const char* name : {"white", "red", "green", "lamp"}) names->InsertNextValue(name);
     data->GetFieldData()->AddArray(names);
 
+    // Atomically: ctest runs the tests of one program as parallel processes sharing fixtures.
     std::filesystem::create_directories(path.parent_path());
-    vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetFileName(path.c_str());
-    writer->SetInputData(data);
-    writer->SetDataModeToBinary();
-    writer->SetCompressorTypeToZLib();
-    if (writer->Write() == 0) throw std::runtime_error(path.string() + ": cannot write fixture");
+    write_atomically(path, [&](const std::filesystem::path& temporary) {
+        vtkNew<vtkXMLPolyDataWriter> writer;
+        writer->SetFileName(temporary.c_str());
+        writer->SetInputData(data);
+        writer->SetDataModeToBinary();
+        writer->SetCompressorTypeToZLib();
+        if (writer->Write() == 0)
+            throw std::runtime_error(path.string() + ": cannot write fixture");
+    });
 }
 
 /// The lamp of docs/design.md's Cornell box, 0.1 mm below the ceiling, facing down.
@@ -223,8 +229,8 @@ inline LampCheck check_lamp(const Rgb8Image& image, const mesh::Camera& camera) 
         for (std::size_t i = 0; i < 4; ++i) {
             const Vec2 a = outline[i], b = outline[(i + 1) % 4];
             const Vec2 e = (b - a).normalized();
-            const float d = (area > 0 ? 1.0f : -1.0f) *
-                            (e.x() * (p.y() - a.y()) - e.y() * (p.x() - a.x()));
+            const float d =
+                (area > 0 ? 1.0f : -1.0f) * (e.x() * (p.y() - a.y()) - e.y() * (p.x() - a.x()));
             if (d < margin) return false;
         }
         return true;
@@ -241,7 +247,8 @@ inline LampCheck check_lamp(const Rgb8Image& image, const mesh::Camera& camera) 
                 bx = x;
                 by = y;
             }
-            if (!inside(x, y, -1.5f)) check.brightest_outside = std::max(check.brightest_outside, b);
+            if (!inside(x, y, -1.5f))
+                check.brightest_outside = std::max(check.brightest_outside, b);
             if (inside(x, y, 1.0f)) check.dimmest_inside = std::min(check.dimmest_inside, b);
         }
     }

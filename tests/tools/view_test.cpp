@@ -5,13 +5,12 @@
 #include "tools/view/view.h"
 
 #include <gtest/gtest.h>
+#include <vtkXMLPolyDataReader.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-
-#include <vtkXMLPolyDataReader.h>
 
 #include "mesh/errors.h"
 #include "view_fixture.h"
@@ -233,10 +232,10 @@ TEST(View, FalseColourFollowsTheColourMapLinearAndLog) {
     REQUIRE_DISPLAY();
     // Three grey quads of luminance 1, 10 and 100 side by side.
     const fs::path vtp = scratch("three_quads.vtp");
-    radbake::test::write_fixture_vtp({facing_quad(-3, -1, Rgb::Constant(1.0f)),
-                                      facing_quad(-1, 1, Rgb::Constant(10.0f)),
-                                      facing_quad(1, 3, Rgb::Constant(100.0f))},
-                                     vtp);
+    radbake::test::write_fixture_vtp(
+        {facing_quad(-3, -1, Rgb::Constant(1.0f)), facing_quad(-1, 1, Rgb::Constant(10.0f)),
+         facing_quad(1, 3, Rgb::Constant(100.0f))},
+        vtp);
     ViewOptions o;
     o.vtp = vtp;
     o.camera = camera_at(Point3(0, 0, -10), 192, 64, 30.0f);

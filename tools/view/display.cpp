@@ -53,10 +53,10 @@ XDisplay::XDisplay(std::string_view command) {
     }
     if (m_display != nullptr) return;
     if (m_library != nullptr) dlclose(m_library);
-    const std::string why = name == nullptr
-                                ? "DISPLAY is not set"
-                                : "cannot open X display \"" + std::string(name) + "\"";
-    const std::string example = command.empty() ? "radbake ..." : "radbake " + std::string(command) + " ...";
+    const std::string why = name == nullptr ? "DISPLAY is not set"
+                                            : "cannot open X display \"" + std::string(name) + "\"";
+    const std::string example =
+        command.empty() ? "radbake ..." : "radbake " + std::string(command) + " ...";
     throw InputError("no X display (" + why +
                      "): VTK renders through X11 even offscreen; run headless with `xvfb-run -a " +
                      example + "`");

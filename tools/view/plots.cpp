@@ -34,15 +34,15 @@ namespace {
 // Tableau 10: distinct hues that stay apart for readers with the common colour-vision
 // deficiencies; series take them in order.
 constexpr std::array<std::array<std::uint8_t, 3>, 10> k_palette = {{{31, 119, 180},
-                                                                     {255, 127, 14},
-                                                                     {44, 160, 44},
-                                                                     {214, 39, 40},
-                                                                     {148, 103, 189},
-                                                                     {140, 86, 75},
-                                                                     {227, 119, 194},
-                                                                     {127, 127, 127},
-                                                                     {188, 189, 34},
-                                                                     {23, 190, 207}}};
+                                                                    {255, 127, 14},
+                                                                    {44, 160, 44},
+                                                                    {214, 39, 40},
+                                                                    {148, 103, 189},
+                                                                    {140, 86, 75},
+                                                                    {227, 119, 194},
+                                                                    {127, 127, 127},
+                                                                    {188, 189, 34},
+                                                                    {23, 190, 207}}};
 
 bool plottable(double v, bool log_axis) { return std::isfinite(v) && (!log_axis || v > 0.0); }
 

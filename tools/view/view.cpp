@@ -117,7 +117,8 @@ vtkSmartPointer<vtkLookupTable> make_viridis(double lo, double hi, bool log_scal
     table->Build();
     for (int i = 0; i < n; ++i) {
         const double t = static_cast<double>(i) / (n - 1) * (k_viridis.size() - 1);
-        const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(t), k_viridis.size() - 2);
+        const std::size_t k =
+            std::min<std::size_t>(static_cast<std::size_t>(t), k_viridis.size() - 2);
         const double f = t - static_cast<double>(k);
         double rgb[3];
         for (int c = 0; c < 3; ++c) {
@@ -138,7 +139,7 @@ std::string_view unit_of(std::string_view array) {
 }
 
 struct ArrayChoice {
-    std::string name;      // without a cell:/point: prefix
+    std::string name;  // without a cell:/point: prefix
     bool on_points = false;
     vtkDataArray* array = nullptr;
 };
@@ -184,8 +185,8 @@ double scalar_of(vtkDataArray& array, vtkIdType i) {
     double v[3] = {0.0, 0.0, 0.0};
     array.GetTuple(i, v);
     if (array.GetNumberOfComponents() == 3) {
-        return luminance(Rgb(static_cast<float>(v[0]), static_cast<float>(v[1]),
-                             static_cast<float>(v[2])));
+        return luminance(
+            Rgb(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])));
     }
     return v[0];
 }
@@ -232,7 +233,8 @@ public:
         m_bar->DrawBackgroundOn();
         m_bar->GetBackgroundProperty()->SetColor(0.0, 0.0, 0.0);
         m_bar->GetBackgroundProperty()->SetOpacity(0.55);
-        for (vtkTextProperty* text : {m_bar->GetTitleTextProperty(), m_bar->GetLabelTextProperty()}) {
+        for (vtkTextProperty* text :
+             {m_bar->GetTitleTextProperty(), m_bar->GetLabelTextProperty()}) {
             text->SetColor(1.0, 1.0, 1.0);
             text->ItalicOff();
             text->ShadowOff();
@@ -339,9 +341,9 @@ private:
         vtkDataArray* back = cell_array("radiosity_back");
         const bool have_back = back != nullptr && back->GetNumberOfComponents() == 3 &&
                                back->GetNumberOfTuples() == radiance->GetNumberOfTuples();
-        const SideSource sources[2] = {{radiance, false, 1.0},
-                                       have_back ? SideSource{back, false, k_inv_pi}
-                                                 : SideSource{radiance, false, 1.0}};
+        const SideSource sources[2] = {
+            {radiance, false, 1.0},
+            have_back ? SideSource{back, false, k_inv_pi} : SideSource{radiance, false, 1.0}};
         const vtkIdType n = radiance->GetNumberOfTuples();
         for (int side = 0; side < 2; ++side) {
             // whitted::to_srgb on a one-row image, so the view's colours are the renders' colours.
@@ -361,8 +363,7 @@ private:
             colours->SetNumberOfTuples(n);
             for (vtkIdType i = 0; i < n; ++i) {
                 for (int c = 0; c < 3; ++c) {
-                    colours->SetTypedComponent(i, c,
-                                               srgb.rgb[3 * static_cast<std::size_t>(i) + c]);
+                    colours->SetTypedComponent(i, c, srgb.rgb[3 * static_cast<std::size_t>(i) + c]);
                 }
             }
             m_true_colours[side] = colours;
@@ -383,14 +384,13 @@ private:
     void make_false_colour() {
         const std::string file = m_options.vtp.string();
         const ArrayChoice choice = find_array(*m_data, m_options.array, file);
-        const SideSource sources[2] = {{choice.array, choice.on_points, 1.0},
-                                       back_source(choice)};
+        const SideSource sources[2] = {{choice.array, choice.on_points, 1.0}, back_source(choice)};
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
         double lowest_positive = std::numeric_limits<double>::infinity();
         for (int side = 0; side < 2; ++side) {
             const SideSource& source = sources[side];
-            const vtkIdType n = source.on_points ? m_data->GetNumberOfPoints()
-                                                 : m_data->GetNumberOfCells();
+            const vtkIdType n =
+                source.on_points ? m_data->GetNumberOfPoints() : m_data->GetNumberOfCells();
             auto values = vtkSmartPointer<vtkDoubleArray>::New();
             values->SetName("radbake false colour");
             values->SetNumberOfTuples(n);
@@ -498,7 +498,9 @@ public:
     static ViewInteractorStyle* New();
     vtkTypeMacro(ViewInteractorStyle, vtkInteractorStyleTrackballCamera)
 
-    void set_scene(ViewScene* scene) { m_scene = scene; }
+        void set_scene(ViewScene* scene) {
+        m_scene = scene;
+    }
 
     void OnChar() override {
         vtkRenderWindowInteractor* interactor = GetInteractor();

@@ -26,10 +26,10 @@ struct ViewOptions {
     /// False colour: a cell array, else a point array, of that name; "cell:NAME" or "point:NAME"
     /// chooses. 1 component is used as is, 3 components by Rec.709 luminance.
     std::string array = "radiance";
-    bool log_scale = false;      ///< false colour on a log10 scale (values <= 0 take the bottom colour)
-    float exposure_ev = 0.0f;    ///< true colour: radiance is scaled by 2^exposure_ev
-    bool edges = false;          ///< draw every patch's edges
-    bool scalar_bar = true;      ///< false colour: show the colour map's scalar bar
+    bool log_scale = false;  ///< false colour on a log10 scale (values <= 0 take the bottom colour)
+    float exposure_ev = 0.0f;  ///< true colour: radiance is scaled by 2^exposure_ev
+    bool edges = false;        ///< draw every patch's edges
+    bool scalar_bar = true;    ///< false colour: show the colour map's scalar bar
     /// The scene camera (same position, focal point, up, vertical view angle as the renders);
     /// none: frame the whole bake, looking along +z with +y up before the rotations below.
     std::optional<mesh::Camera> camera;
@@ -37,7 +37,8 @@ struct ViewOptions {
     /// elevation about the right vector (VTK's vtkCamera::Azimuth and Elevation).
     double azimuth_degrees = 0.0, elevation_degrees = 0.0;
     /// Keys of the interactive window (view_key_help) pressed in order before the first picture:
-    /// c true/false colour, e edges, l linear/log. Lets the tests drive the window's keys offscreen.
+    /// c true/false colour, e edges, l linear/log. Lets the tests drive the window's keys
+    /// offscreen.
     std::string keys;
 };
 
