@@ -401,7 +401,10 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
         if (diffuse.triangles.empty()) continue;
         RepairOptions repair_options;
         repair_options.remesh = options.remesh;
-        repair_options.target_edge = first_guess > 0 ? first_guess : 1.0f;
+        // Remeshed triangles are near equilateral with edges in about [0.8, 1.33] x the target;
+        // for a patch count, aim a little coarse and let refinement add the rest.
+        const float remesh_edge = options.max_edge > 0 ? first_guess : 1.3f * first_guess;
+        repair_options.target_edge = remesh_edge > 0 ? remesh_edge : 1.0f;
         RepairedMesh repaired = repair_mesh(diffuse, repair_options);
         report.degenerate_faces_removed += repaired.report.degenerate_faces_removed;
         report.duplicate_vertices_merged += repaired.report.duplicate_vertices_merged;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "mesh/patches.h"
+#include "mesh/scene_loader.h"
 
 namespace radbake::mesh {
 namespace {
@@ -121,6 +122,24 @@ TEST(Repair, MakePatchesReportsRepairAndRemeshes) {
     EXPECT_EQ(remeshed.repair.remeshed_objects, 1u);
     EXPECT_NEAR(remeshed.total_area(), 1.0, 1e-4);
     for (const Patch& p : remeshed.patches) EXPECT_GT(p.normal.z(), 0.999f);
+}
+
+}  // namespace
+}  // namespace radbake::mesh
+
+namespace radbake::mesh {
+namespace {
+
+TEST(Repair, RemeshedCornellBoxReachesThePatchCountAndKeepsItsArea) {
+    const Scene scene = load_scene(RADBAKE_DATA_DIR "/cornell-box/scene.json");
+    PatchOptions options;
+    options.remesh = true;
+    options.target_count = 2000;
+    const PatchMesh mesh = make_patches(scene, options);
+    EXPECT_EQ(mesh.repair.remeshed_objects, scene.meshes.size());
+    EXPECT_NEAR(double(mesh.patches.size()), 2000.0, 20.0);
+    // The walls are not all planar quads (the red wall is bent), so allow 0.1%.
+    EXPECT_NEAR(mesh.total_area(), diffuse_area(scene), 1e-3 * diffuse_area(scene));
 }
 
 }  // namespace
