@@ -19,26 +19,26 @@ namespace {
 using PolyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 
 // OpenMesh reports through its global omerr/omlog/omout streams, which print to std::cerr and
-// friends; libraries never print, so while a read runs they go to a buffer instead. The mutex
+// friends; libraries never print. While a read runs, omlog and omout are switched off and omerr
+// goes to a buffer, so its first line can explain a failed read. (OpenMesh's disconnect() does
+// not free the target record it made in connect(): two small records per PLY read.) The mutex
 // keeps two concurrent reads from swapping each other's streams.
 class CaptureOpenMeshStreams {
 public:
     CaptureOpenMeshStreams() : m_lock(mutex()) {
+        m_log_enabled = omlog().is_enabled();
+        m_out_enabled = omout().is_enabled();
+        omlog().disable();
+        omout().disable();
         m_err_connected = omerr().disconnect(std::cerr);
-        m_log_connected = omlog().disconnect(std::clog);
-        m_out_connected = omout().disconnect(std::cout);
         omerr().connect(m_buffer);
-        omlog().connect(m_discard);
-        omout().connect(m_discard);
     }
     ~CaptureOpenMeshStreams() {
         omerr().flush();
         omerr().disconnect(m_buffer);
-        omlog().disconnect(m_discard);
-        omout().disconnect(m_discard);
         if (m_err_connected) omerr().connect(std::cerr);
-        if (m_log_connected) omlog().connect(std::clog);
-        if (m_out_connected) omout().connect(std::cout);
+        if (m_log_enabled) omlog().enable();
+        if (m_out_enabled) omout().enable();
     }
     CaptureOpenMeshStreams(const CaptureOpenMeshStreams&) = delete;
     CaptureOpenMeshStreams& operator=(const CaptureOpenMeshStreams&) = delete;
@@ -59,8 +59,8 @@ private:
         return m;
     }
     std::lock_guard<std::mutex> m_lock;
-    std::ostringstream m_buffer, m_discard;
-    bool m_err_connected = false, m_log_connected = false, m_out_connected = false;
+    std::ostringstream m_buffer;
+    bool m_err_connected = false, m_log_enabled = false, m_out_enabled = false;
 };
 
 // OpenMesh's PLY reader hands every face to its importer, which refuses faces with an index out of
@@ -99,12 +99,24 @@ private:
     std::vector<std::vector<int>> m_faces;
 };
 
+struct PlyProperty {
+    std::string name;
+    bool is_list = false;
+};
+
+struct PlyElement {
+    std::string name;
+    std::size_t count = 0;
+    std::vector<PlyProperty> properties;
+};
+
 struct PlyHeader {
+    std::vector<PlyElement> elements;
     std::optional<std::size_t> vertex_count, face_count;
     bool ascii = false;
 };
 
-// Reads the (always ASCII) PLY header for the element counts OpenMesh does not report.
+// Reads the (always ASCII) PLY header: the element layout OpenMesh does not report.
 PlyHeader read_ply_header(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path.string() + ": cannot open: no such file or not readable");
@@ -114,39 +126,105 @@ PlyHeader read_ply_header(const std::filesystem::path& path) {
     }
     PlyHeader header;
     int number = 1;
+    auto fail = [&](const std::string& message) {
+        throw InputError(path.string() + ":" + std::to_string(number) + ": " + message);
+    };
     while (std::getline(in, line)) {
         ++number;
         std::istringstream words(line);
-        std::string word, element;
+        std::string word;
         words >> word;
         if (word == "end_header") return header;
         if (word == "format") {
             std::string format;
             words >> format;
             header.ascii = format == "ascii";
+        } else if (word == "element") {
+            PlyElement element;
+            long long count = -1;
+            words >> element.name >> count;
+            if (count < 0) fail("malformed element line");
+            element.count = static_cast<std::size_t>(count);
+            if (element.name == "vertex") header.vertex_count = element.count;
+            if (element.name == "face") header.face_count = element.count;
+            header.elements.push_back(std::move(element));
+        } else if (word == "property") {
+            if (header.elements.empty()) fail("property before any element");
+            PlyProperty property;
+            std::string type;
+            words >> type;
+            if (type == "list") {
+                std::string count_type, item_type;
+                words >> count_type >> item_type;
+                property.is_list = true;
+            }
+            words >> property.name;
+            if (property.name.empty()) fail("malformed property line");
+            header.elements.back().properties.push_back(std::move(property));
         }
-        if (word != "element") continue;
-        long long count = -1;
-        words >> element >> count;
-        if (count < 0) {
-            throw InputError(path.string() + ":" + std::to_string(number) +
-                             ": malformed element line");
-        }
-        if (element == "vertex") header.vertex_count = static_cast<std::size_t>(count);
-        if (element == "face") header.face_count = static_cast<std::size_t>(count);
     }
     throw InputError(path.string() + ": PLY header has no end_header line");
 }
 
-// OpenMesh's ASCII reader stops silently at a word it cannot read as a number and reads on
-// misaligned; checking every word of the body first gives the line instead.
-void check_ascii_body(const std::filesystem::path& path) {
+// OpenMesh's ASCII reader does not notice a missing or unreadable value: it keeps the previous
+// one and reads on misaligned. ASCII PLY writes one element per line, so each line is checked
+// against the header first (count of values, finite numbers, face indices in range) and errors
+// get their line.
+void check_ascii_body(const std::filesystem::path& path, const PlyHeader& header) {
     LineReader in(path);
     while (in.next() && !(in.tokens().size() == 1 && in.tokens()[0] == "end_header")) {
     }
-    while (in.next()) {
-        for (const std::string_view word : in.tokens()) in.to_float(word, "value");
+    auto next_record = [&]() {
+        while (in.next()) {
+            if (!in.tokens().empty()) return true;
+        }
+        return false;
+    };
+    const std::size_t vertex_count = header.vertex_count.value_or(0);
+    for (const PlyElement& element : header.elements) {
+        for (std::size_t r = 0; r < element.count; ++r) {
+            if (!next_record()) {
+                in.fail("file ends after " + std::to_string(r) + " of " +
+                        std::to_string(element.count) + " " + element.name + " elements");
+            }
+            const auto& t = in.tokens();
+            std::size_t at = 0;
+            for (const PlyProperty& property : element.properties) {
+                if (at >= t.size()) {
+                    in.fail(element.name + " " + std::to_string(r) + ": missing value of " +
+                            property.name);
+                }
+                if (!property.is_list) {
+                    in.to_float(t[at++], property.name);
+                    continue;
+                }
+                const std::int64_t n = in.to_int(t[at++], property.name + " count");
+                if (n < 0 || at + static_cast<std::size_t>(n) > t.size()) {
+                    in.fail(element.name + " " + std::to_string(r) + ": " + property.name +
+                            " declares " + std::to_string(n) + " values but lists " +
+                            std::to_string(t.size() - at));
+                }
+                const bool indices = element.name == "face" && (property.name == "vertex_indices" ||
+                                                                property.name == "vertex_index");
+                for (std::int64_t k = 0; k < n; ++k) {
+                    if (!indices) {
+                        in.to_float(t[at++], property.name);
+                        continue;
+                    }
+                    const std::int64_t index = in.to_int(t[at++], "face index");
+                    if (index < 0 || static_cast<std::size_t>(index) >= vertex_count) {
+                        in.fail("face index " + std::to_string(index) + " out of range (" +
+                                std::to_string(vertex_count) + " vertices)");
+                    }
+                }
+            }
+            if (at != t.size()) {
+                in.fail(element.name + " " + std::to_string(r) + ": " +
+                        std::to_string(t.size() - at) + " values more than the header declares");
+            }
+        }
     }
+    if (next_record()) in.fail("unexpected data after the last element");
 }
 
 }  // namespace
@@ -158,7 +236,7 @@ PolygonModel read_ply(const std::filesystem::path& path) {
     }
     const PlyHeader header = read_ply_header(path);
     if (!header.vertex_count) throw InputError(path.string() + ": PLY has no vertex element");
-    if (header.ascii) check_ascii_body(path);
+    if (header.ascii) check_ascii_body(path, header);
 
     PolyMesh mesh;
     RecordingImporter importer(mesh);

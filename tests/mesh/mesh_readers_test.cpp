@@ -162,22 +162,33 @@ TEST(MeshReaders, OffErrorsNameFileAndLine) {
     EXPECT_EQ(off_error("# only a comment\n"), "bad.off:1: empty OFF file");
 }
 
-TEST(MeshReaders, PlyErrorsNameFileAndFace) {
-    EXPECT_EQ(ply_error(k_ply_header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 9\n"),
-              "bad.ply: face 1: face index 9 out of range (3 vertices)");
-    EXPECT_EQ(ply_error(k_ply_header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 -1 2\n"),
-              "bad.ply: face 1: face index -1 out of range (3 vertices)");
-    // ASCII bodies are checked line by line before OpenMesh reads them.
+TEST(MeshReaders, PlyErrorsNameFileAndLine) {
+    // ASCII bodies are checked line by line against the header before OpenMesh reads them.
+    const std::string triangle = "0 0 0\n1 0 0\n0 1 0\n";
+    EXPECT_EQ(ply_error(k_ply_header + triangle + "3 0 1 2\n3 0 1 9\n"),
+              "bad.ply:14: face index 9 out of range (3 vertices)");
+    EXPECT_EQ(ply_error(k_ply_header + triangle + "3 0 1 2\n3 0 -1 2\n"),
+              "bad.ply:14: face index -1 out of range (3 vertices)");
     EXPECT_EQ(ply_error(k_ply_header + "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n3 0 1 2\n"),
-              "bad.ply:11: value: non-finite number \"nan\"");
-    EXPECT_EQ(ply_error(k_ply_header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 one 2\n"),
-              "bad.ply:14: value: expected a number, got \"one\"");
+              "bad.ply:11: y: non-finite number \"nan\"");
+    EXPECT_EQ(ply_error(k_ply_header + triangle + "3 0 1 2\n3 0 one 2\n"),
+              "bad.ply:14: face index: expected an integer, got \"one\"");
+    // Values missing or extra: OpenMesh alone would silently reuse the previous value.
+    EXPECT_EQ(ply_error(k_ply_header + triangle + "3 0 1 2\n3 0 1\n"),
+              "bad.ply:14: face 1: vertex_indices declares 3 values but lists 2");
+    EXPECT_EQ(ply_error(k_ply_header + "0 0 0\n1 0\n0 1 0\n3 0 1 2\n3 0 1 2\n"),
+              "bad.ply:11: vertex 1: missing value of z");
+    EXPECT_EQ(ply_error(k_ply_header + "0 0 0 7\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n"),
+              "bad.ply:10: vertex 0: 1 values more than the header declares");
+    EXPECT_EQ(ply_error(k_ply_header + triangle + "3 0 1 2\n"),
+              "bad.ply:13: file ends after 1 of 2 face elements");
+    EXPECT_EQ(ply_error(k_ply_header + triangle + "3 0 1 2\n3 0 1 2\n0\n"),
+              "bad.ply:15: unexpected data after the last element");
     EXPECT_EQ(ply_error("plx\n"), "bad.ply:1: not a PLY file (no \"ply\" magic line)");
     EXPECT_EQ(ply_error("ply\nformat ascii 1.0\nelement vertex 3\n"),
               "bad.ply: PLY header has no end_header line");
-    // A file cut short: OpenMesh reads fewer elements than the header declares.
-    const std::string cut = ply_error(k_ply_header + "0 0 0\n1 0 0\n");
-    EXPECT_EQ(cut.rfind("bad.ply: ", 0), 0u) << cut;
+    EXPECT_EQ(ply_error("ply\nformat weird 1.0\nelement vertex 0\nend_header\n"),
+              "bad.ply: OpenMesh cannot read this PLY file (Unsupported PLY format: weird)");
     const std::string missing = input_error([] { read_ply(tmp_dir() / "missing.ply"); });
     EXPECT_EQ(without_dir(missing), "missing.ply: cannot open: no such file");
 }
