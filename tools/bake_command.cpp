@@ -107,6 +107,11 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
         threads = std::make_unique<tbb::global_control>(
             tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(common.threads));
     }
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (!std::filesystem::is_directory(o.out)) {
+        throw InputError("-o " + o.out.string() + ": cannot create the output folder");
+    }
     if (!o.plot.empty() && o.plot.has_parent_path() &&
         !std::filesystem::is_directory(o.plot.parent_path())) {
         throw InputError("--plot " + o.plot.string() + ": folder " +
@@ -140,11 +145,6 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
     gathering.finish();
     solving.finish();
 
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (!std::filesystem::is_directory(o.out)) {
-        throw InputError("-o " + o.out.string() + ": cannot create the output folder");
-    }
     radiosity::write_bake(bake, o.out);
     if (!o.plot.empty()) write_residual_plot(bake, o.plot);
 

@@ -8,6 +8,8 @@
 #include <vtkXMLPolyDataReader.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <string>
 
@@ -97,6 +99,26 @@ TEST(BakeCommand, BadOptionsExitTwoWithAMessageNamingThem) {
     const CommandRun missing = radbake("bake " + out.string() + "/no-such-scene.json -o " + out.string());
     EXPECT_EQ(missing.exit_code, 2) << missing.output;
     EXPECT_NE(missing.output.find("no-such-scene.json"), std::string::npos) << missing.output;
+}
+
+TEST(BakeCommand, PlotsTheResidualHistory) {
+    // VTK charts render through X11 (DEPS.md pitfall 4); the suite runs under xvfb-run.
+    if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    const fs::path out = scratch("plot");
+    fs::create_directories(out);
+    const fs::path png = out / "residual.png";
+    const CommandRun run = radbake("bake " + k_scene + " -o " + out.string() +
+                                   " --patches 300 --rays-per-patch 16 --plot " + png.string());
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    std::ifstream in(png, std::ios::binary);
+    char magic[8] = {};
+    in.read(magic, sizeof magic);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+    EXPECT_GT(fs::file_size(png), 2000u);
+    // A plot into a missing folder is refused before any work.
+    const CommandRun bad = radbake("bake " + k_scene + " -o " + out.string() +
+                                   " --plot " + (out / "no" / "such.png").string());
+    EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
 
 }  // namespace
