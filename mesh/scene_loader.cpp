@@ -108,8 +108,8 @@ Camera parse_camera(const JsonChecker& in, const Json& j) {
     return c;
 }
 
-// Parses a "transform" object: scale, then rotate, then translate (object_from_local order
-// T * R * S, whatever the order of the keys).
+// Parses a "transform" object into parent_from_object = T * R * S: scale, then rotate, then
+// translate, whatever the order of the keys.
 Affine parse_transform(const JsonChecker& in, const Json& j, const std::string& key) {
     in.check_keys(j, key, {"translate", "rotate", "scale"});
     Eigen::Vector3d scale = Eigen::Vector3d::Ones();

@@ -5,8 +5,10 @@
 #include "mesh/scene_loader.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -730,6 +732,22 @@ TEST(SceneLoader, PathsAreRelativeToTheSceneFileAndAbsolutePathsWork) {
     EXPECT_NEAR(area_of(abs.meshes[1]), 2 * (2.0 + 3.0 + 6.0), 1e-4);
     EXPECT_NEAR(area_of(abs.meshes[2]), 6.0, 1e-6);
     EXPECT_TRUE(abs.warnings.empty());
+}
+
+TEST(SceneLoader, CommandLineReportsBadInputWithExitCode2) {
+    const auto scene = write_file("cli.json", "{\"objects\": [{\"mesh\": \"none.obj\"}]}");
+    const auto err = tmp_dir() / "cli.err";
+    const std::string command = std::string(RADBAKE_BINARY) + " -q render " + scene.string() +
+                                " -o " + (tmp_dir() / "cli.exr").string() + " 2> " + err.string();
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 2);
+    std::ifstream in(err);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(without_dir(line),
+              "radbake: error: cli.json: objects[0].mesh: cannot open \"none.obj\" (none.obj): no "
+              "such file");
 }
 
 TEST(SceneLoader, SceneFileWithoutCameraGetsAFramingCamera) {
