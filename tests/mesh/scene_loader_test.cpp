@@ -205,6 +205,26 @@ TEST(SceneLoader, CornellBoxAreasAndNormalsPointIntoTheRoom) {
     }
 }
 
+TEST(SceneLoader, CornellBoxPartsLoadAloneWithTheirMtl) {
+    const Scene light = load_scene(k_data / "cornell-box/light.obj");
+    ASSERT_EQ(light.materials.size(), 1u);
+    EXPECT_EQ(light.materials[0].name, "lamp");
+    EXPECT_TRUE((light.materials[0].emission == Rgb(18.387f, 13.9873f, 6.75357f)).all());
+    EXPECT_TRUE(light.warnings.empty());
+    const Scene left = load_scene(k_data / "cornell-box/left.obj");
+    EXPECT_TRUE((left.materials[0].reflectance == Rgb(0.570068f, 0.0430135f, 0.0443706f)).all());
+    EXPECT_EQ(left.warnings.size(), 1u);  // no emitter
+}
+
+TEST(SceneLoader, EmptyObjectListsLoad) {
+    const Scene s = load_text(R"({"group": []}, {"group": [{"group": []}]})");
+    EXPECT_TRUE(s.meshes.empty());
+    EXPECT_TRUE(s.spheres.empty());
+    EXPECT_EQ(s.materials.size(), 3u);
+    ASSERT_EQ(s.warnings.size(), 1u);
+    EXPECT_NE(s.warnings[0].find("no emitter"), std::string::npos);
+}
+
 TEST(SceneLoader, QuadsAreFanTriangulatedKeepingVertexOrder) {
     const Scene s = load_scene(k_data / "cornell-box/scene.json");
     const TriangleMesh& floor = s.meshes[0];
