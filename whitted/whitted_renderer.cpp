@@ -65,6 +65,7 @@ struct WhittedRenderer::Impl {
     std::vector<std::array<std::uint32_t, 3>> specular_triangles;
     std::vector<std::uint32_t> specular_triangle_material;
     std::vector<std::uint32_t> specular_sphere_material;
+    std::vector<radiosity::SphereShape> specular_spheres;
     std::uint32_t specular_geom = radiosity::k_no_hit;
     std::unique_ptr<radiosity::RayScene> rays;
     std::vector<Light> lights;
@@ -73,6 +74,7 @@ struct WhittedRenderer::Impl {
 
     Impl(const mesh::Scene& s, const radiosity::Bake& b);
 
+    Point3 hit_position(const radiosity::Hit& hit) const;
     Rgb trace(const radiosity::Ray& ray, int depth, float weight, bool first_diffuse,
               bool after_specular, const WhittedOptions& o, SampleKey& key,
               TileCounters& counters) const;
@@ -115,7 +117,7 @@ WhittedRenderer::Impl::Impl(const mesh::Scene& s, const radiosity::Bake& b) : sc
             specular_triangle_material.push_back(material);
         }
     }
-    std::vector<radiosity::SphereShape> spheres;
+    std::vector<radiosity::SphereShape>& spheres = specular_spheres;
     for (const mesh::Sphere& sphere : s.spheres) {
         const mesh::Material& mat = s.materials[sphere.material];
         if (mat.type == mesh::MaterialType::diffuse) {
@@ -155,6 +157,25 @@ WhittedRenderer::Impl::Impl(const mesh::Scene& s, const radiosity::Bake& b) : sc
         light_probability.push_back(static_cast<float>(w / total));
     }
     if (!light_cdf.empty()) light_cdf.back() = 1.0f;
+}
+
+// The hit point from the primitive itself (barycentrics, or the sphere's centre and normal)
+// rather than origin + t * direction, whose rounding error grows with t and would defeat
+// offset_ray_origin on surfaces near a coordinate plane far from the camera.
+Point3 WhittedRenderer::Impl::hit_position(const radiosity::Hit& hit) const {
+    auto interpolate = [&](const std::vector<Point3>& positions,
+                           const std::array<std::uint32_t, 3>& tri) {
+        return Point3((1.0f - hit.u - hit.v) * positions[tri[0]] + hit.u * positions[tri[1]] +
+                      hit.v * positions[tri[2]]);
+    };
+    if (hit.geom_id == 0) {
+        return interpolate(bake->patches.positions, bake->patches.patches[hit.prim_id].vertices);
+    }
+    if (hit.geom_id == specular_geom) {
+        return interpolate(specular_positions, specular_triangles[hit.prim_id]);
+    }
+    const radiosity::SphereShape& sphere = specular_spheres[hit.prim_id];
+    return sphere.center + sphere.radius * hit.normal;
 }
 
 Rgb WhittedRenderer::Impl::baked_radiance(std::uint32_t patch, bool front, float u, float v,
@@ -232,7 +253,7 @@ Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosit
         if (front && !after_specular) l = (l - patch.emittance * k_inv_pi).max(0.0f);
         return l;
     }
-    const Point3 x = ray.origin + hit.t * ray.direction;
+    const Point3 x = hit_position(hit);
     const Vec3 n = front ? Vec3(hit.normal) : Vec3(-hit.normal);
     Rgb l = front ? Rgb(patch.emittance * k_inv_pi) : Rgb(Rgb::Zero());
     l += direct_light(x, n, patch.reflectance, o, key, counters);
@@ -275,7 +296,7 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float wei
                                           ? specular_triangle_material[hit.prim_id]
                                           : specular_sphere_material[hit.prim_id];
     const mesh::Material& material = scene->materials[material_id];
-    const Point3 x = ray.origin + hit.t * ray.direction;
+    const Point3 x = hit_position(hit);
     const Vec3 wo = -ray.direction.normalized();
     const bool front = wo.dot(hit.normal) > 0.0f;
     const Vec3 n = front ? Vec3(hit.normal) : Vec3(-hit.normal);
