@@ -230,3 +230,41 @@ TEST(ViewCommand, HelpListsTheOptions) {
         EXPECT_NE(run.out.find(option), std::string::npos) << option;
     }
 }
+
+TEST(ViewCommand, DocumentedExamplesRun) {
+    REQUIRE_DISPLAY();
+    // The first ```sh block of docs/view.md, one command a line, run in order from a folder
+    // whose data/ is the project's. The suite already has a display, so `xvfb-run -a` is dropped.
+    std::ifstream doc(fs::path(RADBAKE_DATA_DIR).parent_path() / "docs" / "view.md");
+    ASSERT_TRUE(doc.good());
+    std::vector<std::string> commands;
+    bool in_block = false;
+    for (std::string line; std::getline(doc, line);) {
+        if (!in_block && line == "```sh") {
+            in_block = true;
+        } else if (in_block && line.rfind("```", 0) == 0) {
+            break;
+        } else if (in_block && !line.empty()) {
+            commands.push_back(line);
+        }
+    }
+    ASSERT_GE(commands.size(), 3u);
+    const fs::path folder = scratch("docs");
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    fs::create_directory_symlink(RADBAKE_DATA_DIR, folder / "data");
+    for (std::string command : commands) {
+        const std::string xvfb = "xvfb-run -a ";
+        if (command.rfind(xvfb, 0) == 0) command = command.substr(xvfb.size());
+        ASSERT_EQ(command.rfind("radbake ", 0), 0u) << command;
+        const Outcome run = run_radbake("-q " + command.substr(8), "cd " + quoted(folder) + " &&");
+        EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
+        const auto o = command.find(" -o ");
+        ASSERT_NE(o, std::string::npos) << command;
+        const std::string output = command.substr(o + 4, command.find(' ', o + 4) - (o + 4));
+        EXPECT_TRUE(fs::exists(folder / output)) << command;
+    }
+    const Rgb8Image outside = radbake::test::read_png_rgb(folder / "out" / "outside.png");
+    EXPECT_EQ(outside.width, 800);
+    EXPECT_EQ(outside.height, 600);
+}
