@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <filesystem>
 #include <string>
 
@@ -99,6 +100,21 @@ TEST(BakeCommand, BadOptionsExitTwoWithAMessageNamingThem) {
     const CommandRun missing = radbake("bake " + out.string() + "/no-such-scene.json -o " + out.string());
     EXPECT_EQ(missing.exit_code, 2) << missing.output;
     EXPECT_NE(missing.output.find("no-such-scene.json"), std::string::npos) << missing.output;
+}
+
+TEST(BakeCommand, BakeFileIsTheSameBytesForOneAndTwoThreads) {
+    std::vector<std::string> bytes;
+    for (const int threads : {1, 2}) {
+        const fs::path out = scratch("threads-" + std::to_string(threads));
+        const CommandRun run = radbake("--quiet --threads " + std::to_string(threads) + " bake " +
+                                       k_scene + " -o " + out.string() +
+                                       " --patches 700 --rays-per-patch 32");
+        ASSERT_EQ(run.exit_code, 0) << run.output;
+        std::ifstream in(out / "bake.bin", std::ios::binary);
+        bytes.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    EXPECT_FALSE(bytes[0].empty());
+    EXPECT_TRUE(bytes[0] == bytes[1]);
 }
 
 TEST(BakeCommand, PlotsTheResidualHistory) {
