@@ -594,6 +594,23 @@ Rgb FormFactors::row_sum(std::size_t row) const {
     return c.cast<float>();
 }
 
+std::vector<Ray> gathering_rays(const mesh::PatchMesh& patches, const FormFactorOptions& options,
+                                std::uint32_t first, std::uint32_t count) {
+    check_options(options);
+    const FormFactorScene fs(mesh::Scene{}, patches);
+    const int k = options.rays_per_patch > 0 ? options.rays_per_patch : k_default_rays_per_patch;
+    std::vector<Ray> all, row;
+    std::vector<int> perm;
+    const auto end = std::min<std::uint64_t>(fs.area.size(), std::uint64_t(first) + count);
+    for (std::uint64_t u = first; u < end; ++u) {
+        if (fs.area[u] <= 0.0f) continue;
+        Rng rng(options.seed, k_stream_gather, u);
+        make_side_rays(fs, static_cast<std::uint32_t>(u), k, rng, perm, row);
+        all.insert(all.end(), row.begin(), row.end());
+    }
+    return all;
+}
+
 FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh& patches,
                                  const FormFactorOptions& options, const ProgressFn& progress) {
     check_options(options);

@@ -12,6 +12,7 @@
 #include "mesh/patches.h"
 #include "mesh/progress.h"
 #include "mesh/scene.h"
+#include "radiosity/ray_scene.h"
 
 namespace radbake::radiosity {
 
@@ -146,6 +147,12 @@ private:
 /// for any thread count. Throws InputError on bad options (rays_per_patch < 0, ...).
 FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh& patches,
                                  const FormFactorOptions& options, const ProgressFn& progress = {});
+
+/// The first rays of the gathering rows [first, first + count), exactly as compute_form_factors
+/// casts them (the same points, directions and origins), row after row; for benchmarks that
+/// trace them with RayScene alone.
+std::vector<Ray> gathering_rays(const mesh::PatchMesh& patches, const FormFactorOptions& options,
+                                std::uint32_t first, std::uint32_t count);
 
 /// Point-to-polygon form factor (Lambert's contour integral; Baum, Rushmeier and Winget 1989):
 /// the fraction of the cosine-weighted hemisphere of a receiver at `x` with unit normal `n` that
