@@ -1,7 +1,6 @@
 #include "mesh/patches.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -53,8 +52,7 @@ public:
         }
         for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
             const auto& t = surface.triangles[f];
-            OmMesh::FaceHandle fh =
-                m_mesh.add_face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+            OmMesh::FaceHandle fh = m_mesh.add_face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
             if (!fh.is_valid()) {
                 // Non-manifold here (a third face on an edge, a flipped neighbour): keep the
                 // face on vertices of its own, so it is cut alone.
@@ -165,14 +163,22 @@ private:
 /// neighbouring faces are one vertex with bit-identical coordinates.
 void append_sphere(const Sphere& sphere, std::uint32_t object, float max_edge, PatchMesh& out) {
     const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
-    const std::array<Eigen::Vector3d, 12> corners = {
-        Eigen::Vector3d(-1, phi, 0), {1, phi, 0},   {-1, -phi, 0}, {1, -phi, 0},
-        {0, -1, phi},                {0, 1, phi},   {0, -1, -phi}, {0, 1, -phi},
-        {phi, 0, -1},                {phi, 0, 1},   {-phi, 0, -1}, {-phi, 0, 1}};
-    constexpr std::array<std::array<int, 3>, 20> faces = {{
-        {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-        {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}}};
+    const std::array<Eigen::Vector3d, 12> corners = {Eigen::Vector3d(-1, phi, 0),
+                                                     {1, phi, 0},
+                                                     {-1, -phi, 0},
+                                                     {1, -phi, 0},
+                                                     {0, -1, phi},
+                                                     {0, 1, phi},
+                                                     {0, -1, -phi},
+                                                     {0, 1, -phi},
+                                                     {phi, 0, -1},
+                                                     {phi, 0, 1},
+                                                     {-phi, 0, -1},
+                                                     {-phi, 0, 1}};
+    constexpr std::array<std::array<int, 3>, 20> faces = {
+        {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}}};
     const double r = sphere.radius;
     const Eigen::Vector3d center = sphere.center.cast<double>();
 
@@ -220,9 +226,8 @@ void append_sphere(const Sphere& sphere, std::uint32_t object, float max_edge, P
                         triangles.push_back(tris[t]);
                         for (int e = 0; e < 3; ++e) {
                             longest2 = std::max(
-                                longest2,
-                                double((points[tris[t][e]] - points[tris[t][(e + 1) % 3]])
-                                           .squaredNorm()));
+                                longest2, double((points[tris[t][e]] - points[tris[t][(e + 1) % 3]])
+                                                     .squaredNorm()));
                         }
                     }
                 }

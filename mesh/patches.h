@@ -25,9 +25,9 @@ struct Patch {
     std::uint32_t material;     ///< Scene::materials index
     float area;                 ///< scene units squared
     Point3 centroid;
-    Vec3 normal;       ///< unit, front side
-    Rgb reflectance;   ///< rho, both sides
-    Rgb emittance;     ///< E = pi L_e (W/m^2), front side only
+    Vec3 normal;      ///< unit, front side
+    Rgb reflectance;  ///< rho, both sides
+    Rgb emittance;    ///< E = pi L_e (W/m^2), front side only
 };
 
 /// What input repair did (CGAL Polygon Mesh Processing), for the bake report.

@@ -53,9 +53,8 @@ bool remesh(std::vector<CgalPoint>& points, std::vector<Polygon>& polygons,
     SurfaceMesh mesh;
     pmp::polygon_soup_to_polygon_mesh(points, polygons, mesh);
     if (mesh.number_of_faces() != polygons.size()) return false;
-    auto face_material = mesh.add_property_map<SurfaceMesh::Face_index, std::uint32_t>(
-                                 "f:material", 0u)
-                             .first;
+    auto face_material =
+        mesh.add_property_map<SurfaceMesh::Face_index, std::uint32_t>("f:material", 0u).first;
     std::size_t i = 0;
     for (const auto f : mesh.faces()) face_material[f] = material[i++];  // soup order
 
@@ -114,7 +113,8 @@ RepairedMesh repair_mesh(const TriangleMesh& input, const RepairOptions& options
 
     RepairedMesh out;
     out.mesh.name = input.name;
-    out.report.duplicate_vertices_merged = pmp::merge_duplicate_points_in_polygon_soup(points, polygons);
+    out.report.duplicate_vertices_merged =
+        pmp::merge_duplicate_points_in_polygon_soup(points, polygons);
 
     // Degenerate: a repeated corner (after merging) or three collinear corners, decided exactly.
     std::vector<Polygon> kept;

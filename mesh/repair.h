@@ -10,8 +10,8 @@
 namespace radbake::mesh {
 
 struct RepairOptions {
-    bool remesh = false;     ///< isotropic remeshing (CGAL) to target_edge after the repair
-    float target_edge = 1;   ///< remeshing edge length, scene units
+    bool remesh = false;    ///< isotropic remeshing (CGAL) to target_edge after the repair
+    float target_edge = 1;  ///< remeshing edge length, scene units
     int remesh_iterations = 3;
 };
 

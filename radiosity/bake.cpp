@@ -44,8 +44,8 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
     }
 
     phase = clock::now();
-    const FormFactors form_factors = compute_form_factors(
-        scene, bake.patches, options.form_factors, renamed(progress, "form factors"));
+    const FormFactors form_factors = compute_form_factors(scene, bake.patches, options.form_factors,
+                                                          renamed(progress, "form factors"));
     stats.seconds.form_factors = seconds_since(phase);
 
     phase = clock::now();

@@ -34,14 +34,14 @@ struct PhaseSeconds {
 };
 
 struct BakeStats {
-    BakeOptions options;          ///< as used (form-factor defaults resolved in form_factors)
+    BakeOptions options;  ///< as used (form-factor defaults resolved in form_factors)
     std::size_t patches = 0;
-    std::size_t unknowns = 0;     ///< 2 per patch
+    std::size_t unknowns = 0;  ///< 2 per patch
     std::size_t shading_vertices = 0;
-    float max_edge = 0;           ///< patch size used, scene units
-    double diffuse_area = 0;      ///< sum of patch areas, scene units^2
+    float max_edge = 0;       ///< patch size used, scene units
+    double diffuse_area = 0;  ///< sum of patch areas, scene units^2
     mesh::RepairReport repair;
-    FormFactorStats form_factors; ///< rays cast and lost, nonzeros, bytes, ...
+    FormFactorStats form_factors;  ///< rays cast and lost, nonzeros, bytes, ...
     int iterations = 0;
     double final_residual = 0;
     bool converged = false;
@@ -51,19 +51,20 @@ struct BakeStats {
 };
 
 struct Bake {
-    std::uint64_t scene_hash = 0;   ///< mesh::Scene::content_hash() of the scene baked
-    std::filesystem::path scene_source;  ///< the scene file, as given to the bake
+    std::uint64_t scene_hash = 0;             ///< mesh::Scene::content_hash() of the scene baked
+    std::filesystem::path scene_source;       ///< the scene file, as given to the bake
     std::vector<std::string> material_names;  ///< Scene::materials names, by Patch::material
     mesh::PatchMesh patches;
-    std::vector<Rgb> radiosity;     ///< per unknown (2 per patch), W/m^2, includes emittance
-    std::vector<Rgb> indirect;      ///< per unknown, W/m^2: radiosity - emittance - direct
+    std::vector<Rgb> radiosity;  ///< per unknown (2 per patch), W/m^2, includes emittance
+    std::vector<Rgb> indirect;   ///< per unknown, W/m^2: radiosity - emittance - direct
     VertexRadiance vertices;
     BakeStats stats;
 };
 
 /// Bakes `scene`. Progress goes through `progress` with phases "patching", "form factors" and
 /// "solve". Throws InputError on bad options or when the scene has no diffuse surface.
-Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress = {});
+Bake run_bake(const mesh::Scene& scene, const BakeOptions& options,
+              const ProgressFn& progress = {});
 
 /// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
 /// bake.json and bake.bin, each complete or not at all (write_atomically).

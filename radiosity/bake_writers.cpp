@@ -133,8 +133,9 @@ void write_ply(const Bake& bake, const std::filesystem::path& file) {
     const VertexRadiance& v = bake.vertices;
     std::string out;
     out += "ply\nformat binary_little_endian 1.0\n";
-    out += "comment radbake bake: radiance_* is linear front-side radiance in W sr^-1 m^-2, "
-           "red/green/blue its sRGB encoding clamped to [0, 1]\n";
+    out +=
+        "comment radbake bake: radiance_* is linear front-side radiance in W sr^-1 m^-2, "
+        "red/green/blue its sRGB encoding clamped to [0, 1]\n";
     out += "element vertex " + std::to_string(v.positions.size()) + "\n";
     for (const char* p : {"x", "y", "z", "radiance_r", "radiance_g", "radiance_b"}) {
         out += std::string("property float ") + p + "\n";
@@ -153,7 +154,8 @@ void write_ply(const Bake& bake, const std::filesystem::path& file) {
     for (std::size_t i = 0; i < v.positions.size(); ++i) {
         for (int a = 0; a < 3; ++a) put_f32(v.positions[i][a]);
         for (int c = 0; c < 3; ++c) put_f32(v.radiance_front[i][c]);
-        for (int c = 0; c < 3; ++c) out.push_back(static_cast<char>(srgb_byte(v.radiance_front[i][c])));
+        for (int c = 0; c < 3; ++c)
+            out.push_back(static_cast<char>(srgb_byte(v.radiance_front[i][c])));
     }
     for (const auto& c : v.corners) {
         out.push_back(3);
@@ -176,24 +178,23 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
     j["format"] = "radbake bake report";
     j["version"] = 1;
     j["scene"] = {{"path", bake.scene_source.string()}, {"hash", hex(bake.scene_hash)}};
-    j["options"] = {
-        {"patches",
-         {{"max_edge", o.patches.max_edge},
-          {"target_count", o.patches.target_count},
-          {"remesh", o.patches.remesh}}},
-        {"form_factors",
-         {{"rays_per_patch", o.form_factors.rays_per_patch},
-          {"seed", o.form_factors.seed},
-          {"specular_paths", o.form_factors.specular_paths},
-          {"specular_depth", o.form_factors.specular_depth},
-          {"analytic_emitters", o.form_factors.analytic_emitters},
-          {"emitter_receiver_samples", o.form_factors.emitter_receiver_samples},
-          {"emitter_rays_per_patch", o.form_factors.emitter_rays_per_patch}}},
-        {"solver",
-         {{"method", std::string(solver_method_name(o.solver.method))},
-          {"tolerance", o.solver.tolerance},
-          {"max_iterations", o.solver.max_iterations}}},
-        {"crease_angle_degrees", o.crease_angle_degrees}};
+    j["options"] = {{"patches",
+                     {{"max_edge", o.patches.max_edge},
+                      {"target_count", o.patches.target_count},
+                      {"remesh", o.patches.remesh}}},
+                    {"form_factors",
+                     {{"rays_per_patch", o.form_factors.rays_per_patch},
+                      {"seed", o.form_factors.seed},
+                      {"specular_paths", o.form_factors.specular_paths},
+                      {"specular_depth", o.form_factors.specular_depth},
+                      {"analytic_emitters", o.form_factors.analytic_emitters},
+                      {"emitter_receiver_samples", o.form_factors.emitter_receiver_samples},
+                      {"emitter_rays_per_patch", o.form_factors.emitter_rays_per_patch}}},
+                    {"solver",
+                     {{"method", std::string(solver_method_name(o.solver.method))},
+                      {"tolerance", o.solver.tolerance},
+                      {"max_iterations", o.solver.max_iterations}}},
+                    {"crease_angle_degrees", o.crease_angle_degrees}};
     j["patches"] = {{"count", s.patches},
                     {"unknowns", s.unknowns},
                     {"shading_vertices", s.shading_vertices},

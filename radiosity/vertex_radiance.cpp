@@ -15,7 +15,9 @@ namespace {
 /// result does not depend on the order of unions.
 class Corners {
 public:
-    explicit Corners(std::size_t n) : m_parent(n) { std::iota(m_parent.begin(), m_parent.end(), 0u); }
+    explicit Corners(std::size_t n) : m_parent(n) {
+        std::iota(m_parent.begin(), m_parent.end(), 0u);
+    }
     std::uint32_t find(std::uint32_t x) {
         while (m_parent[x] != x) {
             m_parent[x] = m_parent[m_parent[x]];
@@ -36,7 +38,7 @@ private:
 };
 
 struct EdgeUse {
-    std::uint64_t key;   ///< (smaller vertex << 32) | larger vertex
+    std::uint64_t key;  ///< (smaller vertex << 32) | larger vertex
     std::uint32_t patch;
     std::uint8_t corner_a, corner_b;  ///< corners of the patch at the smaller / larger vertex
 };
@@ -59,8 +61,8 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
             const std::uint8_t d = (c + 1) % 3;
             const bool ordered = v[c] < v[d];
             const std::uint64_t lo = ordered ? v[c] : v[d], hi = ordered ? v[d] : v[c];
-            uses.push_back({(lo << 32) | hi, static_cast<std::uint32_t>(p), ordered ? c : d,
-                            ordered ? d : c});
+            uses.push_back(
+                {(lo << 32) | hi, static_cast<std::uint32_t>(p), ordered ? c : d, ordered ? d : c});
         }
     }
     std::sort(uses.begin(), uses.end(), [](const EdgeUse& a, const EdgeUse& b) {
@@ -149,8 +151,9 @@ VertexRadiance compute_vertex_radiance(const mesh::PatchMesh& mesh, std::span<co
 
 Rgb interpolate_radiance(const VertexRadiance& vertices, std::size_t patch, int side, float b1,
                          float b2, bool indirect_only) {
-    const auto& values = indirect_only ? (side == 0 ? vertices.indirect_front : vertices.indirect_back)
-                                       : (side == 0 ? vertices.radiance_front : vertices.radiance_back);
+    const auto& values = indirect_only
+                             ? (side == 0 ? vertices.indirect_front : vertices.indirect_back)
+                             : (side == 0 ? vertices.radiance_front : vertices.radiance_back);
     const auto& c = vertices.corners[patch];
     return (1.0f - b1 - b2) * values[c[0]] + b1 * values[c[1]] + b2 * values[c[2]];
 }

@@ -19,7 +19,7 @@ struct VertexRadiance {
     std::vector<Point3> positions;                      ///< per shading vertex
     /// Per shading vertex, W sr^-1 m^-2 (= B / pi): area-weighted mean over its patches.
     std::vector<Rgb> radiance_front, radiance_back;
-    std::vector<Rgb> indirect_front, indirect_back;     ///< the same for the indirect part only
+    std::vector<Rgb> indirect_front, indirect_back;  ///< the same for the indirect part only
     /// Per shading vertex: the patch-mesh vertex it splits (PatchMesh::positions index).
     std::vector<std::uint32_t> source_vertex;
 };
@@ -37,8 +37,7 @@ void average_to_vertices(const mesh::PatchMesh& patches, std::span<const Rgb> ra
 /// do not match the patch mesh.
 VertexRadiance compute_vertex_radiance(const mesh::PatchMesh& patches,
                                        std::span<const Rgb> radiosity,
-                                       std::span<const Rgb> indirect,
-                                       float crease_angle_degrees);
+                                       std::span<const Rgb> indirect, float crease_angle_degrees);
 
 /// Radiance of one side (0 front, 1 back) at barycentrics (b1, b2) of `patch`, p = (1-b1-b2) v0 +
 /// b1 v1 + b2 v2: linear interpolation of the shading vertices; `indirect_only` for that part.

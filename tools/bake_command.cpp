@@ -114,12 +114,13 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
     }
     if (!o.plot.empty() && o.plot.has_parent_path() &&
         !std::filesystem::is_directory(o.plot.parent_path())) {
-        throw InputError("--plot " + o.plot.string() + ": folder " +
-                         o.plot.parent_path().string() + " does not exist");
+        throw InputError("--plot " + o.plot.string() + ": folder " + o.plot.parent_path().string() +
+                         " does not exist");
     }
     const mesh::Scene scene = mesh::load_scene(o.scene);
     if (!common.quiet) {
-        for (const std::string& w : scene.warnings) std::fprintf(stderr, "radbake: warning: %s\n", w.c_str());
+        for (const std::string& w : scene.warnings)
+            std::fprintf(stderr, "radbake: warning: %s\n", w.c_str());
     }
 
     // One bar per phase, each counting its own unit; a phase's line ends when it is done.
@@ -175,8 +176,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("scene", options->scene, "Scene file (.json) or model (.obj, .ply, .off)")
         ->required();
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
-    auto* size = cmd->add_option("--patch-size", options->patch_size,
-                                 "Longest patch edge, in scene units");
+    auto* size =
+        cmd->add_option("--patch-size", options->patch_size, "Longest patch edge, in scene units");
     auto* count = cmd->add_option("--patches", options->patches,
                                   "About this many patches in all (default 10000)");
     size->excludes(count);

@@ -28,7 +28,8 @@ TriangleMesh cube(float s) {
     TriangleMesh m;
     m.name = "cube";
     for (int i = 0; i < 8; ++i) {
-        m.positions.emplace_back(s * float(i & 1), s * float((i >> 1) & 1), s * float((i >> 2) & 1));
+        m.positions.emplace_back(s * float(i & 1), s * float((i >> 1) & 1),
+                                 s * float((i >> 2) & 1));
     }
     const std::array<std::array<std::uint32_t, 4>, 6> quads = {
         {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}}};
@@ -43,9 +44,10 @@ TriangleMesh cube(float s) {
 double longest_edge(const PatchMesh& mesh, const Patch& p) {
     double l = 0;
     for (int e = 0; e < 3; ++e) {
-        l = std::max(l, double((mesh.positions[p.vertices[e]] -
-                                mesh.positions[p.vertices[(e + 1) % 3]])
-                                   .norm()));
+        l = std::max(
+            l,
+            double(
+                (mesh.positions[p.vertices[e]] - mesh.positions[p.vertices[(e + 1) % 3]]).norm()));
     }
     return l;
 }
@@ -147,16 +149,17 @@ TEST(Patches, BisectionKeepsAnglesAtLeastHalfTheInputsSmallest) {
     thin.triangles = {{0, 1, 2}};
     thin.face_material = {0};
     scene.meshes.push_back(thin);
-    const double input_angle = smallest_angle(thin.positions[0], thin.positions[1], thin.positions[2]);
+    const double input_angle =
+        smallest_angle(thin.positions[0], thin.positions[1], thin.positions[2]);
     PatchOptions options;
     options.max_edge = 0.7f;
     const PatchMesh mesh = make_patches(scene, options);
     ASSERT_GT(mesh.patches.size(), 50u);
     double worst = M_PI;
     for (const Patch& p : mesh.patches) {
-        worst = std::min(worst, smallest_angle(mesh.positions[p.vertices[0]],
-                                               mesh.positions[p.vertices[1]],
-                                               mesh.positions[p.vertices[2]]));
+        worst = std::min(
+            worst, smallest_angle(mesh.positions[p.vertices[0]], mesh.positions[p.vertices[1]],
+                                  mesh.positions[p.vertices[2]]));
     }
     EXPECT_GE(worst, 0.5 * input_angle - 1e-6);
 
@@ -213,7 +216,8 @@ TEST(Patches, RecordsCarryNormalMaterialAndEmittance) {
         EXPECT_TRUE((p.reflectance == material.reflectance).all());
         EXPECT_TRUE(((p.emittance - k_pi * material.emission).abs() < 1e-4f).all());
         const Point3 centroid = (mesh.positions[p.vertices[0]] + mesh.positions[p.vertices[1]] +
-                                 mesh.positions[p.vertices[2]]) / 3.0f;
+                                 mesh.positions[p.vertices[2]]) /
+                                3.0f;
         EXPECT_LT((centroid - p.centroid).norm(), 1e-3f);
     }
 }

@@ -34,9 +34,9 @@ TriangleMesh split_square() {
 
 TEST(Repair, MergesDuplicateVerticesAndRemovesDegenerateFaces) {
     TriangleMesh m = split_square();
-    m.positions.push_back({0.5f, 0.5f, 0});             // on the diagonal
-    m.triangles.push_back({0, 2, 6});                    // collinear corners: zero area
-    m.triangles.push_back({1, 1, 2});                    // repeated corner
+    m.positions.push_back({0.5f, 0.5f, 0});  // on the diagonal
+    m.triangles.push_back({0, 2, 6});        // collinear corners: zero area
+    m.triangles.push_back({1, 1, 2});        // repeated corner
     m.face_material.insert(m.face_material.end(), {0, 0});
     const RepairedMesh r = repair_mesh(m);
     EXPECT_EQ(r.report.duplicate_vertices_merged, 2u);
@@ -64,8 +64,8 @@ TEST(Repair, CountsSelfIntersectingFacePairs) {
     TriangleMesh m;
     m.name = "crossing.off";
     // Two triangles that pierce each other, and one far away.
-    m.positions = {{0, 0, 0}, {2, 0, 0}, {1, 2, 0}, {1, 1, -1}, {1, 1, 1}, {1, 3, 0},
-                   {10, 0, 0}, {11, 0, 0}, {10, 1, 0}};
+    m.positions = {{0, 0, 0}, {2, 0, 0},  {1, 2, 0},  {1, 1, -1}, {1, 1, 1},
+                   {1, 3, 0}, {10, 0, 0}, {11, 0, 0}, {10, 1, 0}};
     m.triangles = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
     m.face_material = {0, 0, 0};
     EXPECT_EQ(repair_mesh(m).report.self_intersections, 1u);

@@ -65,11 +65,12 @@ const Bake& small_bake() {
 
 TEST(Bake, RunsEveryPhaseAndFillsTheStats) {
     std::set<std::string> phases;
-    const Bake bake = run_bake(cornell_box(), small_options(),
-                               [&](std::string_view phase, std::uint64_t done, std::uint64_t total) {
-                                   EXPECT_LE(done, total);
-                                   phases.insert(std::string(phase));
-                               });
+    const Bake bake =
+        run_bake(cornell_box(), small_options(),
+                 [&](std::string_view phase, std::uint64_t done, std::uint64_t total) {
+                     EXPECT_LE(done, total);
+                     phases.insert(std::string(phase));
+                 });
     EXPECT_EQ(phases, (std::set<std::string>{"patching", "form factors", "solve"}));
     const BakeStats& s = bake.stats;
     EXPECT_EQ(bake.scene_hash, cornell_box().content_hash());
@@ -111,9 +112,11 @@ TEST(Bake, IndirectIsTheNonNegativeRestAfterEmissionAndDirectLight) {
     // The ceiling sees no emitter front (the lamp faces down): all its light is indirect.
     for (std::size_t p = 0; p < bake.patches.patches.size(); ++p) {
         const mesh::Patch& patch = bake.patches.patches[p];
-        if (patch.normal.y() < -0.99f && (patch.emittance == 0.0f).all() && patch.centroid.y() > 548) {
+        if (patch.normal.y() < -0.99f && (patch.emittance == 0.0f).all() &&
+            patch.centroid.y() > 548) {
             EXPECT_TRUE(((bake.indirect[2 * p] - bake.radiosity[2 * p]).abs() <=
-                         1e-4f * bake.radiosity[2 * p] + 1e-6f).all());
+                         1e-4f * bake.radiosity[2 * p] + 1e-6f)
+                            .all());
         }
     }
 }
@@ -134,8 +137,8 @@ TEST(Bake, VtpReadsBackWithEveryArrayAndSize) {
     ASSERT_EQ(poly->GetNumberOfCells(), patches);
     ASSERT_EQ(poly->GetNumberOfPoints(), static_cast<vtkIdType>(bake.vertices.positions.size()));
     const std::vector<std::pair<const char*, int>> cell_arrays = {
-        {"radiosity", 3}, {"radiosity_back", 3}, {"radiance", 3}, {"emission", 3},
-        {"reflectance", 3}, {"area", 1}, {"patch_id", 1}, {"material", 1}};
+        {"radiosity", 3},   {"radiosity_back", 3}, {"radiance", 3}, {"emission", 3},
+        {"reflectance", 3}, {"area", 1},           {"patch_id", 1}, {"material", 1}};
     for (const auto& [name, components] : cell_arrays) {
         vtkDataArray* array = poly->GetCellData()->GetArray(name);
         ASSERT_NE(array, nullptr) << name;
@@ -146,7 +149,8 @@ TEST(Bake, VtpReadsBackWithEveryArrayAndSize) {
     ASSERT_NE(point_radiance, nullptr);
     EXPECT_EQ(point_radiance->GetNumberOfTuples(), poly->GetNumberOfPoints());
     EXPECT_EQ(point_radiance->GetNumberOfComponents(), 3);
-    auto* names = vtkStringArray::SafeDownCast(poly->GetFieldData()->GetAbstractArray("material_names"));
+    auto* names =
+        vtkStringArray::SafeDownCast(poly->GetFieldData()->GetAbstractArray("material_names"));
     ASSERT_NE(names, nullptr);
     ASSERT_EQ(names->GetNumberOfValues(), static_cast<vtkIdType>(cornell_box().materials.size()));
     EXPECT_EQ(names->GetValue(0), cornell_box().materials[0].name);
@@ -166,10 +170,12 @@ TEST(Bake, VtpReadsBackWithEveryArrayAndSize) {
         vtkNew<vtkIdList> ids;
         poly->GetCellPoints(p, ids);
         ASSERT_EQ(ids->GetNumberOfIds(), 3);
-        for (int k = 0; k < 3; ++k) EXPECT_EQ(ids->GetId(k), vtkIdType(bake.vertices.corners[p][k]));
+        for (int k = 0; k < 3; ++k)
+            EXPECT_EQ(ids->GetId(k), vtkIdType(bake.vertices.corners[p][k]));
     }
     for (vtkIdType v = 0; v < poly->GetNumberOfPoints(); v += 53) {
-        EXPECT_FLOAT_EQ(float(point_radiance->GetComponent(v, 1)), bake.vertices.radiance_front[v][1]);
+        EXPECT_FLOAT_EQ(float(point_radiance->GetComponent(v, 1)),
+                        bake.vertices.radiance_front[v][1]);
     }
 }
 
@@ -234,7 +240,8 @@ TEST(Bake, MissingOrCorruptBakeFilesThrowInputErrorNamingTheFile) {
     std::vector<char> flipped = good;
     flipped[good.size() / 2] ^= 0x10;
     expect_rejected(flipped, "a flipped bit");
-    expect_rejected(std::vector<char>(good.begin(), good.begin() + long(good.size() / 3)), "a truncated file");
+    expect_rejected(std::vector<char>(good.begin(), good.begin() + long(good.size() / 3)),
+                    "a truncated file");
     std::vector<char> magic = good;
     magic[0] = 'X';
     expect_rejected(magic, "a bad magic");
@@ -261,9 +268,8 @@ TEST(Bake, PlyIsAValidBinaryPlyOfTheShadingVertices) {
     EXPECT_NE(header.find("element vertex " + std::to_string(vertices) + "\n"), std::string::npos);
     EXPECT_NE(header.find("element face " + std::to_string(faces) + "\n"), std::string::npos);
     for (const char* p : {"property float radiance_r", "property float radiance_g",
-                          "property float radiance_b", "property uchar red",
-                          "property uchar green", "property uchar blue",
-                          "property list uchar uint vertex_indices"}) {
+                          "property float radiance_b", "property uchar red", "property uchar green",
+                          "property uchar blue", "property list uchar uint vertex_indices"}) {
         EXPECT_NE(header.find(p), std::string::npos) << p;
     }
     const std::size_t body = end + std::strlen("end_header\n");
@@ -275,7 +281,8 @@ TEST(Bake, PlyIsAValidBinaryPlyOfTheShadingVertices) {
         std::memcpy(xyz_radiance, record, sizeof xyz_radiance);
         EXPECT_EQ(xyz_radiance[0], bake.vertices.positions[v].x());
         EXPECT_EQ(xyz_radiance[4], bake.vertices.radiance_front[v][1]);
-        EXPECT_EQ(static_cast<std::uint8_t>(record[24]), srgb_byte(bake.vertices.radiance_front[v][0]));
+        EXPECT_EQ(static_cast<std::uint8_t>(record[24]),
+                  srgb_byte(bake.vertices.radiance_front[v][0]));
     }
     for (std::size_t f = 0; f < faces; ++f) {
         const char* record = bytes.data() + body + vertices * k_vertex_bytes + f * k_face_bytes;
@@ -298,7 +305,8 @@ TEST(Bake, JsonReportHasTheCountsTimesAndEnergy) {
     std::ifstream in(dir / "bake.json");
     const nlohmann::json j = nlohmann::json::parse(in);
     EXPECT_EQ(j["patches"]["count"].get<std::size_t>(), bake.stats.patches);
-    EXPECT_EQ(j["form_factors"]["rays_cast"].get<std::uint64_t>(), bake.stats.form_factors.rays_cast);
+    EXPECT_EQ(j["form_factors"]["rays_cast"].get<std::uint64_t>(),
+              bake.stats.form_factors.rays_cast);
     EXPECT_EQ(j["form_factors"]["nonzeros"].get<std::uint64_t>(), bake.stats.form_factors.nonzeros);
     EXPECT_GT(j["form_factors"]["bytes"].get<std::uint64_t>(), 0u);
     EXPECT_EQ(j["solver"]["iterations"].get<int>(), bake.stats.iterations);

@@ -10,7 +10,8 @@
 namespace radbake::radiosity {
 namespace {
 
-mesh::Patch patch(const mesh::PatchMesh& m, std::array<std::uint32_t, 3> v, std::uint32_t material) {
+mesh::Patch patch(const mesh::PatchMesh& m, std::array<std::uint32_t, 3> v,
+                  std::uint32_t material) {
     mesh::Patch p{};
     p.vertices = v;
     p.material = material;
@@ -101,8 +102,10 @@ TEST(VertexRadiance, SplitsAtMaterialBoundaries) {
     const auto [b, indirect] = values(m.patches.size());
     const VertexRadiance v = compute_vertex_radiance(m, b, indirect, 30.0f);
     // The middle column (x = 1: vertices 1, 4, 7) is the material boundary.
-    for (const std::uint32_t mid : {1u, 4u, 7u}) EXPECT_EQ(shading_vertices_at(v, m, mid).size(), 2u);
-    for (const std::uint32_t side : {0u, 3u, 2u, 8u}) EXPECT_EQ(shading_vertices_at(v, m, side).size(), 1u);
+    for (const std::uint32_t mid : {1u, 4u, 7u})
+        EXPECT_EQ(shading_vertices_at(v, m, mid).size(), 2u);
+    for (const std::uint32_t side : {0u, 3u, 2u, 8u})
+        EXPECT_EQ(shading_vertices_at(v, m, side).size(), 1u);
     EXPECT_EQ(v.positions.size(), 12u);
 }
 
@@ -132,7 +135,8 @@ TEST(VertexRadiance, IsContinuousInsideOneMaterialAndAreaWeighted) {
     const Rgb at_corner = interpolate_radiance(v, 3, 0, 1.0f, 0.0f);
     EXPECT_TRUE(((at_corner - v.radiance_front[v.corners[3][1]]).abs() < 1e-6f).all());
     const Rgb middle = interpolate_radiance(v, 3, 1, 0.5f, 0.5f);
-    const Rgb expected = 0.5f * (v.radiance_back[v.corners[3][1]] + v.radiance_back[v.corners[3][2]]);
+    const Rgb expected =
+        0.5f * (v.radiance_back[v.corners[3][1]] + v.radiance_back[v.corners[3][2]]);
     EXPECT_TRUE(((middle - expected).abs() < 1e-5f).all());
     // A constant radiosity gives the same constant radiance everywhere.
     std::vector<Rgb> constant(2 * m.patches.size(), Rgb::Constant(3.0f));

@@ -9,9 +9,9 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <filesystem>
 #include <string>
 
 #include "radiosity/bake.h"
@@ -32,7 +32,8 @@ CommandRun radbake(const std::string& arguments) {
     CommandRun run{-1, {}};
     if (!pipe) return run;
     char buffer[4096];
-    while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) run.output.append(buffer, n);
+    while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe))
+        run.output.append(buffer, n);
     const int status = pclose(pipe);
     run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return run;
@@ -50,7 +51,7 @@ fs::path scratch(const std::string& name) {
 TEST(BakeCommand, WritesEveryFileAndASummary) {
     const fs::path out = scratch("cornell");
     const CommandRun run = radbake("bake " + k_scene + " -o " + out.string() +
-                            " --patches 800 --rays-per-patch 64 --solver jacobi --seed 7");
+                                   " --patches 800 --rays-per-patch 64 --solver jacobi --seed 7");
     ASSERT_EQ(run.exit_code, 0) << run.output;
     EXPECT_NE(run.output.find("baked"), std::string::npos) << run.output;
     for (const char* f : {"radiosity.vtp", "baked.ply", "bake.json", "bake.bin"}) {
@@ -72,7 +73,7 @@ TEST(BakeCommand, WritesEveryFileAndASummary) {
     // --quiet prints nothing on success; --patch-size sets the longest edge.
     const fs::path sized = scratch("sized");
     const CommandRun quiet = radbake("--quiet bake " + k_scene + " -o " + sized.string() +
-                              " --patch-size 80 --rays-per-patch 16");
+                                     " --patch-size 80 --rays-per-patch 16");
     ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
     EXPECT_TRUE(quiet.output.empty()) << quiet.output;
     EXPECT_LE(radiosity::read_bake(sized).patches.max_edge, 80.0f);
@@ -97,7 +98,8 @@ TEST(BakeCommand, BadOptionsExitTwoWithAMessageNamingThem) {
         EXPECT_NE(run.output.find(mention), std::string::npos) << options << ": " << run.output;
         EXPECT_FALSE(fs::exists(out / "bake.bin")) << options;
     }
-    const CommandRun missing = radbake("bake " + out.string() + "/no-such-scene.json -o " + out.string());
+    const CommandRun missing =
+        radbake("bake " + out.string() + "/no-such-scene.json -o " + out.string());
     EXPECT_EQ(missing.exit_code, 2) << missing.output;
     EXPECT_NE(missing.output.find("no-such-scene.json"), std::string::npos) << missing.output;
 }
@@ -106,9 +108,9 @@ TEST(BakeCommand, BakeFileIsTheSameBytesForOneAndTwoThreads) {
     std::vector<std::string> bytes;
     for (const int threads : {1, 2}) {
         const fs::path out = scratch("threads-" + std::to_string(threads));
-        const CommandRun run = radbake("--quiet --threads " + std::to_string(threads) + " bake " +
-                                       k_scene + " -o " + out.string() +
-                                       " --patches 700 --rays-per-patch 32");
+        const CommandRun run =
+            radbake("--quiet --threads " + std::to_string(threads) + " bake " + k_scene + " -o " +
+                    out.string() + " --patches 700 --rays-per-patch 32");
         ASSERT_EQ(run.exit_code, 0) << run.output;
         std::ifstream in(out / "bake.bin", std::ios::binary);
         bytes.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -132,8 +134,8 @@ TEST(BakeCommand, PlotsTheResidualHistory) {
     EXPECT_EQ(std::string(magic + 1, 3), "PNG");
     EXPECT_GT(fs::file_size(png), 2000u);
     // A plot into a missing folder is refused before any work.
-    const CommandRun bad = radbake("bake " + k_scene + " -o " + out.string() +
-                                   " --plot " + (out / "no" / "such.png").string());
+    const CommandRun bad = radbake("bake " + k_scene + " -o " + out.string() + " --plot " +
+                                   (out / "no" / "such.png").string());
     EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
 

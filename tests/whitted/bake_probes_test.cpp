@@ -25,7 +25,8 @@ const mesh::Scene& cornell_box() {
 
 /// The default bake (about 10,000 patches), once for all tests.
 const radiosity::Bake& default_bake() {
-    static const radiosity::Bake bake = radiosity::run_bake(cornell_box(), radiosity::BakeOptions{});
+    static const radiosity::Bake bake =
+        radiosity::run_bake(cornell_box(), radiosity::BakeOptions{});
     return bake;
 }
 
@@ -65,7 +66,8 @@ public:
 
     /// The first patch hit by the ray, or nullopt.
     std::optional<SurfacePoint> locate(const Point3& origin, const Vec3& direction) const {
-        const radiosity::Hit hit = m_scene.intersect(radiosity::Ray{origin, direction.normalized()});
+        const radiosity::Hit hit =
+            m_scene.intersect(radiosity::Ray{origin, direction.normalized()});
         if (!hit.valid()) return std::nullopt;
         const mesh::Patch& p = m_mesh.patches[hit.prim_id];
         const Point3 x = origin + hit.t * direction.normalized();
@@ -132,8 +134,8 @@ TEST(BakeProbes, RadianceAtTwentyPointsMatchesThePathTracerWithinThreePercent) {
         const Rgb baked = baked_radiance(points[i]);
         const float rel = luminance(baked) / luminance(reference[i]) - 1.0f;
         std::printf("%-40s bake %.4f %.4f %.4f  path %.4f %.4f %.4f  luminance %+.2f%%\n",
-                    probes[i].where, baked[0], baked[1], baked[2], reference[i][0],
-                    reference[i][1], reference[i][2], 100.0f * rel);
+                    probes[i].where, baked[0], baked[1], baked[2], reference[i][0], reference[i][1],
+                    reference[i][2], 100.0f * rel);
         EXPECT_LT(std::fabs(rel), 0.03f) << probes[i].where;
         // Each channel too, where it carries at least a tenth of the luminance (the red wall
         // reflects almost no blue). The bake's own Monte Carlo noise is about 1.5% on surfaces
@@ -174,7 +176,8 @@ TEST(BakeProbes, EachWallsMeanRadianceMatchesThePathTracerWithinTwoPercent) {
         Rng rng(5, object);
         for (int k = 0; k < k_points; ++k) {
             const double u = (k + rng.uniform_double()) / k_points * area;
-            const std::size_t i = std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+            const std::size_t i =
+                std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
             const std::size_t p = patches[std::min(i, patches.size() - 1)];
             const auto b = sample_triangle(Vec2(rng.uniform(), rng.uniform()));
             const mesh::Patch& patch = bake.patches.patches[p];
@@ -202,13 +205,16 @@ TEST(BakeProbes, EachWallsMeanRadianceMatchesThePathTracerWithinTwoPercent) {
             mean_traced += traced[i].cast<double>() / double(points.size());
             mean_baked += baked_radiance(points[i]).cast<double>() / double(points.size());
         }
-        const double lum_traced = 0.2126 * mean_traced[0] + 0.7152 * mean_traced[1] + 0.0722 * mean_traced[2];
-        const double lum_baked = 0.2126 * mean_baked[0] + 0.7152 * mean_baked[1] + 0.0722 * mean_baked[2];
-        std::printf("%-18s bake %.4f %.4f %.4f (area mean %.4f %.4f %.4f)  path %.4f %.4f %.4f  "
-                    "%+.2f%% (%d hidden points redrawn)\n",
-                    scene.meshes[object].name.c_str(), mean_baked[0], mean_baked[1], mean_baked[2],
-                    exact[0], exact[1], exact[2], mean_traced[0], mean_traced[1], mean_traced[2],
-                    100.0 * (lum_baked / lum_traced - 1.0), hidden);
+        const double lum_traced =
+            0.2126 * mean_traced[0] + 0.7152 * mean_traced[1] + 0.0722 * mean_traced[2];
+        const double lum_baked =
+            0.2126 * mean_baked[0] + 0.7152 * mean_baked[1] + 0.0722 * mean_baked[2];
+        std::printf(
+            "%-18s bake %.4f %.4f %.4f (area mean %.4f %.4f %.4f)  path %.4f %.4f %.4f  "
+            "%+.2f%% (%d hidden points redrawn)\n",
+            scene.meshes[object].name.c_str(), mean_baked[0], mean_baked[1], mean_baked[2],
+            exact[0], exact[1], exact[2], mean_traced[0], mean_traced[1], mean_traced[2],
+            100.0 * (lum_baked / lum_traced - 1.0), hidden);
         EXPECT_NEAR(lum_baked, lum_traced, 0.02 * lum_traced) << scene.meshes[object].name;
     }
 }

@@ -42,8 +42,8 @@ void BM_FormFactors(benchmark::State& state) {
         stats = f.stats();
     }
     state.counters["patches"] = double(mesh.patches.size());
-    state.counters["rays/s"] = benchmark::Counter(double(stats.rays_cast) * double(state.iterations()),
-                                                  benchmark::Counter::kIsRate);
+    state.counters["rays/s"] = benchmark::Counter(
+        double(stats.rays_cast) * double(state.iterations()), benchmark::Counter::kIsRate);
     state.counters["nonzeros"] = double(stats.nonzeros);
 }
 
@@ -53,7 +53,8 @@ void BM_Solve(benchmark::State& state) {
         radiosity::compute_form_factors(cornell_box(), mesh, radiosity::FormFactorOptions{});
     int iterations = 0;
     for (auto _ : state) {
-        const radiosity::RadiositySolution s = radiosity::solve(mesh, f, radiosity::SolverOptions{});
+        const radiosity::RadiositySolution s =
+            radiosity::solve(mesh, f, radiosity::SolverOptions{});
         iterations = s.iterations;
     }
     state.counters["patches"] = double(mesh.patches.size());
