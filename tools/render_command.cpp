@@ -10,10 +10,12 @@
 
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
+#include "radiosity/bake.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
 #include "whitted/image.h"
 #include "whitted/path_tracer.h"
+#include "whitted/whitted_renderer.h"
 
 namespace radbake::tools {
 namespace {
@@ -32,6 +34,13 @@ struct RenderCommandOptions {
     std::filesystem::path output;
     std::filesystem::path png;
     whitted::SamplerKind sampler = whitted::SamplerKind::sobol;
+    // --integrator whitted only:
+    std::filesystem::path bake;
+    std::string shading = "smooth";
+    std::string gi = "baked";
+    std::string fresnel = "exact";
+    int light_samples = whitted::WhittedOptions{}.light_samples;
+    int gather_samples = whitted::WhittedOptions{}.gather_samples;
 };
 
 /// Fails before any work when an output could not be written, so a bad path costs no render.
@@ -97,8 +106,45 @@ void run_path(const RenderCommandOptions& options, const CommonOptions& common) 
     }
 }
 
-void run_whitted(const RenderCommandOptions&, const CommonOptions&) {
-    throw InputError("--integrator whitted needs --bake DIR");
+void run_whitted(const RenderCommandOptions& options, const CommonOptions& common) {
+    if (options.bake.empty()) throw InputError("--integrator whitted needs --bake DIR");
+    if (options.output.empty()) throw InputError("-o: the Whitted renderer needs an output .exr");
+    whitted::WhittedOptions render;
+    render.shading = whitted::parse_bake_shading(options.shading);
+    render.gi = whitted::parse_gi_mode(options.gi);
+    render.fresnel = whitted::parse_fresnel_mode(options.fresnel);
+    render.samples_per_pixel = options.spp;
+    render.seed = options.seed;
+    render.max_depth = options.max_depth.value_or(whitted::WhittedOptions{}.max_depth);
+    render.light_samples = options.light_samples;
+    render.gather_samples = options.gather_samples;
+    if (options.width) render.width = *options.width;
+    if (options.height) render.height = *options.height;
+    mesh::LoadOptions load;
+    load.width = options.width;
+    load.height = options.height;
+    const mesh::Scene scene = mesh::load_scene(options.scene, load);
+    const radiosity::Bake bake = radiosity::read_bake(options.bake);
+    whitted::check_bake_matches(scene, bake, options.bake.string());
+
+    const whitted::WhittedRenderer renderer(scene, bake);
+    whitted::WhittedResult result;
+    {
+        ProgressBar bar(common.quiet, "samples");
+        result = renderer.render_with_stats(render, bar.callback());
+    }
+    write_outputs(result.image, options);
+    if (!common.quiet) {
+        const whitted::WhittedStats& s = result.stats;
+        std::printf("rendered %dx%d at %d spp on the bake (%zu patches, --gi %s) in %.3f s: %s "
+                    "rays/s (%s closest, %s shadow) -> %s\n",
+                    result.image.width, result.image.height, options.spp,
+                    bake.patches.patches.size(), options.gi.c_str(), s.seconds,
+                    rate(static_cast<double>(s.rays + s.shadow_rays) / s.seconds).c_str(),
+                    rate(static_cast<double>(s.rays) / s.seconds).c_str(),
+                    rate(static_cast<double>(s.shadow_rays) / s.seconds).c_str(),
+                    options.output.string().c_str());
+    }
 }
 
 }  // namespace
@@ -108,7 +154,8 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
     auto* cmd = app.add_subcommand(
         "render",
         "Render a scene: --integrator path is the reference path tracer (next-event estimation\n"
-        "and MIS), writing linear radiance to a float32 EXR and optionally a tone-mapped PNG.");
+        "and MIS), writing linear radiance to a float32 EXR and optionally a tone-mapped PNG;\n"
+        "--integrator whitted ray traces on a bake (--bake DIR, from `radbake bake`).");
     cmd->add_option("scene", options->scene,
                     "Scene file (.json) or a single model (.obj with its MTL, .ply, .off)")
         ->required();
@@ -127,7 +174,8 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "Seed of every random number; same seed, same image (default 0)");
     cmd->add_option("--max-depth", options->max_depth,
                     "Most bounces per path: 0 shows emitters only, 1 adds direct light "
-                    "(default: unlimited, paths end by Russian roulette after 3 bounces)")
+                    "(default: unlimited, paths end by Russian roulette after 3 bounces); "
+                    "whitted: most mirror and glass bounces per ray (default 10)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--exposure", options->exposure_ev,
                     "Exposure in stops for the PNG: radiance is scaled by 2^EV (default 0)");
@@ -139,6 +187,26 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "sobol: Owen-scrambled Sobol' pairs (default); independent: uniform random "
                     "numbers (the baseline for measurements)")
         ->transform(CLI::CheckedTransformer(samplers, CLI::ignore_case));
+    cmd->add_option("--bake", options->bake,
+                    "whitted: folder written by `radbake bake` for this scene (reads bake.bin)");
+    cmd->add_option("--shading", options->shading,
+                    "whitted: smooth (interpolated vertex radiance, default) or flat (each "
+                    "patch's own radiosity / pi)");
+    cmd->add_option("--gi", options->gi,
+                    "whitted: baked (default: all diffuse light from the bake), direct+baked "
+                    "(direct light by shadow rays + the bake's indirect part) or gather (direct "
+                    "light + one diffuse bounce reading the bake)");
+    cmd->add_option("--fresnel", options->fresnel,
+                    "whitted: glass weights by the exact dielectric equations (exact, default) or "
+                    "Schlick's approximation (schlick)");
+    cmd->add_option("--light-samples", options->light_samples,
+                    "whitted, direct+baked and gather: shadow rays per diffuse hit per sample "
+                    "(default 2)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--gather-samples", options->gather_samples,
+                    "whitted, gather: diffuse bounce rays per first diffuse hit per sample "
+                    "(default 4)")
+        ->check(CLI::PositiveNumber);
     cmd->callback([options, &common] {
         check_output(options->output, "-o", ".exr");
         check_output(options->png, "--png", ".png");
