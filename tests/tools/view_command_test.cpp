@@ -132,6 +132,29 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
     EXPECT_GT(lamp.dimmest_inside, 250.0);
     EXPECT_LT(lamp.brightest_outside, 0.9 * lamp.dimmest_inside);
 
+    // The view is what the renderer shows: a flat-shaded Whitted render of the same bake (each
+    // patch's radiosity / pi through whitted::to_srgb) agrees pixel for pixel except where the
+    // render's 4 samples per pixel blend patch boundaries and silhouettes, and at the border,
+    // where the view's background is grey. Measured: 90% of inner pixels within 2 of 255.
+    const fs::path render_png = scratch("cornell_flat.png");
+    fs::remove(render_png);
+    run = run_radbake("-q render " + quoted(k_scene) + " --integrator whitted --bake " +
+                      quoted(bake) + " --shading flat --spp 4 -o " +
+                      quoted(scratch("cornell_flat.exr")) + " --png " + quoted(render_png));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const Rgb8Image render = radbake::test::read_png_rgb(render_png);
+    ASSERT_EQ(render.width, image.width);
+    ASSERT_EQ(render.height, image.height);
+    std::size_t inner = 0, close = 0;
+    for (int y = 3; y < image.height - 3; ++y) {
+        for (int x = 3; x < image.width - 3; ++x, ++inner) {
+            const auto p = image.at(x, y), q = render.at(x, y);
+            close += std::abs(p[0] - q[0]) <= 2 && std::abs(p[1] - q[1]) <= 2 &&
+                     std::abs(p[2] - q[2]) <= 2;
+        }
+    }
+    EXPECT_GT(double(close) / double(inner), 0.8);
+
     // --edges draws the bake's patch edges over the same picture.
     const fs::path edged = scratch("cornell_edges.png");
     run = run_radbake("view " + quoted(bake / "radiosity.vtp") + " -o " + quoted(edged) +
