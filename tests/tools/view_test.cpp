@@ -370,7 +370,16 @@ TEST(View, MalformedFilesAreInputErrors) {
                                 std::istreambuf_iterator<char>());
         std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
     }
-    for (const fs::path& bad : {text, wrong_type, cut}) {
+    // Well-formed but empty: no patches to show.
+    const fs::path empty = scratch("empty.vtp");
+    {
+        vtkNew<vtkPolyData> nothing;
+        vtkNew<vtkXMLPolyDataWriter> writer;
+        writer->SetFileName(empty.c_str());
+        writer->SetInputData(nothing);
+        ASSERT_EQ(writer->Write(), 1);
+    }
+    for (const fs::path& bad : {text, wrong_type, cut, empty}) {
         ViewOptions o;
         o.vtp = bad;
         o.png = scratch("never.png");
