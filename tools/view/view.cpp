@@ -32,6 +32,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
@@ -386,7 +387,7 @@ private:
         const ArrayChoice choice = find_array(*m_data, m_options.array, file);
         const SideSource sources[2] = {{choice.array, choice.on_points, 1.0}, back_source(choice)};
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        double lowest_positive = std::numeric_limits<double>::infinity();
+        std::vector<double> positive;
         for (int side = 0; side < 2; ++side) {
             const SideSource& source = sources[side];
             const vtkIdType n =
@@ -401,7 +402,7 @@ private:
                 if (!std::isfinite(value)) continue;
                 lo = std::min(lo, value);
                 hi = std::max(hi, value);
-                if (value > 0.0) lowest_positive = std::min(lowest_positive, value);
+                if (value > 0.0) positive.push_back(value);
             }
             m_false_scalars[side] = values;
             m_false_on_points[side] = source.on_points;
@@ -410,11 +411,16 @@ private:
             throw InputError(file + ": --array " + m_options.array + ": no finite values");
         }
         if (m_options.log_scale) {
-            if (!std::isfinite(lowest_positive)) {
+            if (positive.empty()) {
                 throw InputError(file + ": --log: array \"" + m_options.array +
                                  "\" has no positive values");
             }
-            lo = lowest_positive;
+            // The 1st percentile of the positive values, not their minimum: a few patches deep
+            // in a corner would otherwise stretch the scale over decades nobody looks at.
+            const auto k = positive.begin() + static_cast<std::ptrdiff_t>(
+                                                  0.01 * static_cast<double>(positive.size() - 1));
+            std::nth_element(positive.begin(), k, positive.end());
+            lo = *k;
             if (hi <= lo) hi = lo * 10.0;
         } else if (hi <= lo) {
             hi = lo + std::max(1.0, std::abs(lo)) * 1e-3;  // a constant array still maps
