@@ -3,14 +3,17 @@
 // camera puts it), and exit code 2 with a one-line message for a missing or malformed .vtp, a
 // missing X display (with the xvfb-run hint) and bad options.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "mesh/scene_loader.h"
 #include "view_fixture.h"
@@ -290,4 +293,47 @@ TEST(ViewCommand, DocumentedExamplesRun) {
     const Rgb8Image outside = radbake::test::read_png_rgb(folder / "out" / "outside.png");
     EXPECT_EQ(outside.width, 800);
     EXPECT_EQ(outside.height, 600);
+}
+
+TEST(ViewCommand, WithoutOutputAWindowOpensAndWaits) {
+    REQUIRE_DISPLAY();
+    // The interactive window: the key help is printed, then the window stays open (the event
+    // loop waits for the user) until the process is stopped.
+    const fs::path out = scratch("window-stdout-" + std::to_string(getpid()) + ".txt");
+    const fs::path err = scratch("window-stderr-" + std::to_string(getpid()) + ".txt");
+    const std::string vtp = fixture_vtp().string();
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        if (!std::freopen(out.c_str(), "w", stdout) || !std::freopen(err.c_str(), "w", stderr)) {
+            _exit(127);
+        }
+        execl(RADBAKE_BINARY, "radbake", "view", vtp.c_str(), "--width", "320", "--height", "240",
+              static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    auto slurp = [](const fs::path& p) {
+        std::ifstream in(p);
+        return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    };
+    auto exited = [&] {
+        int status = 0;
+        return waitpid(child, &status, WNOHANG) == child;
+    };
+    bool help = false, gone = false;
+    for (int i = 0; i < 200 && !help && !gone; ++i) {  // up to 20 s on a loaded machine
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        help = slurp(out).find("keys: c true/false colour") != std::string::npos;
+        gone = exited();
+    }
+    EXPECT_TRUE(help) << slurp(err);
+    // Opening the window takes well under a second here; a crash in it would end the process.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    gone = gone || exited();
+    EXPECT_FALSE(gone) << "the window closed by itself: " << slurp(err);
+    if (!gone) {
+        kill(child, SIGTERM);
+        int status = 0;
+        waitpid(child, &status, 0);
+    }
 }
