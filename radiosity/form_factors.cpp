@@ -318,16 +318,25 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
     const Point3 r0 = fs.vertex(rp, 0), r1 = fs.vertex(rp, 1), r2 = fs.vertex(rp, 2);
 
     // Pairs that can exchange: not the emitter wholly below the receiver's horizon, nor the
-    // receiver wholly behind the emitting side.
+    // receiver wholly behind the emitting side. Heights within `flat` (a millionth of the two
+    // patches' size) count as zero, so coplanar and edge-sharing patches exchange nothing
+    // through rounding.
     std::vector<std::uint32_t> facing;
     int multiplier = 1;
+    const float size_r = std::sqrt(std::max({(r1 - r0).squaredNorm(), (r2 - r1).squaredNorm(),
+                                             (r0 - r2).squaredNorm()}));
+    float flat = 0.0f;
     for (const std::uint32_t e : fs.emitters) {
         const std::size_t ep = e / 2;
         if (ep == rp) continue;
         const Point3 e0 = fs.vertex(ep, 0), e1 = fs.vertex(ep, 1), e2 = fs.vertex(ep, 2);
         const Vec3& ne = fs.patches.patches[ep].normal;
-        if (std::max({(e0 - r0).dot(n), (e1 - r0).dot(n), (e2 - r0).dot(n)}) <= 0.0f) continue;
-        if (std::max({(r0 - e0).dot(ne), (r1 - e0).dot(ne), (r2 - e0).dot(ne)}) <= 0.0f) continue;
+        const float size_e = std::sqrt(std::max({(e1 - e0).squaredNorm(), (e2 - e1).squaredNorm(),
+                                                 (e0 - e2).squaredNorm()}));
+        const float tol = 1e-6f * (size_r + size_e);
+        if (std::max({(e0 - r0).dot(n), (e1 - r0).dot(n), (e2 - r0).dot(n)}) <= tol) continue;
+        if (std::max({(r0 - e0).dot(ne), (r1 - e0).dot(ne), (r2 - e0).dot(ne)}) <= tol) continue;
+        flat = std::max(flat, tol);
         facing.push_back(e);
         multiplier = std::max(multiplier, near_multiplier(fs, rp, ep));
     }
@@ -351,7 +360,7 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
         shuffle_strata(perm, m * m, rng);
         for (int k = 0; k < count; ++k) {
             const Point3& x = xs[static_cast<std::size_t>(k)];
-            if ((x - e0).dot(ne) <= 0.0f) continue;
+            if ((x - e0).dot(ne) <= flat) continue;
             const double f = point_triangle_form_factor(x, n, e0, e1, e2);
             if (!(f > 0.0)) continue;
             const Point3 y = fs.point_on(

@@ -18,7 +18,7 @@ namespace radbake::radiosity {
 
 inline constexpr int k_default_rays_per_patch = 256;
 inline constexpr int k_default_emitter_rays_per_patch = 4096;
-inline constexpr int k_default_emitter_receiver_samples = 4;
+inline constexpr int k_default_emitter_receiver_samples = 9;
 
 struct FormFactorOptions {
     int rays_per_patch = 0;      ///< gathering rays per patch side; 0: k_default_rays_per_patch
