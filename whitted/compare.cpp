@@ -161,6 +161,16 @@ Picture blank(int width, int height, const Colour8& colour) {
     return p;
 }
 
+/// `text` shortened from the front ("...tail") until it is at most `width` pixels wide.
+std::string fit_label(const std::string& text, int width, int scale) {
+    if (text_size(text, scale)[0] <= width) return text;
+    for (std::size_t cut = 1; cut < text.size(); ++cut) {
+        const std::string shorter = "..." + text.substr(cut);
+        if (text_size(shorter, scale)[0] <= width) return shorter;
+    }
+    return "";
+}
+
 constexpr Colour8 k_background{255, 255, 255};
 constexpr Colour8 k_ink{0, 0, 0};
 
@@ -290,10 +300,11 @@ Picture make_sheet(const Image& test, const Image& reference, const ImageMetrics
     const int height = header + a.height + gap + numbers_size[1] + gap;
     Picture sheet = blank(width, height, k_background);
     int x = gap;
-    draw_text(sheet, x, gap / 2, test_label, k_ink, text_scale);
+    draw_text(sheet, x, gap / 2, fit_label(test_label, a.width, text_scale), k_ink, text_scale);
     blit(sheet, a, x, header);
     x += a.width + gap;
-    draw_text(sheet, x, gap / 2, reference_label, k_ink, text_scale);
+    draw_text(sheet, x, gap / 2, fit_label(reference_label, b.width, text_scale), k_ink,
+              text_scale);
     blit(sheet, b, x, header);
     x += b.width + gap;
     draw_text(sheet, x, gap / 2, "relative error", k_ink, text_scale);
