@@ -1,6 +1,7 @@
 #include "mesh/patches.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -50,6 +51,9 @@ public:
         for (const Point3& p : surface.positions) {
             vertices.push_back(m_mesh.add_vertex(OmMesh::Point(p.x(), p.y(), p.z())));
         }
+        // OpenMesh reports faces it cannot add on its error stream; a library does not print,
+        // and such faces are handled below.
+        ::omerr().disable();
         for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
             const auto& t = surface.triangles[f];
             OmMesh::FaceHandle fh = m_mesh.add_face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
@@ -62,6 +66,7 @@ public:
             }
             if (fh.is_valid()) m_mesh.property(m_origin, fh) = static_cast<std::uint32_t>(f);
         }
+        ::omerr().enable();
     }
 
     void run() {

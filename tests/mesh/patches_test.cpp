@@ -264,6 +264,32 @@ TEST(Patches, MirrorsAndGlassGetNoPatches) {
     for (const Patch& p : mesh.patches) EXPECT_EQ(p.material, 0u);
 }
 
+TEST(Patches, NonManifoldInputIsCutToo) {
+    // Three triangles on one edge (a fin) and a neighbour wound the other way.
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    TriangleMesh fin;
+    fin.name = "fin";
+    fin.positions = {{0, 0, 0}, {1, 0, 0}, {0.5f, 1, 0}, {0.5f, -1, 0}, {0.5f, 0, 1}, {0.5f, 1, 1}};
+    fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {2, 1, 5}};
+    fin.face_material.assign(4, 0);
+    scene.meshes.push_back(fin);
+    double area = 0;
+    for (const auto& t : fin.triangles) {
+        area += 0.5 * double((fin.positions[t[1]] - fin.positions[t[0]])
+                                 .cross(fin.positions[t[2]] - fin.positions[t[0]])
+                                 .norm());
+    }
+    PatchOptions options;
+    options.max_edge = 0.2f;
+    const PatchMesh mesh = make_patches(scene, options);
+    EXPECT_NEAR(mesh.total_area(), area, 1e-5);
+    for (const Patch& p : mesh.patches) EXPECT_LE(longest_edge(mesh, p), 0.2);
+    std::set<std::uint32_t> faces;
+    for (const Patch& p : mesh.patches) faces.insert(p.source_face);
+    EXPECT_EQ(faces.size(), 4u);
+}
+
 TEST(Patches, BadOptionsThrowInputError) {
     const Scene scene = cornell_box();
     PatchOptions negative;
