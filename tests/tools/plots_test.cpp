@@ -106,6 +106,21 @@ TEST(Plots, MarkersOnlyAndLogXDropNonPositivePoints) {
     EXPECT_GT(count_colour(image, {255, 127, 14}, 40), 20u);
 }
 
+TEST(Plots, OptionsPaletteReplacesTheDefault) {
+    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    const auto series = residual_series();
+    PlotOptions options;
+    options.log_y = true;
+    options.palette = {{200, 0, 0}, {255, 127, 14}};  // the third series takes the first again
+    const fs::path png = scratch("coloured.png");
+    radbake::tools::write_plot(series, options, png);
+    const auto image = radbake::test::read_png_rgb(png);
+    EXPECT_GT(count_colour(image, {200, 0, 0}, 30), 600u);
+    // The first palette colour is not used by any series now.
+    EXPECT_LT(count_colour(image, {31, 119, 180}, 20), 20u);
+    EXPECT_GT(count_colour(image, {255, 127, 14}, 40), 300u);
+}
+
 TEST(Plots, MismatchedSeriesIsInputError) {
     PlotSeries bad{"bad", {1.0, 2.0}, {1.0}};
     const fs::path png = scratch("bad.png");

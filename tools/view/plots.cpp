@@ -113,7 +113,8 @@ void write_plot(const std::vector<PlotSeries>& series, const PlotOptions& option
         if (tables.back()->GetNumberOfRows() == 0) continue;
         vtkPlot* plot = chart->AddPlot(s.markers_only ? vtkChart::POINTS : vtkChart::LINE);
         plot->SetInputData(tables.back(), 0, 1);
-        const auto& rgb = k_palette[i % k_palette.size()];
+        const auto& rgb = options.palette.empty() ? k_palette[i % k_palette.size()]
+                                                  : options.palette[i % options.palette.size()];
         plot->SetColor(rgb[0], rgb[1], rgb[2], 255);
         plot->SetWidth(s.markers_only ? 1.0f : 2.0f);
         plot->SetLabel(s.label);

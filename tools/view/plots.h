@@ -1,5 +1,7 @@
 #pragma once
 // Line and scatter plots drawn with VTK's charts, offscreen, to PNG (convergence and error plots).
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,9 +20,12 @@ struct PlotOptions {
     /// Logarithmic axes; points with a value <= 0 (or not finite) on a log axis are left out.
     bool log_x = false, log_y = false;
     int width = 800, height = 500;  ///< pixels
+    /// 8-bit sRGB colours of the series in order, repeating (e.g. red, green and blue for the
+    /// three channels' curves); empty: the Tableau 10 palette.
+    std::vector<std::array<std::uint8_t, 3>> palette;
 };
 
-/// Draws `series` (each x and y the same length; colours from a fixed palette in order) with a
+/// Draws `series` (each x and y the same length; colours from `options.palette` in order) with a
 /// legend, axis titles and the title, and writes `png` atomically.
 /// Needs an X display (Debian's VTK renders through X11 only): without one, or on mismatched
 /// series, a bad size or a missing output folder, throws radbake::InputError.
