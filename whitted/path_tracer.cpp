@@ -68,13 +68,15 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         const Vec3 wo = -ray.direction;
         const Vec3& n = hit->normal;
         const Vec3 n_wo = hit->front ? n : Vec3(-n);
+        // Rays leaving on the arriving side (shadow rays, reflections) share one offset origin.
+        const Point3 origin_wo = radiosity::offset_ray_origin(hit->position, n_wo);
         if (material.type == mesh::MaterialType::diffuse) {
             const std::optional<LightSample> light =
                 geometry.sample_light(hit->position, u_light);
             if (light && light->direction.dot(n_wo) > 0.0f) {
                 const Rgb f = eval_bsdf_cos(material, wo, light->direction, n);
                 radiosity::Ray shadow;
-                shadow.origin = radiosity::offset_ray_origin(hit->position, n_wo);
+                shadow.origin = origin_wo;
                 const Point3 target = radiosity::offset_ray_origin(light->position, light->normal);
                 shadow.direction = target - shadow.origin;
                 shadow.t_far = 1.0f;
@@ -95,8 +97,9 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         specular_bounce = scattered->specular;
         previous_pdf = scattered->pdf;
         previous_point = hit->position;
-        const Vec3 n_out = scattered->wi.dot(n) > 0.0f ? n : Vec3(-n);
-        ray.origin = radiosity::offset_ray_origin(hit->position, n_out);
+        ray.origin = scattered->wi.dot(n_wo) > 0.0f
+                         ? origin_wo
+                         : radiosity::offset_ray_origin(hit->position, Vec3(-n_wo));
         ray.direction = scattered->wi;
         ray.t_near = 0.0f;
         ray.t_far = radiosity::k_infinity;
