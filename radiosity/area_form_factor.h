@@ -12,9 +12,9 @@ namespace radbake::radiosity {
 class RayScene;
 
 struct AreaFormFactorOptions {
-    int samples = 1 << 16;     ///< point pairs (stratified on both patches)
+    int samples = 1 << 16;  ///< point pairs (stratified on both patches)
     std::uint64_t seed = 1;
-    bool visibility = true;    ///< trace shadow rays against all patches
+    bool visibility = true;  ///< trace shadow rays against all patches
 };
 
 /// Holds the patches' ray scene, so many pairs can be estimated without rebuilding it.

@@ -103,9 +103,9 @@ struct FormFactorScene {
     std::vector<const mesh::Material*> specular_triangle_material;
     std::vector<const mesh::Material*> specular_sphere_material;
     std::unique_ptr<RayScene> rays;
-    std::vector<float> area;                ///< per unknown
-    std::vector<std::uint8_t> emissive;     ///< per unknown
-    std::vector<std::uint32_t> emitters;    ///< emitting unknowns, ascending
+    std::vector<float> area;              ///< per unknown
+    std::vector<std::uint8_t> emissive;   ///< per unknown
+    std::vector<std::uint32_t> emitters;  ///< emitting unknowns, ascending
     bool has_specular = false;
 
     FormFactorScene(const mesh::Scene& scene, const mesh::PatchMesh& p) : patches(p) {
@@ -116,7 +116,8 @@ struct FormFactorScene {
                 const mesh::Material& mat = scene.materials.at(m.face_material.at(t));
                 if (mat.type == mesh::MaterialType::diffuse) continue;
                 const auto base = static_cast<std::uint32_t>(specular_positions.size());
-                for (int k = 0; k < 3; ++k) specular_positions.push_back(m.positions[m.triangles[t][k]]);
+                for (int k = 0; k < 3; ++k)
+                    specular_positions.push_back(m.positions[m.triangles[t][k]]);
                 specular_triangles.push_back({base, base + 1, base + 2});
                 specular_triangle_material.push_back(&mat);
             }
@@ -299,8 +300,8 @@ void make_side_rays(const FormFactorScene& fs, std::uint32_t u, int count, Rng& 
 int near_multiplier(const FormFactorScene& fs, std::size_t receiver, std::size_t emitter) {
     const mesh::Patch& r = fs.patches.patches[receiver];
     const Point3 a = fs.vertex(receiver, 0), b = fs.vertex(receiver, 1), c = fs.vertex(receiver, 2);
-    const float h = std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(),
-                                        (a - c).squaredNorm()}));
+    const float h =
+        std::sqrt(std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()}));
     const float dist = (fs.patches.patches[emitter].centroid - r.centroid).norm();
     if (!(dist > 0.0f)) return 16;
     const float ratio = 3.0f * h / dist;
@@ -323,16 +324,16 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
     // through rounding.
     std::vector<std::uint32_t> facing;
     int multiplier = 1;
-    const float size_r = std::sqrt(std::max({(r1 - r0).squaredNorm(), (r2 - r1).squaredNorm(),
-                                             (r0 - r2).squaredNorm()}));
+    const float size_r = std::sqrt(
+        std::max({(r1 - r0).squaredNorm(), (r2 - r1).squaredNorm(), (r0 - r2).squaredNorm()}));
     float flat = 0.0f;
     for (const std::uint32_t e : fs.emitters) {
         const std::size_t ep = e / 2;
         if (ep == rp) continue;
         const Point3 e0 = fs.vertex(ep, 0), e1 = fs.vertex(ep, 1), e2 = fs.vertex(ep, 2);
         const Vec3& ne = fs.patches.patches[ep].normal;
-        const float size_e = std::sqrt(std::max({(e1 - e0).squaredNorm(), (e2 - e1).squaredNorm(),
-                                                 (e0 - e2).squaredNorm()}));
+        const float size_e = std::sqrt(
+            std::max({(e1 - e0).squaredNorm(), (e2 - e1).squaredNorm(), (e0 - e2).squaredNorm()}));
         const float tol = 1e-6f * (size_r + size_e);
         if (std::max({(e0 - r0).dot(n), (e1 - r0).dot(n), (e2 - r0).dot(n)}) <= tol) continue;
         if (std::max({(r0 - e0).dot(ne), (r1 - e0).dot(ne), (r2 - e0).dot(ne)}) <= tol) continue;
@@ -346,7 +347,8 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
     const int count = samples * multiplier;
     const int m = grid_side(count);
     std::vector<Point3> xs(static_cast<std::size_t>(count));
-    for (int k = 0; k < count; ++k) xs[static_cast<std::size_t>(k)] = fs.point_on(rp, stratified(k, k, m, rng));
+    for (int k = 0; k < count; ++k)
+        xs[static_cast<std::size_t>(k)] = fs.point_on(rp, stratified(k, k, m, rng));
 
     std::vector<Ray> shadow;
     std::vector<float> weight;
@@ -481,8 +483,8 @@ std::uint64_t vector_bytes(const std::vector<T>& v) {
 
 }  // namespace
 
-double point_triangle_form_factor(const Point3& x, const Vec3& n, const Point3& a,
-                                  const Point3& b, const Point3& c) {
+double point_triangle_form_factor(const Point3& x, const Vec3& n, const Point3& a, const Point3& b,
+                                  const Point3& c) {
     const Vec3d nd = n.cast<double>();
     const Vec3d xd = x.cast<double>();
     const std::array<Vec3d, 3> tri{a.cast<double>() - xd, b.cast<double>() - xd,
@@ -517,19 +519,23 @@ FormFactors::FormFactors(std::size_t unknowns, std::vector<FormFactorEntry> entr
                          std::vector<RgbFormFactorEntry> rgb_entries, std::vector<float> area,
                          std::vector<float> lost, FormFactorStats stats)
     : m_area(std::move(area)), m_lost(std::move(lost)), m_stats(stats) {
-    if (m_area.size() != unknowns) throw InputError("form factors: area needs one value per unknown");
+    if (m_area.size() != unknowns)
+        throw InputError("form factors: area needs one value per unknown");
     if (m_lost.empty()) m_lost.assign(unknowns, 0.0f);
-    if (m_lost.size() != unknowns) throw InputError("form factors: lost needs one value per unknown");
+    if (m_lost.size() != unknowns)
+        throw InputError("form factors: lost needs one value per unknown");
     auto by_position = [](const auto& a, const auto& b) {
         return a.row != b.row ? a.row < b.row : a.column < b.column;
     };
     std::stable_sort(entries.begin(), entries.end(), by_position);
     std::stable_sort(rgb_entries.begin(), rgb_entries.end(), by_position);
     for (const auto& e : entries) {
-        if (e.row >= unknowns || e.column >= unknowns) throw InputError("form factors: entry out of range");
+        if (e.row >= unknowns || e.column >= unknowns)
+            throw InputError("form factors: entry out of range");
     }
     for (const auto& e : rgb_entries) {
-        if (e.row >= unknowns || e.column >= unknowns) throw InputError("form factors: entry out of range");
+        if (e.row >= unknowns || e.column >= unknowns)
+            throw InputError("form factors: entry out of range");
     }
     m_row_start.assign(unknowns + 1, 0);
     m_rgb_row_start.assign(unknowns + 1, 0);
@@ -588,10 +594,12 @@ Rgb FormFactors::at(std::size_t row, std::size_t column) const {
     Rgb f = Rgb::Zero();
     const auto cols = columns(row);
     const auto it = std::lower_bound(cols.begin(), cols.end(), column);
-    if (it != cols.end() && *it == column) f += values(row)[static_cast<std::size_t>(it - cols.begin())];
+    if (it != cols.end() && *it == column)
+        f += values(row)[static_cast<std::size_t>(it - cols.begin())];
     const auto rcols = rgb_columns(row);
     const auto rit = std::lower_bound(rcols.begin(), rcols.end(), column);
-    if (rit != rcols.end() && *rit == column) f += rgb_values(row)[static_cast<std::size_t>(rit - rcols.begin())];
+    if (rit != rcols.end() && *rit == column)
+        f += rgb_values(row)[static_cast<std::size_t>(rit - rcols.begin())];
     return f;
 }
 
@@ -628,7 +636,8 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
     const std::size_t unknowns = 2 * patches.patches.size();
 
     Resolved res{};
-    res.rays_per_patch = options.rays_per_patch > 0 ? options.rays_per_patch : k_default_rays_per_patch;
+    res.rays_per_patch =
+        options.rays_per_patch > 0 ? options.rays_per_patch : k_default_rays_per_patch;
     res.emitter_rays = options.emitter_rays_per_patch > 0 ? options.emitter_rays_per_patch
                                                           : k_default_emitter_rays_per_patch;
     res.receiver_samples = options.emitter_receiver_samples > 0
@@ -646,8 +655,8 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               prepare_thread_for_rays();
                               for (std::size_t u = r.begin(); u < r.end(); ++u) {
-                                  rows[u] = compute_row(fs, options, res,
-                                                        static_cast<std::uint32_t>(u));
+                                  rows[u] =
+                                      compute_row(fs, options, res, static_cast<std::uint32_t>(u));
                               }
                           });
         if (progress) progress("form factors", end, total);
@@ -658,7 +667,8 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           prepare_thread_for_rays();
                           for (std::size_t i = r.begin(); i < r.end(); ++i) {
-                              shots[i] = shoot_emitter(fs, options, res.emitter_rays, fs.emitters[i]);
+                              shots[i] =
+                                  shoot_emitter(fs, options, res.emitter_rays, fs.emitters[i]);
                           }
                       });
     if (progress && !shots.empty()) progress("form factors", total, total);
@@ -711,7 +721,8 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
         ff.m_values.insert(ff.m_values.end(), r.values.begin(), r.values.end());
         ff.m_row_start[u + 1] = ff.m_columns.size();
         merged.clear();
-        for (std::size_t k = 0; k < r.rgb_columns.size(); ++k) merged.emplace_back(r.rgb_columns[k], r.rgb_values[k]);
+        for (std::size_t k = 0; k < r.rgb_columns.size(); ++k)
+            merged.emplace_back(r.rgb_columns[k], r.rgb_values[k]);
         for (; s < shot_entries.size() && shot_entries[s].row == u; ++s) {
             merged.emplace_back(shot_entries[s].column, shot_entries[s].value);
         }
@@ -735,7 +746,8 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
         stats.specular_energy_fraction =
             shot_direct + shot_specular > 0.0 ? shot_specular / (shot_direct + shot_specular) : 0.0;
     } else {
-        stats.specular_energy_fraction = gathered_all > 0.0 ? gathered_specular / gathered_all : 0.0;
+        stats.specular_energy_fraction =
+            gathered_all > 0.0 ? gathered_specular / gathered_all : 0.0;
     }
     ff.m_stats = stats;
     ff.finish();

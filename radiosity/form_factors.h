@@ -21,7 +21,7 @@ inline constexpr int k_default_emitter_rays_per_patch = 4096;
 inline constexpr int k_default_emitter_receiver_samples = 9;
 
 struct FormFactorOptions {
-    int rays_per_patch = 0;      ///< gathering rays per patch side; 0: k_default_rays_per_patch
+    int rays_per_patch = 0;  ///< gathering rays per patch side; 0: k_default_rays_per_patch
     std::uint64_t seed = 1;
     bool specular_paths = true;  ///< rays continue through mirrors and glass
     int specular_depth = 8;      ///< most specular bounces a ray takes before it is dropped
@@ -37,21 +37,21 @@ struct FormFactorOptions {
 };
 
 struct FormFactorStats {
-    std::uint64_t rays_cast = 0;     ///< every ray segment traced (gathering, emitter, specular)
-    std::uint64_t rays_lost = 0;     ///< gathering rays that left the scene
-    std::uint64_t shadow_rays = 0;   ///< visibility rays of the analytic emitter estimator
-    std::uint64_t specular_rays = 0; ///< segments after a mirror or glass bounce
-    std::uint64_t nonzeros = 0;      ///< scalar plus RGB entries
-    std::uint64_t rgb_nonzeros = 0;  ///< entries that carry an RGB weight (specular paths)
-    std::uint64_t bytes = 0;         ///< memory of the sparse matrix and its side arrays
+    std::uint64_t rays_cast = 0;      ///< every ray segment traced (gathering, emitter, specular)
+    std::uint64_t rays_lost = 0;      ///< gathering rays that left the scene
+    std::uint64_t shadow_rays = 0;    ///< visibility rays of the analytic emitter estimator
+    std::uint64_t specular_rays = 0;  ///< segments after a mirror or glass bounce
+    std::uint64_t nonzeros = 0;       ///< scalar plus RGB entries
+    std::uint64_t rgb_nonzeros = 0;   ///< entries that carry an RGB weight (specular paths)
+    std::uint64_t bytes = 0;          ///< memory of the sparse matrix and its side arrays
     /// Share of the emitters' light arriving at its first diffuse surface that came through
     /// mirrors or glass (luminance-weighted); from emitter rays, or gathering rays without them.
     double specular_energy_fraction = 0.0;
-    int rays_per_patch = 0;          ///< the value used (defaults resolved)
+    int rays_per_patch = 0;  ///< the value used (defaults resolved)
     int emitter_rays_per_patch = 0;
     int emitter_receiver_samples = 0;
-    std::size_t emitters = 0;        ///< emitting unknowns
-    double seconds = 0.0;            ///< wall time of compute_form_factors
+    std::size_t emitters = 0;  ///< emitting unknowns
+    double seconds = 0.0;      ///< wall time of compute_form_factors
 };
 
 class FormFactors;
@@ -158,7 +158,7 @@ std::vector<Ray> gathering_rays(const mesh::PatchMesh& patches, const FormFactor
 /// the fraction of the cosine-weighted hemisphere of a receiver at `x` with unit normal `n` that
 /// the triangle (a, b, c) covers, ignoring occlusion. The part below the receiver's horizon is
 /// clipped away. Both sides of the triangle count; callers test the emitting side.
-double point_triangle_form_factor(const Point3& x, const Vec3& n, const Point3& a,
-                                  const Point3& b, const Point3& c);
+double point_triangle_form_factor(const Point3& x, const Vec3& n, const Point3& a, const Point3& b,
+                                  const Point3& c);
 
 }  // namespace radbake::radiosity

@@ -76,7 +76,8 @@ void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<R
     std::vector<Rgbd> h;
     for (int it = 0; it < options.max_iterations; ++it) {
         const auto res = residual_and_irradiance(sys, b, h);
-        out.history.push_back({it, std::chrono::duration<double>(Clock::now() - start).count(), res});
+        out.history.push_back(
+            {it, std::chrono::duration<double>(Clock::now() - start).count(), res});
         if (options.intermediate) options.intermediate(it, b);
         if (largest(res) <= options.tolerance) return;
         for (std::size_t u = 0; u < n; ++u) {
@@ -85,8 +86,9 @@ void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<R
         }
         std::swap(b, next);
         out.iterations = it + 1;
-        if (progress) progress("solve", static_cast<std::uint64_t>(it + 1),
-                               static_cast<std::uint64_t>(options.max_iterations));
+        if (progress)
+            progress("solve", static_cast<std::uint64_t>(it + 1),
+                     static_cast<std::uint64_t>(options.max_iterations));
     }
 }
 
@@ -97,7 +99,8 @@ void solve_gauss_seidel(const System& sys, const SolverOptions& options, std::ve
     std::vector<Rgbd> h;
     for (int it = 0; it < options.max_iterations; ++it) {
         const auto res = residual_and_irradiance(sys, b, h);
-        out.history.push_back({it, std::chrono::duration<double>(Clock::now() - start).count(), res});
+        out.history.push_back(
+            {it, std::chrono::duration<double>(Clock::now() - start).count(), res});
         if (options.intermediate) options.intermediate(it, b);
         if (largest(res) <= options.tolerance) return;
         for (std::size_t u = 0; u < n; ++u) {
@@ -106,8 +109,9 @@ void solve_gauss_seidel(const System& sys, const SolverOptions& options, std::ve
                        .cast<float>();
         }
         out.iterations = it + 1;
-        if (progress) progress("solve", static_cast<std::uint64_t>(it + 1),
-                               static_cast<std::uint64_t>(options.max_iterations));
+        if (progress)
+            progress("solve", static_cast<std::uint64_t>(it + 1),
+                     static_cast<std::uint64_t>(options.max_iterations));
     }
 }
 
@@ -166,7 +170,8 @@ public:
     double top() const { return m_key[1]; }
     std::size_t arg_top() const {
         std::size_t node = 1;
-        while (node < m_size) node = m_key[2 * node] >= m_key[2 * node + 1] ? 2 * node : 2 * node + 1;
+        while (node < m_size)
+            node = m_key[2 * node] >= m_key[2 * node + 1] ? 2 * node : 2 * node + 1;
         return node - m_size;
     }
 
@@ -188,7 +193,8 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
     for (std::size_t v = 0; v < n; ++v) {
         for (std::uint64_t k = cols.start[v]; k < cols.start[v + 1]; ++k) {
             const std::uint32_t u = cols.rows[k];
-            weight[v] += sys.area[u] * sys.reflectance[u].cast<double>() * cols.values[k].cast<double>();
+            weight[v] +=
+                sys.area[u] * sys.reflectance[u].cast<double>() * cols.values[k].cast<double>();
         }
         weight[v] /= sys.norm;
     }
@@ -219,23 +225,25 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
     const Rgbd overall = 1.0 / (1.0 - rho_avg.min(0.999999));
     std::vector<Rgb> shown(n);
     auto record = [&](int it) {
-        out.history.push_back({it, std::chrono::duration<double>(Clock::now() - start).count(),
+        out.history.push_back({it,
+                               std::chrono::duration<double>(Clock::now() - start).count(),
                                {residual[0], residual[1], residual[2]}});
         if (!options.intermediate) return;
         Rgbd unshot_power = Rgbd::Zero();
         for (std::size_t v = 0; v < n; ++v) unshot_power += sys.area[v] * unshot[v];
-        const Rgbd ambient = total_area > 0.0 ? Rgbd(overall * unshot_power / total_area)
-                                              : Rgbd::Zero();
+        const Rgbd ambient =
+            total_area > 0.0 ? Rgbd(overall * unshot_power / total_area) : Rgbd::Zero();
         for (std::size_t u = 0; u < n; ++u) {
-            const Rgbd lit = receives[u] ? Rgbd(sys.reflectance[u].cast<double>() * ambient)
-                                         : Rgbd::Zero();
+            const Rgbd lit =
+                receives[u] ? Rgbd(sys.reflectance[u].cast<double>() * ambient) : Rgbd::Zero();
             shown[u] = (bd[u] + lit).cast<float>();
         }
         options.intermediate(it, shown);
     };
 
     const std::uint64_t shots_per_iteration = std::max<std::size_t>(n, 1);
-    const std::uint64_t max_shots = static_cast<std::uint64_t>(options.max_iterations) * shots_per_iteration;
+    const std::uint64_t max_shots =
+        static_cast<std::uint64_t>(options.max_iterations) * shots_per_iteration;
     record(0);
     std::uint64_t shots = 0;
     while (residual.maxCoeff() > options.tolerance && shots < max_shots && tree.top() > 0.0) {
@@ -246,7 +254,8 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
         tree.set(v, 0.0);
         for (std::uint64_t k = cols.start[v]; k < cols.start[v + 1]; ++k) {
             const std::uint32_t u = cols.rows[k];
-            const Rgbd d = sys.reflectance[u].cast<double>() * cols.values[k].cast<double>() * shoot;
+            const Rgbd d =
+                sys.reflectance[u].cast<double>() * cols.values[k].cast<double>() * shoot;
             bd[u] += d;
             unshot[u] += d;
             residual += weight[u] * d;
@@ -260,8 +269,9 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
             const int it = static_cast<int>(shots / shots_per_iteration);
             for (std::size_t u = 0; u < n; ++u) b[u] = bd[u].cast<float>();
             record(it);
-            if (progress) progress("solve", static_cast<std::uint64_t>(it),
-                                   static_cast<std::uint64_t>(options.max_iterations));
+            if (progress)
+                progress("solve", static_cast<std::uint64_t>(it),
+                         static_cast<std::uint64_t>(options.max_iterations));
         }
     }
     for (std::size_t u = 0; u < n; ++u) b[u] = bd[u].cast<float>();
@@ -273,7 +283,8 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
 
 std::vector<Rgb> unknown_emittance(const mesh::PatchMesh& patches) {
     std::vector<Rgb> e(2 * patches.patches.size(), Rgb::Zero());
-    for (std::size_t i = 0; i < patches.patches.size(); ++i) e[2 * i] = patches.patches[i].emittance;
+    for (std::size_t i = 0; i < patches.patches.size(); ++i)
+        e[2 * i] = patches.patches[i].emittance;
     return e;
 }
 
@@ -314,9 +325,15 @@ RadiositySolution solve(const mesh::PatchMesh& patches, const FormFactors& form_
     RadiositySolution out;
     std::vector<Rgb> b = sys.emittance;
     switch (options.method) {
-        case SolverMethod::jacobi: solve_jacobi(sys, options, b, out, start, progress); break;
-        case SolverMethod::gauss_seidel: solve_gauss_seidel(sys, options, b, out, start, progress); break;
-        case SolverMethod::progressive: solve_progressive(sys, options, b, out, start, progress); break;
+        case SolverMethod::jacobi:
+            solve_jacobi(sys, options, b, out, start, progress);
+            break;
+        case SolverMethod::gauss_seidel:
+            solve_gauss_seidel(sys, options, b, out, start, progress);
+            break;
+        case SolverMethod::progressive:
+            solve_progressive(sys, options, b, out, start, progress);
+            break;
     }
 
     // Final state: exact residual, irradiance, the direct part and the energy balance.
@@ -335,8 +352,10 @@ RadiositySolution solve(const mesh::PatchMesh& patches, const FormFactors& form_
         }
         out.direct[u] = (sys.reflectance[u].cast<double>() * direct).cast<float>();
         absorbed += sys.area[u] * (1.0 - sys.reflectance[u].cast<double>()) * h[u];
-        escaped += sys.area[u] * b[u].cast<double>() * form_factors.unreceived_fraction(u).cast<double>();
-        escaped_rays += sys.area[u] * b[u].cast<double>() * static_cast<double>(form_factors.lost_fraction(u));
+        escaped +=
+            sys.area[u] * b[u].cast<double>() * form_factors.unreceived_fraction(u).cast<double>();
+        escaped_rays +=
+            sys.area[u] * b[u].cast<double>() * static_cast<double>(form_factors.lost_fraction(u));
     }
     for (int c = 0; c < 3; ++c) {
         out.energy.emitted[static_cast<std::size_t>(c)] = emitted[c];
@@ -358,9 +377,12 @@ SolverMethod parse_solver_method(std::string_view name) {
 
 std::string_view solver_method_name(SolverMethod method) {
     switch (method) {
-        case SolverMethod::jacobi: return "jacobi";
-        case SolverMethod::gauss_seidel: return "gauss-seidel";
-        case SolverMethod::progressive: return "progressive";
+        case SolverMethod::jacobi:
+            return "jacobi";
+        case SolverMethod::gauss_seidel:
+            return "gauss-seidel";
+        case SolverMethod::progressive:
+            return "progressive";
     }
     return "gauss-seidel";
 }

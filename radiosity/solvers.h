@@ -33,8 +33,8 @@ struct SolverOptions {
 
 struct ResidualSample {
     int iteration;
-    double seconds;                 ///< since the solve started
-    std::array<double, 3> residual; ///< relative, per channel
+    double seconds;                  ///< since the solve started
+    std::array<double, 3> residual;  ///< relative, per channel
 };
 
 /// Watts (scene units^2 * W/m^2), per channel. emitted = absorbed + escaped up to the solver's

@@ -26,8 +26,10 @@ struct OpenScene {
         b.quad({0.7f, 1.5f, 0.7f}, {1.3f, 1.5f, 0.7f}, {1.3f, 1.5f, 1.3f}, {0.7f, 1.5f, 1.3f}, 2,
                Rgb::Constant(0.5f), Rgb(20, 15, 10));  // lamp facing down
         if (!specular) return;
-        s.sphere({0.6f, 0.4f, 1.3f}, 0.35f, s.material(mesh::MaterialType::mirror, Rgb(0.9f, 0.8f, 0.6f)));
-        s.sphere({1.4f, 0.4f, 0.9f}, 0.35f, s.material(mesh::MaterialType::dielectric, Rgb::Ones()));
+        s.sphere({0.6f, 0.4f, 1.3f}, 0.35f,
+                 s.material(mesh::MaterialType::mirror, Rgb(0.9f, 0.8f, 0.6f)));
+        s.sphere({1.4f, 0.4f, 0.9f}, 0.35f,
+                 s.material(mesh::MaterialType::dielectric, Rgb::Ones()));
     }
 };
 

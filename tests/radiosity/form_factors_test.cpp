@@ -24,19 +24,21 @@ const Rgb k_grey = Rgb::Constant(0.5f);
 double ray_group(const FormFactors& ff, const mesh::PatchMesh& m,
                  std::pair<std::size_t, std::size_t> from, int from_side,
                  std::pair<std::size_t, std::size_t> to, int to_side) {
-    return group_form_factor(m, from, from_side, to, to_side,
-                             [&](std::uint32_t i, std::uint32_t j) { return double(ff.at(i, j)[0]); });
+    return group_form_factor(
+        m, from, from_side, to, to_side,
+        [&](std::uint32_t i, std::uint32_t j) { return double(ff.at(i, j)[0]); });
 }
 
-double area_group(const mesh::PatchMesh& m, std::pair<std::size_t, std::size_t> from,
-                  int from_side, std::pair<std::size_t, std::size_t> to, int to_side, int samples) {
+double area_group(const mesh::PatchMesh& m, std::pair<std::size_t, std::size_t> from, int from_side,
+                  std::pair<std::size_t, std::size_t> to, int to_side, int samples) {
     const AreaFormFactor estimate(m);
     AreaFormFactorOptions o;
     o.samples = samples;
-    return group_form_factor(m, from, from_side, to, to_side, [&](std::uint32_t i, std::uint32_t j) {
-        o.seed = hash_key(i, j);
-        return estimate(i, j, o);
-    });
+    return group_form_factor(m, from, from_side, to, to_side,
+                             [&](std::uint32_t i, std::uint32_t j) {
+                                 o.seed = hash_key(i, j);
+                                 return estimate(i, j, o);
+                             });
 }
 
 FormFactorOptions many_rays(int rays) {
@@ -157,7 +159,8 @@ TEST(FormFactors, EmitterThatPartlyFacesAwayAgreesWithRays) {
     const std::pair<std::size_t, std::size_t> floor{0, b.next()};
     // Emitter in the plane x - z = 0.5 (x from 1 to 1.8), facing (1, 0, -1) / sqrt 2: receiver
     // points with x < 0.5 are behind its emitting side.
-    b.quad({1.0f, 0, 0.5f}, {1.0f, 1, 0.5f}, {1.8f, 1, 1.3f}, {1.8f, 0, 1.3f}, 3, k_grey, Rgb::Ones());
+    b.quad({1.0f, 0, 0.5f}, {1.0f, 1, 0.5f}, {1.8f, 1, 1.3f}, {1.8f, 0, 1.3f}, 3, k_grey,
+           Rgb::Ones());
     const std::pair<std::size_t, std::size_t> lamp{floor.second, b.next()};
     ASSERT_GT(b.mesh.patches[lamp.first].normal.x(), 0.0f);
     ASSERT_LT(b.mesh.patches[lamp.first].normal.z(), 0.0f);
@@ -177,7 +180,8 @@ TEST(FormFactors, EmitterThatPartlyFacesAwayAgreesWithRays) {
         const mesh::Patch& p = b.mesh.patches[i];
         bool behind = true;
         for (const auto v : p.vertices) {
-            behind = behind && (b.mesh.positions[v] - b.mesh.positions[b.mesh.patches[lamp.first].vertices[0]])
+            behind = behind && (b.mesh.positions[v] -
+                                b.mesh.positions[b.mesh.patches[lamp.first].vertices[0]])
                                        .dot(b.mesh.patches[lamp.first].normal) <= 0.0f;
         }
         if (!behind) continue;
@@ -226,7 +230,8 @@ TEST(FormFactors, ReciprocityBetweenFacesWithinMonteCarloError) {
     std::size_t s = b.next();
     b.box_inward({0, 0, 0}, {x1, y1, z1}, n, k_grey);
     for (int f = 0; f < 6; ++f) faces.emplace_back(s + f * 2 * n * n, s + (f + 1) * 2 * n * n);
-    b.quad({0.8f, 0.3f, 0.2f}, {0.8f, 0.3f, 1.3f}, {0.8f, 0.9f, 1.3f}, {0.8f, 0.9f, 0.2f}, 2, k_grey);
+    b.quad({0.8f, 0.3f, 0.2f}, {0.8f, 0.3f, 1.3f}, {0.8f, 0.9f, 1.3f}, {0.8f, 0.9f, 0.2f}, 2,
+           k_grey);
     faces.emplace_back(faces.back().second, b.next());
     const int rays = 1024;
     const mesh::Scene scene;
@@ -242,8 +247,8 @@ TEST(FormFactors, ReciprocityBetweenFacesWithinMonteCarloError) {
                     const double aj = b.area_of(faces[j].first, faces[j].second);
                     const double ki = double(rays) * (faces[i].second - faces[i].first);
                     const double kj = double(rays) * (faces[j].second - faces[j].first);
-                    const double sigma = std::sqrt(ai * ai * fij * (1 - fij) / ki +
-                                                   aj * aj * fji * (1 - fji) / kj);
+                    const double sigma =
+                        std::sqrt(ai * ai * fij * (1 - fij) / ki + aj * aj * fji * (1 - fji) / kj);
                     EXPECT_NEAR(ai * fij, aj * fji, 4.0 * sigma + 1e-9)
                         << "groups " << i << ":" << si << " and " << j << ":" << sj;
                     if (fij > 0.0) ++compared;
@@ -266,9 +271,8 @@ TEST(FormFactors, MirrorPathsCarryTheMirrorReflectance) {
     s.quad({-50, -50, 0.5f}, {-50, 50, 0.5f}, {50, 50, 0.5f}, {50, -50, 0.5f}, m);
     const FormFactors ff = compute_form_factors(s.scene, b.mesh, many_rays(16384));
     for (int c = 0; c < 3; ++c) {
-        const double f = group_form_factor(b.mesh, square, 0, square, 0, [&](auto i, auto j) {
-            return double(ff.at(i, j)[c]);
-        });
+        const double f = group_form_factor(b.mesh, square, 0, square, 0,
+                                           [&](auto i, auto j) { return double(ff.at(i, j)[c]); });
         EXPECT_NEAR(f, 0.19982 * mirror[c], 0.01 * 0.19982 * mirror[c]) << "channel " << c;
     }
     EXPECT_EQ(ff.stats().rgb_nonzeros, ff.stats().nonzeros);  // every entry went via the mirror
@@ -301,7 +305,8 @@ TEST(FormFactors, CausticShotFromTheEmitterMatchesGatheringRays) {
     PatchBuilder b;
     b.quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, 8, k_grey);  // floor, front +z
     const std::pair<std::size_t, std::size_t> floor{0, b.next()};
-    b.quad({-0.6f, -0.6f, 3}, {-0.6f, 0.6f, 3}, {0.6f, 0.6f, 3}, {0.6f, -0.6f, 3}, 2, k_grey, Rgb::Ones());
+    b.quad({-0.6f, -0.6f, 3}, {-0.6f, 0.6f, 3}, {0.6f, 0.6f, 3}, {0.6f, -0.6f, 3}, 2, k_grey,
+           Rgb::Ones());
     const std::pair<std::size_t, std::size_t> lamp{floor.second, b.next()};
     SpecularScene s;
     s.sphere({0, 0, 1.2f}, 0.7f, s.material(mesh::MaterialType::dielectric, Rgb::Ones(), 1.5f));
@@ -340,7 +345,8 @@ TEST(FormFactors, SameBytesForOneAndTwoThreads) {
            k_grey, Rgb(3, 2, 1));
     SpecularScene s;
     s.sphere({1.4f, 0.5f, 0.3f}, 0.25f, s.material(mesh::MaterialType::dielectric, Rgb::Ones()));
-    s.sphere({0.5f, 0.5f, 0.3f}, 0.2f, s.material(mesh::MaterialType::mirror, Rgb(0.9f, 0.8f, 0.7f)));
+    s.sphere({0.5f, 0.5f, 0.3f}, 0.2f,
+             s.material(mesh::MaterialType::mirror, Rgb(0.9f, 0.8f, 0.7f)));
     FormFactorOptions o;
     o.rays_per_patch = 128;
     o.emitter_rays_per_patch = 2048;

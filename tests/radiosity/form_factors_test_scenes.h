@@ -44,7 +44,8 @@ struct PatchBuilder {
         auto at = [&](int i, int j) {
             const float s = static_cast<float>(i) / static_cast<float>(n);
             const float t = static_cast<float>(j) / static_cast<float>(n);
-            return Point3((1 - s) * (1 - t) * p0 + s * (1 - t) * p1 + s * t * p2 + (1 - s) * t * p3);
+            return Point3((1 - s) * (1 - t) * p0 + s * (1 - t) * p1 + s * t * p2 +
+                          (1 - s) * t * p3);
         };
         for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {
@@ -55,10 +56,11 @@ struct PatchBuilder {
     }
 
     /// Disc of `segments` fan triangles around `center`, front side along `normal`.
-    void disc(const Point3& center, const Vec3& normal, float radius, int segments,
-              const Rgb& rho, const Rgb& emittance = Rgb::Zero()) {
+    void disc(const Point3& center, const Vec3& normal, float radius, int segments, const Rgb& rho,
+              const Rgb& emittance = Rgb::Zero()) {
         const Vec3 n = normal.normalized();
-        const Vec3 a = (std::fabs(n.x()) < 0.9f ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+        const Vec3 a =
+            (std::fabs(n.x()) < 0.9f ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
         const Vec3 b = n.cross(a);
         for (int k = 0; k < segments; ++k) {
             const double t0 = 2.0 * 3.14159265358979323846 * k / segments;
@@ -92,9 +94,10 @@ struct PatchBuilder {
     /// Unit-sphere triangles of the geodesic sphere, counter-clockwise seen from outside.
     static std::vector<std::array<Vec3, 3>> sphere_triangles(int n) {
         const float g = (1.0f + std::sqrt(5.0f)) / 2.0f;
-        const std::array<Vec3, 12> v{Vec3(-1, g, 0), Vec3(1, g, 0),   Vec3(-1, -g, 0), Vec3(1, -g, 0),
-                                     Vec3(0, -1, g), Vec3(0, 1, g),   Vec3(0, -1, -g), Vec3(0, 1, -g),
-                                     Vec3(g, 0, -1), Vec3(g, 0, 1),   Vec3(-g, 0, -1), Vec3(-g, 0, 1)};
+        const std::array<Vec3, 12> v{Vec3(-1, g, 0),  Vec3(1, g, 0),   Vec3(-1, -g, 0),
+                                     Vec3(1, -g, 0),  Vec3(0, -1, g),  Vec3(0, 1, g),
+                                     Vec3(0, -1, -g), Vec3(0, 1, -g),  Vec3(g, 0, -1),
+                                     Vec3(g, 0, 1),   Vec3(-g, 0, -1), Vec3(-g, 0, 1)};
         const int f[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                               {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                               {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
@@ -110,7 +113,9 @@ struct PatchBuilder {
             auto it = cache.find(key);
             if (it != cache.end()) return it->second;
             Eigen::Vector3d p = Eigen::Vector3d::Zero();
-            for (int k = 0; k < 12; ++k) p += key[static_cast<std::size_t>(k)] * v[static_cast<std::size_t>(k)].cast<double>();
+            for (int k = 0; k < 12; ++k)
+                p += key[static_cast<std::size_t>(k)] *
+                     v[static_cast<std::size_t>(k)].cast<double>();
             const Vec3 q = p.normalized().cast<float>();
             cache.emplace(key, q);
             return q;
@@ -119,7 +124,8 @@ struct PatchBuilder {
         for (const auto& face : f) {
             for (int j = 0; j < n; ++j) {
                 for (int i = 0; i + j < n; ++i) {
-                    out.push_back({point(face, i, j), point(face, i + 1, j), point(face, i, j + 1)});
+                    out.push_back(
+                        {point(face, i, j), point(face, i + 1, j), point(face, i, j + 1)});
                     if (i + j + 1 < n) {
                         out.push_back({point(face, i + 1, j), point(face, i + 1, j + 1),
                                        point(face, i, j + 1)});

@@ -46,9 +46,9 @@ void report(benchmark::State& state, const radiosity::FormFactorStats& s) {
     state.counters["patches"] = static_cast<double>(cornell().patches.patches.size());
     state.counters["rays"] = static_cast<double>(s.rays_cast);
     state.counters["shadow_rays"] = static_cast<double>(s.shadow_rays);
-    state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(s.rays_cast) *
-                                                          static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+    state.counters["rays_per_s"] = benchmark::Counter(
+        static_cast<double>(s.rays_cast) * static_cast<double>(state.iterations()),
+        benchmark::Counter::kIsRate);
     state.counters["nonzeros"] = static_cast<double>(s.nonzeros);
     state.counters["MB"] = static_cast<double>(s.bytes) / (1 << 20);
 }
@@ -58,7 +58,8 @@ void BM_FormFactorsRaysOnly(benchmark::State& state) {
     const Cornell& c = cornell();
     radiosity::FormFactorStats stats;
     for (auto _ : state) {
-        const radiosity::FormFactors ff = radiosity::compute_form_factors(c.scene, c.patches, rays_only());
+        const radiosity::FormFactors ff =
+            radiosity::compute_form_factors(c.scene, c.patches, rays_only());
         stats = ff.stats();
         benchmark::DoNotOptimize(ff.all_values().data());
     }
@@ -87,20 +88,22 @@ void BM_EmbreeRaw(benchmark::State& state) {
     const std::vector<radiosity::Ray> rays = radiosity::gathering_rays(c.patches, o, 0, unknowns);
     std::vector<std::array<std::uint32_t, 3>> triangles;
     for (const auto& p : c.patches.patches) triangles.push_back(p.vertices);
-    const std::array<radiosity::TriangleSet, 1> sets{radiosity::TriangleSet{c.patches.positions, triangles}};
+    const std::array<radiosity::TriangleSet, 1> sets{
+        radiosity::TriangleSet{c.patches.positions, triangles}};
     const radiosity::RayScene scene(sets, {});
     const std::size_t per_row = radiosity::k_default_rays_per_patch;
     const std::size_t rows = rays.size() / per_row;
     std::vector<radiosity::Hit> hits(rays.size());
     for (auto _ : state) {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 4),
-                          [&](const tbb::blocked_range<std::size_t>& r) {
-                              radiosity::prepare_thread_for_rays();
-                              for (std::size_t row = r.begin(); row < r.end(); ++row) {
-                                  const std::span<const radiosity::Ray> in(rays.data() + row * per_row, per_row);
-                                  scene.intersect(in, std::span(hits.data() + row * per_row, per_row));
-                              }
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, rows, 4),
+            [&](const tbb::blocked_range<std::size_t>& r) {
+                radiosity::prepare_thread_for_rays();
+                for (std::size_t row = r.begin(); row < r.end(); ++row) {
+                    const std::span<const radiosity::Ray> in(rays.data() + row * per_row, per_row);
+                    scene.intersect(in, std::span(hits.data() + row * per_row, per_row));
+                }
+            });
         benchmark::DoNotOptimize(hits.data());
     }
     state.counters["rays"] = static_cast<double>(rays.size());
@@ -116,7 +119,8 @@ void BM_SolveGaussSeidel(benchmark::State& state) {
         radiosity::compute_form_factors(c.scene, c.patches, radiosity::FormFactorOptions{});
     int iterations = 0;
     for (auto _ : state) {
-        const radiosity::RadiositySolution s = radiosity::solve(c.patches, ff, radiosity::SolverOptions{});
+        const radiosity::RadiositySolution s =
+            radiosity::solve(c.patches, ff, radiosity::SolverOptions{});
         iterations = s.iterations;
         benchmark::DoNotOptimize(s.radiosity.data());
     }
@@ -154,11 +158,23 @@ void BM_SolveProgressive(benchmark::State& state) {
 }
 
 BENCHMARK(BM_EmbreeRaw)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_FormFactorsRaysOnly)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_FormFactorsDefaults)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_SolveGaussSeidel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_FormFactorsRaysOnly)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_FormFactorsDefaults)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_SolveGaussSeidel)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 BENCHMARK(BM_SolveJacobi)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_SolveProgressive)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_SolveProgressive)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 
