@@ -149,7 +149,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         whitted_metrics.push_back(m);
         whitted::write_png(
             whitted::make_sheet(run.result.image, reference.image, m, {},
-                                std::string("Whitted on the bake, --gi ") + run.name,
+                                std::string("Whitted --gi ") + run.name,
                                 "path tracer, " + std::to_string(reference_spp) + " spp"),
             o.out / ("compare-" + std::string(run.file) + ".png"));
     }
@@ -236,6 +236,18 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
     }
     std::snprintf(line, sizeof line, "path tracer reference, %d spp", reference_spp);
     std::printf("  %-34s %12.2f %10s %10s\n", line, reference.stats.seconds, "(ref)", "");
+    // The reference's own noise: the path tracer's points follow relMSE ~ c (1/spp + 1/spp_ref)
+    // (independent seeds); least squares for c gives the reference's share, c / spp_ref.
+    double num = 0, den = 0;
+    for (const PathPoint& p : path_points) {
+        const double a = 1.0 / p.spp + 1.0 / reference_spp;
+        num += p.relmse * a;
+        den += a * a;
+    }
+    if (den > 0) {
+        std::printf("  every relMSE above includes the reference's own noise, about %.2g\n",
+                    num / den / reference_spp);
+    }
     for (std::size_t i = 0; i < whitted_runs.size(); ++i) {
         const double t = path_time_for(path_points, whitted_metrics[i].relmse);
         std::printf("  path tracer time for the relMSE of Whitted --gi %s: about %.2f s (%.0fx)\n",
