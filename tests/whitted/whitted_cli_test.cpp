@@ -2,6 +2,7 @@
 // same bake with another scene, a missing bake or bad options exit 2 without writing output.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -11,7 +12,9 @@
 namespace {
 
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
-const std::filesystem::path k_tmp = std::filesystem::path(RADBAKE_TEST_TMP);
+// ctest runs each test case as its own process, possibly in parallel: one folder per process.
+const std::filesystem::path k_tmp =
+    std::filesystem::path(RADBAKE_TEST_TMP) / ("run-" + std::to_string(getpid()));
 
 struct RunResult {
     int code;
@@ -30,6 +33,7 @@ RunResult run(const std::string& arguments) {
 
 class WhittedCli : public ::testing::Test {
 protected:
+    static void TearDownTestSuite() { std::filesystem::remove_all(k_tmp); }
     static void SetUpTestSuite() {
         std::filesystem::create_directories(k_tmp);
         const RunResult result = run("-q bake " + (k_data / "cornell-box/scene.json").string() +
