@@ -209,8 +209,10 @@ struct RowData {
 template <class T>
 void merge_sorted(std::vector<std::pair<std::uint32_t, T>>& entries,
                   std::vector<std::uint32_t>& columns, std::vector<T>& values) {
-    std::stable_sort(entries.begin(), entries.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    const auto by_column = [](const auto& a, const auto& b) { return a.first < b.first; };
+    if (!std::is_sorted(entries.begin(), entries.end(), by_column)) {
+        std::stable_sort(entries.begin(), entries.end(), by_column);
+    }
     columns.clear();
     values.clear();
     for (const auto& [c, v] : entries) {
@@ -238,9 +240,8 @@ struct Resolved {
 template <class Land, class Lose>
 void trace_paths(const FormFactorScene& fs, const FormFactorOptions& options,
                  std::vector<Ray>& rays, std::vector<PathState>& states, std::vector<Hit>& hits,
-                 Rng& rng, RowData& stats, Land&& land, Lose&& lose) {
-    std::vector<Ray> next_rays;
-    std::vector<PathState> next_states;
+                 std::vector<Ray>& next_rays, std::vector<PathState>& next_states, Rng& rng,
+                 RowData& stats, Land&& land, Lose&& lose) {
     while (!rays.empty()) {
         hits.resize(rays.size());
         fs.rays->intersect(rays, hits);
@@ -279,6 +280,7 @@ void make_side_rays(const FormFactorScene& fs, std::uint32_t u, int count, Rng& 
     const std::size_t patch = u / 2;
     const Vec3 n = fs.side_normal(u);
     const Frame frame = Frame::from_normal(n);
+    const Point3 v0 = fs.vertex(patch, 0), v1 = fs.vertex(patch, 1), v2 = fs.vertex(patch, 2);
     const int m = grid_side(count);
     shuffle_strata(perm, m * m, rng);
     rays.resize(static_cast<std::size_t>(count));
@@ -286,8 +288,9 @@ void make_side_rays(const FormFactorScene& fs, std::uint32_t u, int count, Rng& 
         const int cell = k < m * m ? k : 0;
         const Vec2 ud = stratified(cell, k, m, rng);
         const Vec2 up = stratified(k < m * m ? perm[static_cast<std::size_t>(k)] : 0, k, m, rng);
+        const std::array<float, 3> b = sample_triangle(up);
         Ray& r = rays[static_cast<std::size_t>(k)];
-        r.origin = offset_ray_origin(fs.point_on(patch, up), n);
+        r.origin = offset_ray_origin(b[0] * v0 + b[1] * v1 + b[2] * v2, n);
         r.direction = frame.to_world(sample_cosine_hemisphere(ud));
         r.t_near = 0.0f;
         r.t_far = k_infinity;
@@ -393,16 +396,27 @@ RowData compute_row(const FormFactorScene& fs, const FormFactorOptions& options,
     const int count = res.rays_per_patch;
     if (fs.area[u] <= 0.0f || count == 0) return row;
     Rng rng(options.seed, k_stream_gather, u);
-    std::vector<int> perm;
-    std::vector<Ray> rays;
-    make_side_rays(fs, u, count, rng, perm, rays);
-    std::vector<PathState> states(rays.size(), PathState{Rgb::Ones(), 0});
-    std::vector<Hit> hits;
-    std::vector<std::uint32_t> plain;
-    std::vector<std::pair<std::uint32_t, Rgb>> colored;
+    // Buffers reused by each worker thread from row to row (they hold no results between rows).
+    thread_local struct {
+        std::vector<int> perm;
+        std::vector<Ray> rays, next_rays;
+        std::vector<PathState> states, next_states;
+        std::vector<Hit> hits;
+        std::vector<std::uint32_t> plain;
+        std::vector<std::pair<std::uint32_t, Rgb>> colored;
+        std::vector<std::pair<std::uint32_t, float>> scalar;
+    } scratch;
+    auto& rays = scratch.rays;
+    auto& states = scratch.states;
+    auto& plain = scratch.plain;
+    auto& colored = scratch.colored;
+    make_side_rays(fs, u, count, rng, scratch.perm, rays);
+    states.assign(rays.size(), PathState{Rgb::Ones(), 0});
+    plain.clear();
+    colored.clear();
     double lost = 0.0;
     trace_paths(
-        fs, options, rays, states, hits, rng, row,
+        fs, options, rays, states, scratch.hits, scratch.next_rays, scratch.next_states, rng, row,
         [&](std::uint32_t v, const PathState& s) {
             if (fs.emissive[v]) {
                 if (s.depth == 0 && res.analytic_emitters) return;
@@ -421,7 +435,8 @@ RowData compute_row(const FormFactorScene& fs, const FormFactorOptions& options,
     const float inv_k = 1.0f / static_cast<float>(count);
     row.lost = static_cast<float>(lost / count);
 
-    std::vector<std::pair<std::uint32_t, float>> scalar;
+    auto& scalar = scratch.scalar;
+    scalar.clear();
     std::sort(plain.begin(), plain.end());
     for (std::size_t i = 0; i < plain.size();) {
         std::size_t j = i;
@@ -456,10 +471,12 @@ ShotData shoot_emitter(const FormFactorScene& fs, const FormFactorOptions& optio
     make_side_rays(fs, e, count, rng, perm, rays);
     std::vector<PathState> states(rays.size(), PathState{Rgb::Ones(), 0});
     std::vector<Hit> hits;
+    std::vector<Ray> next_rays;
+    std::vector<PathState> next_states;
     std::vector<std::pair<std::uint32_t, Rgb>> landed;
     const float scale = fs.area[e] / static_cast<float>(count);
     trace_paths(
-        fs, options, rays, states, hits, rng, shot.counts,
+        fs, options, rays, states, hits, next_rays, next_states, rng, shot.counts,
         [&](std::uint32_t v, const PathState& s) {
             if (s.depth == 0) {
                 shot.direct += 1.0;
