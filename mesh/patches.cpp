@@ -60,9 +60,13 @@ public:
             if (!fh.is_valid()) {
                 // Non-manifold here (a third face on an edge, a flipped neighbour): keep the
                 // face on vertices of its own, so it is cut alone.
-                fh = m_mesh.add_face(m_mesh.add_vertex(m_mesh.point(vertices[t[0]])),
-                                     m_mesh.add_vertex(m_mesh.point(vertices[t[1]])),
-                                     m_mesh.add_vertex(m_mesh.point(vertices[t[2]])));
+                // (Points are copied from the input: add_vertex may move the mesh's own.)
+                const auto copy = [&](std::uint32_t i) {
+                    const Point3& p = surface.positions[i];
+                    return m_mesh.add_vertex(OmMesh::Point(p.x(), p.y(), p.z()));
+                };
+                const auto a = copy(t[0]), b = copy(t[1]), c = copy(t[2]);
+                fh = m_mesh.add_face(a, b, c);
             }
             if (fh.is_valid()) m_mesh.property(m_origin, fh) = static_cast<std::uint32_t>(f);
         }
@@ -127,7 +131,9 @@ private:
         double best_length2 = -1;
         for (const auto eh : m_mesh.fe_range(fh)) {
             const double l2 = length2(eh);
-            if (l2 > best_length2 || (l2 == best_length2 && eh.idx() > best.idx())) {
+            // (A NaN length never wins, and the first edge always does: best stays valid.)
+            if (!best.is_valid() || l2 > best_length2 ||
+                (l2 == best_length2 && eh.idx() > best.idx())) {
                 best = eh;
                 best_length2 = l2;
             }
