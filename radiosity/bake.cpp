@@ -1,5 +1,6 @@
 #include "radiosity/bake.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -52,6 +53,11 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
     RadiositySolution solution =
         solve(bake.patches, form_factors, options.solver, renamed(progress, "solve"));
     stats.seconds.solve = seconds_since(phase);
+    // The solver counts against its iteration cap; close the phase at what it took.
+    if (progress) {
+        const auto sweeps = static_cast<std::uint64_t>(std::max(solution.iterations, 1));
+        progress("solve", sweeps, sweeps);
+    }
 
     phase = clock::now();
     const std::size_t unknowns = 2 * bake.patches.patches.size();
