@@ -30,9 +30,9 @@ void run_compare(const CompareCommandOptions& o, const CommonOptions& common) {
         whitted::write_png(whitted::make_heatmap(test, reference, options), o.heatmap_path);
     }
     if (!o.sheet_path.empty()) {
-        whitted::write_png(whitted::make_sheet(test, reference, m, options, o.test_path,
-                                               o.reference_path),
-                           o.sheet_path);
+        whitted::write_png(
+            whitted::make_sheet(test, reference, m, options, o.test_path, o.reference_path),
+            o.sheet_path);
     }
     if (o.json) {
         std::printf("%s\n", whitted::metrics_json(m).c_str());

@@ -32,7 +32,7 @@ struct DemoOptions {
     std::filesystem::path out = "out";
     int size = 256;
     int whitted_spp = 16;
-    int reference_spp = 0;            ///< 0: chosen for about reference_seconds
+    int reference_spp = 0;  ///< 0: chosen for about reference_seconds
     double reference_seconds = 60.0;
     std::vector<int> path_spp = {4, 16, 64, 256};
 };
@@ -98,9 +98,9 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         const char* file;
         whitted::WhittedResult result;
     };
-    std::vector<WhittedRun> whitted_runs = {{whitted::GiMode::baked, "baked", "whitted", {}},
-                                            {whitted::GiMode::direct_baked, "direct+baked",
-                                             "whitted-direct", {}}};
+    std::vector<WhittedRun> whitted_runs = {
+        {whitted::GiMode::baked, "baked", "whitted", {}},
+        {whitted::GiMode::direct_baked, "direct+baked", "whitted-direct", {}}};
     for (WhittedRun& run : whitted_runs) {
         std::snprintf(line, sizeof line, "Whitted render (--gi %s, %d spp) ...", run.name,
                       o.whitted_spp);
@@ -112,7 +112,8 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         run.result = whitted_renderer.render_with_stats(w, bar.callback());
         bar.finish();
         whitted::write_exr(run.result.image, o.out / (std::string(run.file) + ".exr"));
-        whitted::write_png(whitted::to_srgb(run.result.image, 0), o.out / (std::string(run.file) + ".png"));
+        whitted::write_png(whitted::to_srgb(run.result.image, 0),
+                           o.out / (std::string(run.file) + ".png"));
     }
 
     // 3. Path-traced reference: spp from a short timing run unless given.
@@ -202,14 +203,15 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         }
         std::vector<PlotSeries> error_series = {path};
         for (std::size_t i = 0; i < whitted_runs.size(); ++i) {
-            error_series.push_back({std::string("Whitted on the bake, --gi ") + whitted_runs[i].name,
-                                    {whitted_runs[i].result.stats.seconds},
-                                    {whitted_metrics[i].relmse},
-                                    true});
+            error_series.push_back(
+                {std::string("Whitted on the bake, --gi ") + whitted_runs[i].name,
+                 {whitted_runs[i].result.stats.seconds},
+                 {whitted_metrics[i].relmse},
+                 true});
         }
         PlotOptions error;
-        error.title = "relMSE against the " + std::to_string(reference_spp) +
-                      "-spp reference vs render time";
+        error.title =
+            "relMSE against the " + std::to_string(reference_spp) + "-spp reference vs render time";
         error.x_label = "render time (s)";
         error.y_label = "relMSE";
         error.log_x = error.log_y = true;
@@ -279,8 +281,7 @@ void add_demo_command(CLI::App& app, const CommonOptions& common) {
         "The whole pipeline on one scene into --out: bake (default options), Whitted render on\n"
         "the bake, path-traced reference, comparison sheets, VTK view, convergence and\n"
         "error-vs-time plots, and a summary table. Pictures need an X display (xvfb-run -a).");
-    cmd->add_option("--scene", options->scene,
-                    "Scene file (default data/cornell-box/scene.json)");
+    cmd->add_option("--scene", options->scene, "Scene file (default data/cornell-box/scene.json)");
     cmd->add_option("--out", options->out, "Output folder, created if missing (default out)");
     cmd->add_option("--size", options->size, "Image width and height in pixels (default 256)");
     cmd->add_option("--whitted-spp", options->whitted_spp,

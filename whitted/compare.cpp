@@ -68,7 +68,8 @@ Plane gaussian_valid(const std::vector<double>& in, int width, int height,
     for (int y = 0; y < height; ++y) {
         for (int x = 0; x < w1; ++x) {
             double s = 0;
-            for (int i = 0; i < k; ++i) s += kernel[i] * in[static_cast<std::size_t>(y) * width + x + i];
+            for (int i = 0; i < k; ++i)
+                s += kernel[i] * in[static_cast<std::size_t>(y) * width + x + i];
             rows[static_cast<std::size_t>(y) * w1 + x] = s;
         }
     }
@@ -76,7 +77,8 @@ Plane gaussian_valid(const std::vector<double>& in, int width, int height,
     for (int y = 0; y < h1; ++y) {
         for (int x = 0; x < w1; ++x) {
             double s = 0;
-            for (int i = 0; i < k; ++i) s += kernel[i] * rows[static_cast<std::size_t>(y + i) * w1 + x];
+            for (int i = 0; i < k; ++i)
+                s += kernel[i] * rows[static_cast<std::size_t>(y + i) * w1 + x];
             out.values[static_cast<std::size_t>(y) * w1 + x] = s;
         }
     }
@@ -112,19 +114,18 @@ double ssim(const Image& test, const Image& reference, float exposure_ev) {
         const double ma = mu_a.values[i], mb = mu_b.values[i];
         const double va = s_aa.values[i] - ma * ma, vb = s_bb.values[i] - mb * mb;
         const double cov = s_ab.values[i] - ma * mb;
-        total += ((2 * ma * mb + c1) * (2 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2));
+        total +=
+            ((2 * ma * mb + c1) * (2 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2));
     }
     return total / static_cast<double>(mu_a.values.size());
 }
 
 // A viridis-like map from a few of its published control points, interpolated linearly in sRGB.
 Colour8 false_colour(double t) {
-    static constexpr double k_stops[][3] = {{0.267, 0.005, 0.329}, {0.283, 0.141, 0.458},
-                                            {0.254, 0.265, 0.530}, {0.207, 0.372, 0.553},
-                                            {0.164, 0.471, 0.558}, {0.128, 0.567, 0.551},
-                                            {0.135, 0.659, 0.518}, {0.267, 0.749, 0.441},
-                                            {0.478, 0.821, 0.318}, {0.741, 0.873, 0.150},
-                                            {0.993, 0.906, 0.144}};
+    static constexpr double k_stops[][3] = {
+        {0.267, 0.005, 0.329}, {0.283, 0.141, 0.458}, {0.254, 0.265, 0.530}, {0.207, 0.372, 0.553},
+        {0.164, 0.471, 0.558}, {0.128, 0.567, 0.551}, {0.135, 0.659, 0.518}, {0.267, 0.749, 0.441},
+        {0.478, 0.821, 0.318}, {0.741, 0.873, 0.150}, {0.993, 0.906, 0.144}};
     constexpr int n = static_cast<int>(std::size(k_stops));
     const double x = std::clamp(t, 0.0, 1.0) * (n - 1);
     const int i = std::min(static_cast<int>(x), n - 2);
@@ -156,7 +157,8 @@ void blit(Picture& dst, const Picture& src, int x0, int y0) {
 }
 
 Picture blank(int width, int height, const Colour8& colour) {
-    Picture p{width, height, std::vector<std::uint8_t>(3 * static_cast<std::size_t>(width) * height)};
+    Picture p{width, height,
+              std::vector<std::uint8_t>(3 * static_cast<std::size_t>(width) * height)};
     fill_rect(p, 0, 0, width, height, colour);
     return p;
 }
@@ -204,8 +206,8 @@ ImageMetrics compare_images(const Image& test, const Image& reference,
         m.reference_mean[c] = sum_r[c] / n;
         const double diff = m.test_mean[c] - m.reference_mean[c];
         m.mean_relative_difference[c] = m.reference_mean[c] != 0 ? diff / m.reference_mean[c]
-                                        : diff == 0                ? 0.0
-                                                                   : std::copysign(INFINITY, diff);
+                                        : diff == 0              ? 0.0
+                                                                 : std::copysign(INFINITY, diff);
     }
     m.ssim = ssim(test, reference, options.exposure_ev);
     return m;
@@ -248,7 +250,8 @@ Picture make_heatmap(const Image& test, const Image& reference, const CompareOpt
     const int text_scale = h >= 200 ? 2 : 1;
     const int bar_width = std::max(8, w / 16);
     const std::string top = format_number(scale), bottom = "0";
-    const int label_width = std::max(text_size(top, text_scale)[0], text_size("rel. err", text_scale)[0]);
+    const int label_width =
+        std::max(text_size(top, text_scale)[0], text_size("rel. err", text_scale)[0]);
     const int margin = 4 * text_scale;
     const int total_width = w + margin + bar_width + margin + label_width + margin;
     Picture picture = blank(total_width, h, k_background);
@@ -295,8 +298,8 @@ Picture make_sheet(const Image& test, const Image& reference, const ImageMetrics
                   100 * metrics.mean_relative_difference[1],
                   100 * metrics.mean_relative_difference[2], options.exposure_ev);
     const std::array<int, 2> numbers_size = text_size(numbers, text_scale);
-    const int width = std::max(gap + a.width + gap + b.width + gap + heat.width + gap,
-                               numbers_size[0] + 2 * gap);
+    const int width =
+        std::max(gap + a.width + gap + b.width + gap + heat.width + gap, numbers_size[0] + 2 * gap);
     const int height = header + a.height + gap + numbers_size[1] + gap;
     Picture sheet = blank(width, height, k_background);
     int x = gap;

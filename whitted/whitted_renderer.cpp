@@ -203,12 +203,13 @@ Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rg
     const std::uint64_t stream = hash_key(key.seed ^ 0x6c696768ull, key.pixel, key.hit_counter);
     Rgb sum = Rgb::Zero();
     for (int k = 0; k < count; ++k) {
-        const Vec2 u = scrambled_sobol_2d(key.sample * static_cast<std::uint32_t>(count) + k, stream);
+        const Vec2 u =
+            scrambled_sobol_2d(key.sample * static_cast<std::uint32_t>(count) + k, stream);
         const auto it = std::upper_bound(light_cdf.begin(), light_cdf.end(), u.x());
         const std::size_t i = std::min<std::size_t>(it - light_cdf.begin(), lights.size() - 1);
         const float lo = i == 0 ? 0.0f : light_cdf[i - 1];
-        const float u0 = std::clamp((u.x() - lo) / std::max(light_cdf[i] - lo, 1e-30f), 0.0f,
-                                    0.99999994f);
+        const float u0 =
+            std::clamp((u.x() - lo) / std::max(light_cdf[i] - lo, 1e-30f), 0.0f, 0.99999994f);
         const Light& light = lights[i];
         Point3 y;
         Vec3 ny;
@@ -262,8 +263,7 @@ Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosit
     } else {
         // Final gather: cosine-weighted directions, so each carries rho * L_reflected.
         const Frame frame = Frame::from_normal(n);
-        const std::uint64_t stream =
-            hash_key(key.seed ^ 0x67617468ull, key.pixel, key.hit_counter);
+        const std::uint64_t stream = hash_key(key.seed ^ 0x67617468ull, key.pixel, key.hit_counter);
         const Point3 origin = radiosity::offset_ray_origin(x, n);
         Rgb sum = Rgb::Zero();
         const int count = o.gather_samples;
@@ -324,8 +324,8 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float wei
             radiosity::Ray transmitted;
             transmitted.origin = radiosity::offset_ray_origin(x, -n);
             transmitted.direction = *refracted;
-            l += t * trace(transmitted, depth + 1, weight * t, first_diffuse, true, o, key,
-                           counters);
+            l += t *
+                 trace(transmitted, depth + 1, weight * t, first_diffuse, true, o, key, counters);
         }
     }
     return l;
@@ -397,33 +397,34 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     if (progress) progress("whitted", 0, total);
     for (int batch = 0; batch < tile_count; batch += k_tiles_per_batch) {
         const int batch_end = std::min(tile_count, batch + k_tiles_per_batch);
-        tbb::parallel_for(tbb::blocked_range<int>(batch, batch_end, 1),
-                          [&](const tbb::blocked_range<int>& range) {
-            radiosity::prepare_thread_for_rays();
-            for (int tile = range.begin(); tile != range.end(); ++tile) {
-                TileCounters& c = counters[static_cast<std::size_t>(tile)];
-                const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
-                for (int y = y0; y < std::min(h, y0 + k_tile); ++y) {
-                    for (int x = x0; x < std::min(w, x0 + k_tile); ++x) {
-                        const auto pixel = static_cast<std::uint32_t>(y * w + x);
-                        Rgb sum = Rgb::Zero();
-                        for (int s = 0; s < spp; ++s) {
-                            Rng rng(o.seed, pixel, static_cast<std::uint64_t>(s));
-                            float jx = rng.uniform(), jy = rng.uniform();
-                            if (stratified) {
-                                jx = (static_cast<float>(s % strata) + jx) / strata;
-                                jy = (static_cast<float>(s / strata) + jy) / strata;
+        tbb::parallel_for(
+            tbb::blocked_range<int>(batch, batch_end, 1),
+            [&](const tbb::blocked_range<int>& range) {
+                radiosity::prepare_thread_for_rays();
+                for (int tile = range.begin(); tile != range.end(); ++tile) {
+                    TileCounters& c = counters[static_cast<std::size_t>(tile)];
+                    const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
+                    for (int y = y0; y < std::min(h, y0 + k_tile); ++y) {
+                        for (int x = x0; x < std::min(w, x0 + k_tile); ++x) {
+                            const auto pixel = static_cast<std::uint32_t>(y * w + x);
+                            Rgb sum = Rgb::Zero();
+                            for (int s = 0; s < spp; ++s) {
+                                Rng rng(o.seed, pixel, static_cast<std::uint64_t>(s));
+                                float jx = rng.uniform(), jy = rng.uniform();
+                                if (stratified) {
+                                    jx = (static_cast<float>(s % strata) + jx) / strata;
+                                    jy = (static_cast<float>(s / strata) + jy) / strata;
+                                }
+                                const radiosity::Ray ray = camera.generate_ray(
+                                    static_cast<float>(x) + jx, static_cast<float>(y) + jy);
+                                SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
+                                sum += m_impl->trace(ray, 0, 1.0f, true, false, o, key, c);
                             }
-                            const radiosity::Ray ray = camera.generate_ray(
-                                static_cast<float>(x) + jx, static_cast<float>(y) + jy);
-                            SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
-                            sum += m_impl->trace(ray, 0, 1.0f, true, false, o, key, c);
+                            result.image.at(x, y) = sum / static_cast<float>(spp);
                         }
-                        result.image.at(x, y) = sum / static_cast<float>(spp);
                     }
                 }
-            }
-        });
+            });
         for (int tile = batch; tile < batch_end; ++tile) {
             const int tw = std::min(k_tile, w - (tile % tiles_x) * k_tile);
             const int th = std::min(k_tile, h - (tile / tiles_x) * k_tile);

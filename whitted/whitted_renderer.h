@@ -30,8 +30,8 @@ enum class FresnelMode { exact, schlick };
 struct WhittedOptions {
     int samples_per_pixel = 16;  ///< sub-pixel samples (stratified when a perfect square)
     std::uint64_t seed = 0;
-    int max_depth = 10;          ///< most specular bounces (mirror reflections, glass events)
-    int width = 0, height = 0;   ///< image size; 0 keeps the scene camera's
+    int max_depth = 10;         ///< most specular bounces (mirror reflections, glass events)
+    int width = 0, height = 0;  ///< image size; 0 keeps the scene camera's
     BakeShading shading = BakeShading::smooth;
     GiMode gi = GiMode::baked;
     FresnelMode fresnel = FresnelMode::exact;
@@ -43,9 +43,9 @@ struct WhittedOptions {
 
 struct WhittedStats {
     std::uint64_t camera_rays = 0;
-    std::uint64_t rays = 0;         ///< closest-hit queries (camera rays included)
+    std::uint64_t rays = 0;  ///< closest-hit queries (camera rays included)
     std::uint64_t shadow_rays = 0;
-    double seconds = 0.0;           ///< wall time of the render (geometry build excluded)
+    double seconds = 0.0;  ///< wall time of the render (geometry build excluded)
 };
 
 struct WhittedResult {

@@ -24,9 +24,10 @@ TEST(Demo, WritesEveryFileAndTheSummary) {
     const int status = pclose(pipe);
     ASSERT_TRUE(WIFEXITED(status));
     ASSERT_EQ(WEXITSTATUS(status), 0) << output;
-    for (const char* file : {"bake/bake.bin", "bake/radiosity.vtp", "bake/bake.json", "bake/baked.ply",
-                             "whitted.exr", "whitted.png", "whitted-direct.exr", "reference.exr",
-                             "reference.png", "compare-whitted.png", "compare-whitted-direct.png"}) {
+    for (const char* file :
+         {"bake/bake.bin", "bake/radiosity.vtp", "bake/bake.json", "bake/baked.ply", "whitted.exr",
+          "whitted.png", "whitted-direct.exr", "reference.exr", "reference.png",
+          "compare-whitted.png", "compare-whitted-direct.png"}) {
         EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
     }
     const bool display = std::getenv("DISPLAY") != nullptr;
@@ -35,8 +36,8 @@ TEST(Demo, WritesEveryFileAndTheSummary) {
             EXPECT_TRUE(std::filesystem::exists(out / file)) << file << "\n" << output;
         }
     }
-    for (const char* text : {"bake:", "Whitted --gi baked", "path tracer, 16 spp", "relMSE",
-                             "files in"}) {
+    for (const char* text :
+         {"bake:", "Whitted --gi baked", "path tracer, 16 spp", "relMSE", "files in"}) {
         EXPECT_NE(output.find(text), std::string::npos) << text << "\n" << output;
     }
 }

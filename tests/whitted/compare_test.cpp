@@ -144,7 +144,8 @@ TEST(Compare, HeatmapShowsTheErrorAndHasAColourBar) {
     // Label text (black) drawn right of the bar.
     bool ink = false;
     for (int y = 0; y < heat.height; ++y) {
-        for (int x = bar_x + 10; x < heat.width; ++x) ink = ink || pixel(x, y) == std::array{0, 0, 0};
+        for (int x = bar_x + 10; x < heat.width; ++x)
+            ink = ink || pixel(x, y) == std::array{0, 0, 0};
     }
     EXPECT_TRUE(ink);
 }

@@ -37,7 +37,7 @@ protected:
     static void SetUpTestSuite() {
         std::filesystem::create_directories(k_tmp);
         const RunResult result = run("-q bake " + (k_data / "cornell-box/scene.json").string() +
-                             " --patches 2000 -o " + (k_tmp / "bake").string());
+                                     " --patches 2000 -o " + (k_tmp / "bake").string());
         ASSERT_EQ(result.code, 0) << result.output;
     }
     const std::string scene = (k_data / "cornell-box/scene.json").string();
@@ -48,9 +48,9 @@ TEST_F(WhittedCli, RendersOnTheBake) {
     const std::filesystem::path out = k_tmp / "whitted.exr", png = k_tmp / "whitted.png";
     std::filesystem::remove(out);
     const RunResult r = run("render " + scene + " --integrator whitted --bake " + bake +
-                      " --spp 4 --width 64 --height 48 --gi direct+baked --shading flat "
-                      "--fresnel schlick --max-depth 3 -o " + out.string() + " --png " +
-                      png.string());
+                            " --spp 4 --width 64 --height 48 --gi direct+baked --shading flat "
+                            "--fresnel schlick --max-depth 3 -o " +
+                            out.string() + " --png " + png.string());
     EXPECT_EQ(r.code, 0) << r.output;
     EXPECT_TRUE(std::filesystem::exists(out));
     EXPECT_TRUE(std::filesystem::exists(png));
@@ -61,7 +61,7 @@ TEST_F(WhittedCli, BakeOfAnotherSceneExitsTwo) {
     const std::filesystem::path out = k_tmp / "other.exr";
     std::filesystem::remove(out);
     const RunResult r = run("render " + (k_data / "scenes/cornell-mirror.json").string() +
-                      " --integrator whitted --bake " + bake + " -o " + out.string());
+                            " --integrator whitted --bake " + bake + " -o " + out.string());
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("bake " + bake + " was made for another scene"), std::string::npos)
         << r.output;
@@ -71,12 +71,25 @@ TEST_F(WhittedCli, BakeOfAnotherSceneExitsTwo) {
 TEST_F(WhittedCli, BadInputExitsTwo) {
     const std::string out = (k_tmp / "bad.exr").string();
     EXPECT_EQ(run("render " + scene + " --integrator whitted -o " + out).code, 2);
-    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + (k_tmp / "nothing").string() +
-                  " -o " + out).code, 2);
-    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + bake + " --gi direct -o " + out).code, 2);
-    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + bake + " --shading phong -o " + out).code, 2);
-    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + bake + " --fresnel fast -o " + out).code, 2);
-    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + bake + " --spp 0 -o " + out).code, 2);
+    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " +
+                  (k_tmp / "nothing").string() + " -o " + out)
+                  .code,
+              2);
+    EXPECT_EQ(
+        run("render " + scene + " --integrator whitted --bake " + bake + " --gi direct -o " + out)
+            .code,
+        2);
+    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + bake +
+                  " --shading phong -o " + out)
+                  .code,
+              2);
+    EXPECT_EQ(run("render " + scene + " --integrator whitted --bake " + bake +
+                  " --fresnel fast -o " + out)
+                  .code,
+              2);
+    EXPECT_EQ(
+        run("render " + scene + " --integrator whitted --bake " + bake + " --spp 0 -o " + out).code,
+        2);
     EXPECT_FALSE(std::filesystem::exists(out));
 }
 

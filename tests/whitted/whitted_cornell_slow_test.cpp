@@ -28,7 +28,8 @@ protected:
         delete s_reference;
         delete s_bake;
     }
-    static ImageMetrics render_and_compare(const radiosity::Bake& bake, const WhittedOptions& base) {
+    static ImageMetrics render_and_compare(const radiosity::Bake& bake,
+                                           const WhittedOptions& base) {
         WhittedOptions options = base;
         options.width = s_reference->width;
         options.height = s_reference->height;

@@ -42,7 +42,8 @@ void add_quad(mesh::Scene& scene, const std::array<Point3, 4>& p, std::uint32_t 
 }
 
 // Axis-aligned box [lo, hi] with faces pointing inward.
-void add_inward_box(mesh::Scene& scene, const Point3& lo, const Point3& hi, std::uint32_t material) {
+void add_inward_box(mesh::Scene& scene, const Point3& lo, const Point3& hi,
+                    std::uint32_t material) {
     const Point3 c[8] = {{lo.x(), lo.y(), lo.z()}, {hi.x(), lo.y(), lo.z()},
                          {hi.x(), hi.y(), lo.z()}, {lo.x(), hi.y(), lo.z()},
                          {lo.x(), lo.y(), hi.z()}, {hi.x(), lo.y(), hi.z()},
@@ -67,7 +68,8 @@ radiosity::Bake make_bake(const mesh::Scene& scene, const PatchValue& radiosity,
             if (mat.type != MaterialType::diffuse) continue;
             mesh::Patch p;
             const auto base = static_cast<std::uint32_t>(bake.patches.positions.size());
-            for (int k = 0; k < 3; ++k) bake.patches.positions.push_back(m.positions[m.triangles[t][k]]);
+            for (int k = 0; k < 3; ++k)
+                bake.patches.positions.push_back(m.positions[m.triangles[t][k]]);
             p.vertices = {base, base + 1, base + 2};
             p.object = static_cast<std::uint32_t>(o);
             p.source_face = static_cast<std::uint32_t>(t);
@@ -120,7 +122,8 @@ mesh::Camera camera_at(const Point3& position, const Point3& look_at, float fov,
 mesh::Scene two_patch_scene() {
     mesh::Scene scene;
     const auto white = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f));
-    add_quad(scene, {Point3(-1, -1, 0), Point3(-1, 1, 0), Point3(1, 1, 0), Point3(1, -1, 0)}, white);
+    add_quad(scene, {Point3(-1, -1, 0), Point3(-1, 1, 0), Point3(1, 1, 0), Point3(1, -1, 0)},
+             white);
     scene.camera = camera_at(Point3(0, 0, -3), Point3(0, 0, 0), 30, 16);
     return scene;
 }
@@ -184,12 +187,18 @@ TEST(WhittedRenderer, MirrorShowsTheWallScaledByItsReflectance) {
     const auto white = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f));
     const auto chrome = add_material(scene, MaterialType::mirror, Rgb(0.5f, 0.25f, 1.0f));
     // Mirror at z = 0 facing the camera (-z); a large diffuse wall behind the camera faces +z.
-    add_quad(scene, {Point3(-2, -2, 0), Point3(-2, 2, 0), Point3(2, 2, 0), Point3(2, -2, 0)}, chrome);
-    add_quad(scene, {Point3(-20, -20, -6), Point3(20, -20, -6), Point3(20, 20, -6), Point3(-20, 20, -6)},
+    add_quad(scene, {Point3(-2, -2, 0), Point3(-2, 2, 0), Point3(2, 2, 0), Point3(2, -2, 0)},
+             chrome);
+    add_quad(scene,
+             {Point3(-20, -20, -6), Point3(20, -20, -6), Point3(20, 20, -6), Point3(-20, 20, -6)},
              white);
     scene.camera = camera_at(Point3(0, 0, -3), Point3(0, 0, 0), 30, 8);
-    const radiosity::Bake bake =
-        make_bake(scene, [](const mesh::Patch&, int side) { return side == 0 ? Rgb(k_pi * Rgb(1, 2, 3)) : Rgb(Rgb::Zero()); }, zero);
+    const radiosity::Bake bake = make_bake(
+        scene,
+        [](const mesh::Patch&, int side) {
+            return side == 0 ? Rgb(k_pi * Rgb(1, 2, 3)) : Rgb(Rgb::Zero());
+        },
+        zero);
     for (BakeShading shading : {BakeShading::flat, BakeShading::smooth}) {
         WhittedOptions options;
         options.shading = shading;
@@ -218,8 +227,8 @@ TEST(WhittedRenderer, GlassInAUniformEnclosureConservesRadiance) {
         add_inward_box(scene, Point3(-5, -5, -5), Point3(5, 5, 5), white);
         scene.spheres.push_back({"glass ball", Point3(0, 0, 0), 1.0f, glass});
         scene.camera = camera_at(Point3(0, 0, -4), Point3(0, 0, 0), 30, 12);
-        const radiosity::Bake bake =
-            make_bake(scene, [](const mesh::Patch&, int) { return Rgb(Rgb::Constant(k_pi)); }, zero);
+        const radiosity::Bake bake = make_bake(
+            scene, [](const mesh::Patch&, int) { return Rgb(Rgb::Constant(k_pi)); }, zero);
         WhittedOptions options;
         options.fresnel = fresnel;
         options.samples_per_pixel = 4;
@@ -237,13 +246,15 @@ TEST(WhittedRenderer, FresnelModesDifferOnGlassOverACheckerboard) {
     scene.spheres.push_back({"glass ball", Point3(0, 0, 0), 1.0f, glass});
     scene.camera = camera_at(Point3(0, 0, -4), Point3(0, 0, 0), 30, 12);
     const radiosity::Bake bake = make_bake(
-        scene, [](const mesh::Patch& p, int) { return Rgb(Rgb::Constant(k_pi * (1 + p.object))); }, zero);
+        scene, [](const mesh::Patch& p, int) { return Rgb(Rgb::Constant(k_pi * (1 + p.object))); },
+        zero);
     WhittedOptions options;
     const Image exact = render_whitted(scene, bake, options);
     options.fresnel = FresnelMode::schlick;
     const Image schlick = render_whitted(scene, bake, options);
     double diff = 0;
-    for (std::size_t i = 0; i < exact.pixels.size(); ++i) diff += std::fabs(exact.pixels[i][0] - schlick.pixels[i][0]);
+    for (std::size_t i = 0; i < exact.pixels.size(); ++i)
+        diff += std::fabs(exact.pixels[i][0] - schlick.pixels[i][0]);
     EXPECT_GT(diff, 1e-3);
 }
 
@@ -260,13 +271,14 @@ TEST(WhittedRenderer, DirectLightMatchesThePointToSquareFormFactor) {
     const Rgb le(3.0f, 2.0f, 1.0f);
     const auto floor = add_material(scene, MaterialType::diffuse, Rgb(0.8f, 0.5f, 0.25f));
     const auto lamp = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.0f), le);
-    add_quad(scene, {Point3(-5, 0, -5), Point3(-5, 0, 5), Point3(5, 0, 5), Point3(5, 0, -5)}, floor);
+    add_quad(scene, {Point3(-5, 0, -5), Point3(-5, 0, 5), Point3(5, 0, 5), Point3(5, 0, -5)},
+             floor);
     const float s = 0.25f, h = 1.0f;  // lamp: square of side 2s at height h, facing down
     add_quad(scene, {Point3(-s, h, -s), Point3(s, h, -s), Point3(s, h, s), Point3(-s, h, s)}, lamp);
     scene.camera = camera_at(Point3(0, 0.4f, -2), Point3(0, 0, 0), 2, 5);
     // The bake holds garbage direct light: direct+baked must not read it; indirect is zero.
-    const radiosity::Bake bake =
-        make_bake(scene, [](const mesh::Patch&, int) { return Rgb(Rgb::Constant(100.0f)); }, zero);
+    const radiosity::Bake bake = make_bake(
+        scene, [](const mesh::Patch&, int) { return Rgb(Rgb::Constant(100.0f)); }, zero);
     WhittedOptions options;
     options.gi = GiMode::direct_baked;
     options.samples_per_pixel = 64;
@@ -286,8 +298,13 @@ TEST(WhittedRenderer, GatherInAClosedBoxSeesRhoTimesTheWalls) {
     scene.camera = camera_at(Point3(0, 0.5f, -0.5f), Point3(0, -1, 0.2f), 30, 6);
     const Rgb wall(2.0f, 4.0f, 6.0f);  // radiance of every wall's inner side
     const radiosity::Bake bake = make_bake(
-        scene, [&](const mesh::Patch&, int side) { return side == 0 ? Rgb(k_pi * wall) : Rgb(Rgb::Zero()); },
-        [](const mesh::Patch&, int side) { return side == 0 ? Rgb(k_pi * Rgb(1, 1, 1)) : Rgb(Rgb::Zero()); });
+        scene,
+        [&](const mesh::Patch&, int side) {
+            return side == 0 ? Rgb(k_pi * wall) : Rgb(Rgb::Zero());
+        },
+        [](const mesh::Patch&, int side) {
+            return side == 0 ? Rgb(k_pi * Rgb(1, 1, 1)) : Rgb(Rgb::Zero());
+        });
     WhittedOptions options;
     options.samples_per_pixel = 4;
     options.gi = GiMode::gather;
@@ -298,7 +315,8 @@ TEST(WhittedRenderer, GatherInAClosedBoxSeesRhoTimesTheWalls) {
     const Image direct_baked = render_whitted(scene, bake, options);
     for (std::size_t i = 0; i < gather.pixels.size(); ++i) {
         for (int c = 0; c < 3; ++c) {
-            EXPECT_NEAR(gather.pixels[i][c], scene.materials[white].reflectance[c] * wall[c], 1e-4f);
+            EXPECT_NEAR(gather.pixels[i][c], scene.materials[white].reflectance[c] * wall[c],
+                        1e-4f);
             EXPECT_NEAR(baked.pixels[i][c], wall[c], 1e-4f);
             EXPECT_NEAR(direct_baked.pixels[i][c], 1.0f, 1e-5f);  // no lights: indirect only
         }
@@ -308,11 +326,14 @@ TEST(WhittedRenderer, GatherInAClosedBoxSeesRhoTimesTheWalls) {
 TEST(WhittedRenderer, SameBytesForOneAndTwoThreads) {
     mesh::Scene scene;
     const auto white = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f));
-    const auto lamp = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f), Rgb::Constant(5));
+    const auto lamp =
+        add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f), Rgb::Constant(5));
     const auto glass = add_material(scene, MaterialType::dielectric, Rgb::Constant(1.0f));
     add_inward_box(scene, Point3(-2, -2, -2), Point3(2, 2, 2), white);
-    add_quad(scene, {Point3(-0.5f, 1.9f, -0.5f), Point3(0.5f, 1.9f, -0.5f), Point3(0.5f, 1.9f, 0.5f),
-                     Point3(-0.5f, 1.9f, 0.5f)}, lamp);
+    add_quad(scene,
+             {Point3(-0.5f, 1.9f, -0.5f), Point3(0.5f, 1.9f, -0.5f), Point3(0.5f, 1.9f, 0.5f),
+              Point3(-0.5f, 1.9f, 0.5f)},
+             lamp);
     scene.spheres.push_back({"glass", Point3(0, -1, 0), 0.7f, glass});
     scene.camera = camera_at(Point3(0, 0, -1.9f), Point3(0, -0.5f, 0), 60, 40);
     const radiosity::Bake bake = make_bake(

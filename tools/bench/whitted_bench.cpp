@@ -89,9 +89,10 @@ void BM_PathTracerToSameError(benchmark::State& state) {
                                          ? std::log(r.stats.seconds / previous_seconds) /
                                                std::log(relmse / previous_relmse)
                                          : -1.0;
-                seconds = previous_relmse > 0
-                              ? previous_seconds * std::exp(slope * std::log(target / previous_relmse))
-                              : r.stats.seconds;
+                seconds =
+                    previous_relmse > 0
+                        ? previous_seconds * std::exp(slope * std::log(target / previous_relmse))
+                        : r.stats.seconds;
                 spp_needed = spp;
                 break;
             }
