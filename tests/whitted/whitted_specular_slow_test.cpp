@@ -78,9 +78,11 @@ std::vector<bool> floor_mask(const mesh::Scene& scene, float radius) {
     for (int y = 0; y < k_size; ++y) {
         for (int x = 0; x < k_size; ++x) {
             const auto hit = geometry.intersect(camera.generate_ray(x + 0.5f, y + 0.5f));
-            if (!hit || scene.materials[hit->material].type != mesh::MaterialType::diffuse) continue;
+            if (!hit || scene.materials[hit->material].type != mesh::MaterialType::diffuse)
+                continue;
             const Point3& p = hit->position;
-            mask[y * k_size + x] = std::abs(p.y()) < 1 && p.x() * p.x() + p.z() * p.z() < radius * radius;
+            mask[y * k_size + x] =
+                std::abs(p.y()) < 1 && p.x() * p.x() + p.z() * p.z() < radius * radius;
         }
     }
     return mask;
@@ -134,8 +136,8 @@ TEST(WhittedSpecular, FloorUnderGlassIsLitOnlyWithSpecularPaths) {
         double sum = 0, area = 0;
         for (std::size_t i = 0; i < bake.patches.patches.size(); ++i) {
             const mesh::Patch& p = bake.patches.patches[i];
-            if (std::abs(p.centroid.y()) > 1 || p.centroid.x() * p.centroid.x() +
-                                                        p.centroid.z() * p.centroid.z() > 50 * 50) {
+            if (std::abs(p.centroid.y()) > 1 ||
+                p.centroid.x() * p.centroid.x() + p.centroid.z() * p.centroid.z() > 50 * 50) {
                 continue;
             }
             sum += luminance(bake.radiosity[2 * i]) * p.area;
@@ -149,7 +151,8 @@ TEST(WhittedSpecular, FloorUnderGlassIsLitOnlyWithSpecularPaths) {
     const Image on = render_whitted(scene, with, WhittedOptions{});
     const Image off = render_whitted(scene, without, WhittedOptions{});
     const Image reference = reference_render(scene, 512);
-    const auto a = masked_mean(on, mask), b = masked_mean(off, mask), r = masked_mean(reference, mask);
+    const auto a = masked_mean(on, mask), b = masked_mean(off, mask),
+               r = masked_mean(reference, mask);
     const double lum_on = 0.2126 * a[0] + 0.7152 * a[1] + 0.0722 * a[2];
     const double lum_off = 0.2126 * b[0] + 0.7152 * b[1] + 0.0722 * b[2];
     const double lum_ref = 0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2];
@@ -159,8 +162,23 @@ TEST(WhittedSpecular, FloorUnderGlassIsLitOnlyWithSpecularPaths) {
     RecordProperty("glass_luminance_on", std::to_string(lum_on));
     RecordProperty("glass_luminance_off", std::to_string(lum_off));
     RecordProperty("glass_luminance_reference", std::to_string(lum_ref));
-    std::printf("floor under the sphere: luminance with specular paths %.4f, without %.4f, path tracer %.4f\n",
-                lum_on, lum_off, lum_ref);
+    std::printf(
+        "floor under the sphere: luminance with specular paths %.4f, without %.4f, path tracer "
+        "%.4f\n",
+        lum_on, lum_off, lum_ref);
+}
+
+TEST(WhittedSpecular, MirrorAndGlassBoxMatchesTheReference) {
+    // data/reference/cornell-mirror-glass-128.exr: 4096-spp path tracing (README there).
+    mesh::LoadOptions load;
+    load.width = load.height = 128;
+    const mesh::Scene scene = mesh::load_scene(k_data / "scenes/cornell-mirror-glass.json", load);
+    const Image reference = read_exr(k_data / "reference/cornell-mirror-glass-128.exr");
+    const radiosity::Bake bake = radiosity::run_bake(scene, radiosity::BakeOptions{});
+    const ImageMetrics m = compare_images(render_whitted(scene, bake, WhittedOptions{}), reference);
+    EXPECT_LE(m.relmse, 0.05);
+    for (int c = 0; c < 3; ++c) EXPECT_LE(std::fabs(m.mean_relative_difference[c]), 0.03) << c;
+    std::printf("mirror and glass box: relMSE %.4f, SSIM %.3f\n", m.relmse, m.ssim);
 }
 
 }  // namespace
