@@ -1,6 +1,10 @@
 // Path tracing throughput on the Cornell box at 256x256: samples/s and rays/s (closest-hit and
-// shadow queries together), for the Sobol' and the independent sampler.
+// shadow queries together), for the Sobol' and the independent sampler. Arguments: spp, and
+// threads (0: all cores; 1: the calling thread only, so that CPU time is the whole cost).
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <memory>
 
 #include "tests/whitted/scene_fixtures.h"
 #include "whitted/path_tracer.h"
@@ -15,6 +19,11 @@ void run(benchmark::State& state, whitted::SamplerKind kind) {
     whitted::RenderOptions options;
     options.samples_per_pixel = static_cast<int>(state.range(0));
     options.sampler = kind;
+    std::unique_ptr<tbb::global_control> limit;
+    if (state.range(1) > 0) {
+        limit = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(1)));
+    }
     std::uint64_t samples = 0, rays = 0;
     for (auto _ : state) {
         const whitted::PathTraceResult r = whitted::path_trace_with_stats(geometry, options);
@@ -34,8 +43,8 @@ void BM_PathTraceIndependent(benchmark::State& state) {
     run(state, whitted::SamplerKind::independent);
 }
 
-BENCHMARK(BM_PathTraceSobol)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_PathTraceIndependent)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PathTraceSobol)->Args({16, 0})->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PathTraceIndependent)->Args({16, 0})->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
