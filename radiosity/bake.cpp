@@ -66,7 +66,8 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
         const mesh::Patch& p = bake.patches.patches[u / 2];
         const Rgb emittance = u % 2 == 0 ? p.emittance : Rgb::Zero();
         // Clamp tiny negative values from rounding: indirect light is never negative.
-        bake.indirect[u] = (solution.radiosity[u] - emittance - solution.direct[u]).max(0.0f);
+        const Rgb direct = u < solution.direct.size() ? solution.direct[u] : Rgb::Zero();
+        bake.indirect[u] = (solution.radiosity[u] - emittance - direct).max(0.0f);
     }
     bake.radiosity = std::move(solution.radiosity);
     bake.vertices = compute_vertex_radiance(bake.patches, bake.radiosity, bake.indirect,
