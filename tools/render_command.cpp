@@ -47,8 +47,7 @@ struct RenderCommandOptions {
 void check_output(const std::filesystem::path& path, const char* option, const char* extension) {
     if (path.empty()) return;
     if (path.extension() != extension) {
-        throw InputError(std::string(option) + ": " + path.string() + " must end in " +
-                         extension);
+        throw InputError(std::string(option) + ": " + path.string() + " must end in " + extension);
     }
     const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
     if (!std::filesystem::is_directory(folder)) {
@@ -95,14 +94,15 @@ void run_path(const RenderCommandOptions& options, const CommonOptions& common) 
     if (!common.quiet) {
         const whitted::PathTraceStats& s = result.stats;
         const double rays = static_cast<double>(s.closest_rays + s.shadow_rays);
-        std::printf("rendered %dx%d at %d spp in %.2f s: %s samples/s, %s rays/s (%s closest, %s "
-                    "shadow) -> %s\n",
-                    result.image.width, result.image.height, options.spp, s.seconds,
-                    rate(static_cast<double>(s.samples) / s.seconds).c_str(),
-                    rate(rays / s.seconds).c_str(),
-                    rate(static_cast<double>(s.closest_rays) / s.seconds).c_str(),
-                    rate(static_cast<double>(s.shadow_rays) / s.seconds).c_str(),
-                    options.output.string().c_str());
+        std::printf(
+            "rendered %dx%d at %d spp in %.2f s: %s samples/s, %s rays/s (%s closest, %s "
+            "shadow) -> %s\n",
+            result.image.width, result.image.height, options.spp, s.seconds,
+            rate(static_cast<double>(s.samples) / s.seconds).c_str(),
+            rate(rays / s.seconds).c_str(),
+            rate(static_cast<double>(s.closest_rays) / s.seconds).c_str(),
+            rate(static_cast<double>(s.shadow_rays) / s.seconds).c_str(),
+            options.output.string().c_str());
     }
 }
 
@@ -136,14 +136,15 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     write_outputs(result.image, options);
     if (!common.quiet) {
         const whitted::WhittedStats& s = result.stats;
-        std::printf("rendered %dx%d at %d spp on the bake (%zu patches, --gi %s) in %.3f s: %s "
-                    "rays/s (%s closest, %s shadow) -> %s\n",
-                    result.image.width, result.image.height, options.spp,
-                    bake.patches.patches.size(), options.gi.c_str(), s.seconds,
-                    rate(static_cast<double>(s.rays + s.shadow_rays) / s.seconds).c_str(),
-                    rate(static_cast<double>(s.rays) / s.seconds).c_str(),
-                    rate(static_cast<double>(s.shadow_rays) / s.seconds).c_str(),
-                    options.output.string().c_str());
+        std::printf(
+            "rendered %dx%d at %d spp on the bake (%zu patches, --gi %s) in %.3f s: %s "
+            "rays/s (%s closest, %s shadow) -> %s\n",
+            result.image.width, result.image.height, options.spp, bake.patches.patches.size(),
+            options.gi.c_str(), s.seconds,
+            rate(static_cast<double>(s.rays + s.shadow_rays) / s.seconds).c_str(),
+            rate(static_cast<double>(s.rays) / s.seconds).c_str(),
+            rate(static_cast<double>(s.shadow_rays) / s.seconds).c_str(),
+            options.output.string().c_str());
     }
 }
 

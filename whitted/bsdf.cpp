@@ -39,8 +39,8 @@ std::optional<Vec3> refract(const Vec3& wo, const Vec3& n, float eta) {
     return Vec3(-wo / eta + (cos_i / eta - cos_t) * n);
 }
 
-std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo,
-                                      const Vec3& n, const Vec2& u, float u_lobe) {
+std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo, const Vec3& n,
+                                      const Vec2& u, float u_lobe) {
     const float cos_o = wo.dot(n);
     if (cos_o == 0.0f) return std::nullopt;
     // The normal on the side wo leaves from: both diffuse and mirror reflect on that side.
@@ -71,8 +71,7 @@ std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3
     return std::nullopt;
 }
 
-Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi,
-                  const Vec3& n) {
+Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n) {
     if (material.type != mesh::MaterialType::diffuse) return Rgb::Zero();
     const float cos_o = wo.dot(n), cos_i = wi.dot(n);
     if (cos_o * cos_i <= 0.0f) return Rgb::Zero();

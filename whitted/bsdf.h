@@ -40,8 +40,8 @@ struct BsdfSample {
 /// Samples wi given wo at a surface with unit geometric normal `n` (front side). `u` drives the
 /// direction, `u_lobe` the choice between reflection and transmission. Empty when the sample
 /// carries nothing (e.g. wo grazing the surface).
-std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo,
-                                      const Vec3& n, const Vec2& u, float u_lobe);
+std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo, const Vec3& n,
+                                      const Vec2& u, float u_lobe);
 
 /// f(wo, wi) |cos theta_i| for the smooth (diffuse) part; zero for specular materials and for
 /// wi on the other side of the surface from wo.

@@ -23,8 +23,7 @@ static_assert(sizeof(Rgb) == 3 * sizeof(float), "Image pixels are packed float t
 constexpr const char* k_channels[3] = {"R", "G", "B"};
 
 float srgb_encode(float linear) {
-    return linear <= 0.0031308f ? 12.92f * linear
-                                : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+    return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
 }
 
 }  // namespace
@@ -47,8 +46,8 @@ void write_exr(const Image& image, const std::filesystem::path& path) {
             const std::size_t x_stride = sizeof(Rgb);
             const std::size_t y_stride = sizeof(Rgb) * static_cast<std::size_t>(image.width);
             for (int c = 0; c < 3; ++c) {
-                frame.insert(k_channels[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float),
-                                                       x_stride, y_stride));
+                frame.insert(k_channels[c],
+                             Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
             }
             Imf::OutputFile file(temporary.c_str(), header);
             file.setFrameBuffer(frame);
@@ -122,8 +121,8 @@ void write_png(const Picture& picture, const std::filesystem::path& path) {
         throw std::invalid_argument("write_png: picture size does not match its pixels");
     }
     write_atomically(path, [&](const std::filesystem::path& temporary) {
-        if (!stbi_write_png(temporary.c_str(), picture.width, picture.height, 3,
-                            picture.rgb.data(), picture.width * 3)) {
+        if (!stbi_write_png(temporary.c_str(), picture.width, picture.height, 3, picture.rgb.data(),
+                            picture.width * 3)) {
             throw InputError(path.string() + ": cannot write PNG");
         }
     });

@@ -71,8 +71,7 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         // Rays leaving on the arriving side (shadow rays, reflections) share one offset origin.
         const Point3 origin_wo = radiosity::offset_ray_origin(hit->position, n_wo);
         if (material.type == mesh::MaterialType::diffuse) {
-            const std::optional<LightSample> light =
-                geometry.sample_light(hit->position, u_light);
+            const std::optional<LightSample> light = geometry.sample_light(hit->position, u_light);
             if (light && light->direction.dot(n_wo) > 0.0f) {
                 const Rgb f = eval_bsdf_cos(material, wo, light->direction, n);
                 radiosity::Ray shadow;

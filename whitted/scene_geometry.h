@@ -35,9 +35,9 @@ struct Emitter {
     Point3 p0 = Point3::Zero(), p1 = Point3::Zero(), p2 = Point3::Zero();
     Point3 center = Point3::Zero();  ///< sphere
     float radius = 0.0f;
-    Vec3 normal = Vec3::Zero();      ///< triangle: unit front normal
-    float area = 0.0f;               ///< scene units squared
-    Rgb radiance = Rgb::Zero();      ///< L_e (W sr^-1 m^-2)
+    Vec3 normal = Vec3::Zero();  ///< triangle: unit front normal
+    float area = 0.0f;           ///< scene units squared
+    Rgb radiance = Rgb::Zero();  ///< L_e (W sr^-1 m^-2)
 };
 
 /// A point chosen on an emitter, seen from a reference point.
@@ -46,8 +46,8 @@ struct LightSample {
     Vec3 normal = Vec3::Zero();     ///< unit, the emitting side
     Vec3 direction = Vec3::Zero();  ///< unit, from the reference point to `position`
     float distance = 0.0f;
-    Rgb radiance = Rgb::Zero();       ///< L_e arriving along -direction (zero if the back side is seen)
-    float pdf = 0.0f;     ///< solid-angle density at the reference point, selection included
+    Rgb radiance = Rgb::Zero();  ///< L_e arriving along -direction (zero if the back side is seen)
+    float pdf = 0.0f;            ///< solid-angle density at the reference point, selection included
     std::uint32_t emitter = k_not_emitter;
 };
 

@@ -51,9 +51,9 @@ test::ChiSquareResult direction_test(Warp warp, Band band, float z_min, int z_bi
 
 TEST(Sampling, CosineHemisphereFitsItsDensity) {
     // P(z0 <= cos theta < z1) = integral of (cos / pi) over the band = z1^2 - z0^2.
-    const auto r = direction_test(sample_cosine_hemisphere,
-                                  [](double z0, double z1) { return z1 * z1 - z0 * z0; }, 0.0f,
-                                  20, 40, 11);
+    const auto r = direction_test(
+        sample_cosine_hemisphere, [](double z0, double z1) { return z1 * z1 - z0 * z0; }, 0.0f, 20,
+        40, 11);
     EXPECT_GT(r.p_value, k_alpha) << "chi2 " << r.statistic << " dof " << r.degrees_of_freedom;
     EXPECT_EQ(r.impossible, 0.0);
 }
@@ -71,9 +71,9 @@ TEST(Sampling, CosineHemispherePdfMatchesNormalisedDensity) {
 }
 
 TEST(Sampling, UniformSphereFitsItsDensity) {
-    const auto r = direction_test(sample_uniform_sphere,
-                                  [](double z0, double z1) { return (z1 - z0) / 2.0; }, -1.0f, 20,
-                                  40, 12);
+    const auto r = direction_test(
+        sample_uniform_sphere, [](double z0, double z1) { return (z1 - z0) / 2.0; }, -1.0f, 20, 40,
+        12);
     EXPECT_GT(r.p_value, k_alpha) << "chi2 " << r.statistic << " dof " << r.degrees_of_freedom;
 }
 

@@ -93,8 +93,8 @@ TEST(Refract, ObeysSnellsLaw) {
     for (float eta : {1.5f, 1.0f / 1.3f}) {
         for (int i = 1; i < 40; ++i) {
             const float theta = static_cast<float>(i) * 0.02f;
-            const Vec3 wo = frame.to_world(Vec3(std::sin(theta) * 0.6f, std::sin(theta) * 0.8f,
-                                                std::cos(theta)));
+            const Vec3 wo = frame.to_world(
+                Vec3(std::sin(theta) * 0.6f, std::sin(theta) * 0.8f, std::cos(theta)));
             const auto wt = refract(wo, n, eta);
             ASSERT_TRUE(wt.has_value());
             EXPECT_NEAR(wt->norm(), 1.0f, 1e-5f);
@@ -116,7 +116,7 @@ TEST(Mirror, AngleInEqualsAngleOut) {
         const auto s = sample_bsdf(chrome, wo, n, Vec2(0.3f, 0.3f), 0.3f);
         ASSERT_TRUE(s.has_value());
         EXPECT_TRUE(s->specular);
-        EXPECT_NEAR(s->wi.dot(n), wo.dot(n), 1e-5f);  // same side, same angle
+        EXPECT_NEAR(s->wi.dot(n), wo.dot(n), 1e-5f);             // same side, same angle
         EXPECT_NEAR((s->wi + wo).cross(n).norm(), 0.0f, 1e-5f);  // in the plane of incidence
         EXPECT_TRUE(s->weight.isApprox(chrome.reflectance));
         EXPECT_EQ(eval_bsdf_cos(chrome, wo, s->wi, n).maxCoeff(), 0.0f);
@@ -151,8 +151,9 @@ TEST(Lambertian, AlbedoIsTheReflectance) {
         Eigen::Array3d sum = Eigen::Array3d::Zero();
         for (int i = 0; i < n; ++i) {
             const Vec3 wi = sample_uniform_sphere(Vec2(rng.uniform(), rng.uniform()));
-            sum += (eval_bsdf_cos(white, Vec3(0, 0, side), wi, Vec3(0, 0, 1)) /
-                    k_uniform_sphere_pdf).cast<double>();
+            sum +=
+                (eval_bsdf_cos(white, Vec3(0, 0, side), wi, Vec3(0, 0, 1)) / k_uniform_sphere_pdf)
+                    .cast<double>();
         }
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / n, white.reflectance[c], 0.01);
     }

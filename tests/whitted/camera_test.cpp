@@ -44,8 +44,8 @@ TEST(Camera, PixelCentreRaysHitWhereTheGeometrySays) {
     EXPECT_NEAR((camera.generate_ray(127.5f, 127.5f).direction - Vec3(0, 0, 1)).norm(), 0.0f,
                 1e-6f);
     const float tan_half = std::tan(0.5f * 39.3077f * k_pi / 180.0f);
-    for (const Point3& target : {Point3(400, 400, 559.2f), Point3(150, 320, 559.2f),
-                                Point3(530, 100, 559.2f)}) {
+    for (const Point3& target :
+         {Point3(400, 400, 559.2f), Point3(150, 320, 559.2f), Point3(530, 100, 559.2f)}) {
         // Camera basis of design.md: forward +z, right = forward x up = -x, up = +y.
         const Vec3 d = target - scene.camera.position;
         const float sx = -d.x() / d.z(), sy = d.y() / d.z();
@@ -59,7 +59,8 @@ TEST(Camera, PixelCentreRaysHitWhereTheGeometrySays) {
     const Vec3 d = Point3(278, 548.7f, 279.5f) - scene.camera.position;
     const float px = (-d.x() / d.z() / tan_half + 1.0f) * 0.5f * 255.0f;
     const float py = (1.0f - d.y() / d.z() / tan_half) * 0.5f * 255.0f;
-    const auto lamp = g.intersect(camera.generate_ray(std::floor(px) + 0.5f, std::floor(py) + 0.5f));
+    const auto lamp =
+        g.intersect(camera.generate_ray(std::floor(px) + 0.5f, std::floor(py) + 0.5f));
     ASSERT_TRUE(lamp.has_value());
     EXPECT_EQ(lamp->material, test::k_lamp);
 }

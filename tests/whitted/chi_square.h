@@ -50,8 +50,7 @@ struct ChiSquareResult {
 
 /// Pools bins (in order of expected count) until each pool expects at least `min_expected`.
 inline ChiSquareResult chi_square(const std::vector<double>& observed,
-                                  const std::vector<double>& expected,
-                                  double min_expected = 5.0) {
+                                  const std::vector<double>& expected, double min_expected = 5.0) {
     ChiSquareResult r;
     std::vector<std::size_t> order(observed.size());
     std::iota(order.begin(), order.end(), 0);

@@ -23,7 +23,8 @@ TEST(Image, ExrRoundTripIsExactInFloat32) {
     Rng rng(1);
     for (Rgb& p : image.pixels) {
         // Values over a wide range, including HDR ones and exact zeros.
-        p = Rgb(rng.uniform() * 1e4f, rng.uniform() * 1e-3f, rng.uniform() < 0.1f ? 0.0f : rng.uniform());
+        p = Rgb(rng.uniform() * 1e4f, rng.uniform() * 1e-3f,
+                rng.uniform() < 0.1f ? 0.0f : rng.uniform());
     }
     const auto path = tmp("round_trip.exr");
     write_exr(image, path);
@@ -74,12 +75,12 @@ TEST(Image, SrgbCurveExposureAndClamp) {
     const Picture p = to_srgb(image, 0.0f);
     EXPECT_EQ(p.rgb[0], 0);
     EXPECT_EQ(p.rgb[1], 255);
-    EXPECT_EQ(p.rgb[2], 188);   // 1.055 * 0.5^(1/2.4) - 0.055 = 0.7354
-    EXPECT_EQ(p.rgb[3], 7);     // 12.92 * 0.002 * 255 = 6.6 (linear segment)
+    EXPECT_EQ(p.rgb[2], 188);  // 1.055 * 0.5^(1/2.4) - 0.055 = 0.7354
+    EXPECT_EQ(p.rgb[3], 7);    // 12.92 * 0.002 * 255 = 6.6 (linear segment)
     EXPECT_EQ(p.rgb[4], 128);
-    EXPECT_EQ(p.rgb[5], 255);   // clamped
-    EXPECT_EQ(p.rgb[6], 0);     // negative clamps to black
-    EXPECT_EQ(p.rgb[7], 0);     // NaN shows black
+    EXPECT_EQ(p.rgb[5], 255);  // clamped
+    EXPECT_EQ(p.rgb[6], 0);    // negative clamps to black
+    EXPECT_EQ(p.rgb[7], 0);    // NaN shows black
     // +3 EV: 0.125 * 8 = 1 -> white.
     const Picture bright = to_srgb(image, 3.0f);
     EXPECT_EQ(bright.rgb[9], 255);

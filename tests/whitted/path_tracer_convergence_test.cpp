@@ -64,8 +64,8 @@ TEST_F(Convergence, IndependentSamplingErrorFallsLikeOneOverSpp) {
     const double e16 = error_at(16, SamplerKind::independent) * 16;
     const double e64 = error_at(64, SamplerKind::independent) * 64;
     const double e256 = error_at(256, SamplerKind::independent) * 256;
-    RecordProperty("relmse_times_spp", std::to_string(e16) + " " + std::to_string(e64) + " " +
-                                           std::to_string(e256));
+    RecordProperty("relmse_times_spp",
+                   std::to_string(e16) + " " + std::to_string(e64) + " " + std::to_string(e256));
     EXPECT_GT(e64 / e16, 0.5);
     EXPECT_LT(e64 / e16, 2.0);
     EXPECT_GT(e256 / e16, 0.5);
@@ -78,8 +78,8 @@ TEST_F(Convergence, SobolSamplingErrorFallsAtLeastLikeOneOverSpp) {
     const double e16 = error_at(16, SamplerKind::sobol) * 16;
     const double e64 = error_at(64, SamplerKind::sobol) * 64;
     const double e256 = error_at(256, SamplerKind::sobol) * 256;
-    RecordProperty("relmse_times_spp", std::to_string(e16) + " " + std::to_string(e64) + " " +
-                                           std::to_string(e256));
+    RecordProperty("relmse_times_spp",
+                   std::to_string(e16) + " " + std::to_string(e64) + " " + std::to_string(e256));
     EXPECT_LT(e64 / e16, 2.0);
     EXPECT_LT(e256 / e16, 2.0);
     EXPECT_GT(e256 / e16, 0.1) << "suspiciously fast: is the reference the same render?";

@@ -95,8 +95,7 @@ TEST(PathTracer, DirectLightFromAQuadMatchesLambertsFormula) {
     mesh::Scene scene = floor_scene(0.5f);
     scene.materials.push_back(diffuse(Rgb::Constant(0.3f), Rgb::Constant(7.0f)));
     // A tilted planar quad (z = 6 + 0.2 x + 0.1 y) above the origin, front side facing down.
-    const std::vector<Eigen::Vector3d> quad{
-        {-2, -1, 5.5}, {-1, 3, 6.1}, {3, 2, 6.8}, {2, -2, 6.2}};
+    const std::vector<Eigen::Vector3d> quad{{-2, -1, 5.5}, {-1, 3, 6.1}, {3, 2, 6.8}, {2, -2, 6.2}};
     mesh::TriangleMesh lamp;
     test::add_quad(lamp, quad[0].cast<float>(), quad[1].cast<float>(), quad[2].cast<float>(),
                    quad[3].cast<float>(), 1);

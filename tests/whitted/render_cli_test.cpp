@@ -28,7 +28,8 @@ Outcome run(const std::string& arguments) {
     if (!pipe) return r;
     std::array<char, 4096> buffer;
     std::size_t n;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+        r.output.append(buffer.data(), n);
     const int status = pclose(pipe);
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
@@ -65,13 +66,19 @@ const char* k_box_mtl =
 std::string scene_json(const std::string& sphere_radius = "0.2",
                        const std::string& sphere_material = "chrome") {
     return "{\n"
-           "  \"camera\": {\"position\": [0, 0.5, 3], \"look_at\": [0, 0.4, 0], \"up\": [0, 1, 0],\n"
+           "  \"camera\": {\"position\": [0, 0.5, 3], \"look_at\": [0, 0.4, 0], \"up\": [0, 1, "
+           "0],\n"
            "             \"fov_y\": 45, \"width\": 24, \"height\": 16},\n"
-           "  \"materials\": {\"chrome\": {\"type\": \"mirror\", \"reflectance\": [0.9, 0.9, 0.9]}},\n"
+           "  \"materials\": {\"chrome\": {\"type\": \"mirror\", \"reflectance\": [0.9, 0.9, "
+           "0.9]}},\n"
            "  \"objects\": [\n"
            "    {\"mesh\": \"box.obj\"},\n"
-           "    {\"sphere\": {\"center\": [0, 0.2, 0], \"radius\": " + sphere_radius + "},\n"
-           "     \"material\": \"" + sphere_material + "\"}\n"
+           "    {\"sphere\": {\"center\": [0, 0.2, 0], \"radius\": " +
+           sphere_radius +
+           "},\n"
+           "     \"material\": \"" +
+           sphere_material +
+           "\"}\n"
            "  ]\n"
            "}\n";
 }
@@ -88,7 +95,7 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
     fs::remove(exr);
     fs::remove(png);
     const Outcome r = run("render " + scene.string() + " --integrator path --spp 8 -o " +
-                      exr.string() + " --png " + png.string() + " --exposure 1");
+                          exr.string() + " --png " + png.string() + " --exposure 1");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("samples/s"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("rays/s"), std::string::npos) << r.output;
@@ -96,8 +103,8 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
     EXPECT_EQ(image.width, 24);
     EXPECT_EQ(image.height, 16);
     EXPECT_TRUE(fs::exists(png));
-    const Outcome quiet = run("--quiet render " + scene.string() + " --spp 2 --width 8 --height 4 -o " +
-                          exr.string());
+    const Outcome quiet = run("--quiet render " + scene.string() +
+                              " --spp 2 --width 8 --height 4 -o " + exr.string());
     ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
     EXPECT_EQ(quiet.output, "");
     EXPECT_EQ(whitted::read_exr(exr).width, 8);
@@ -106,10 +113,14 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
 TEST(RenderCli, OneAndTwoThreadsWriteTheSameBytes) {
     const fs::path scene = good_scene();
     const fs::path a = dir() / "t1.exr", b = dir() / "t2.exr";
-    ASSERT_EQ(run("--quiet --threads 1 render " + scene.string() + " --spp 16 --seed 3 -o " +
-                  a.string()).exit_code, 0);
-    ASSERT_EQ(run("--quiet --threads 2 render " + scene.string() + " --spp 16 --seed 3 -o " +
-                  b.string()).exit_code, 0);
+    ASSERT_EQ(
+        run("--quiet --threads 1 render " + scene.string() + " --spp 16 --seed 3 -o " + a.string())
+            .exit_code,
+        0);
+    ASSERT_EQ(
+        run("--quiet --threads 2 render " + scene.string() + " --spp 16 --seed 3 -o " + b.string())
+            .exit_code,
+        0);
     EXPECT_EQ(file_bytes(a), file_bytes(b));
 }
 

@@ -54,7 +54,8 @@ TEST(Sobol, ScrambledPrefixesAreZeroNets) {
     for (std::uint64_t seed : {0ull, 1ull, 12345ull}) {
         for (int k : {2, 5, 8, 10}) {
             std::vector<Vec2> points;
-            for (std::uint32_t i = 0; i < (1u << k); ++i) points.push_back(scrambled_sobol_2d(i, seed));
+            for (std::uint32_t i = 0; i < (1u << k); ++i)
+                points.push_back(scrambled_sobol_2d(i, seed));
             EXPECT_TRUE(is_zero_net(points, k)) << "seed " << seed << " k " << k;
         }
     }

@@ -43,11 +43,11 @@ inline mesh::Scene cornell_box(int width = 256, int height = 256) {
         m.emission = emission;
         return m;
     };
-    scene.materials = {material("white", Rgb(0.885809f, 0.698859f, 0.666422f)),
-                       material("red", Rgb(0.570068f, 0.0430135f, 0.0443706f)),
-                       material("green", Rgb(0.105421f, 0.37798f, 0.076425f)),
-                       material("lamp", Rgb(0.78f, 0.78f, 0.78f),
-                                Rgb(18.387f, 13.9873f, 6.75357f))};
+    scene.materials = {
+        material("white", Rgb(0.885809f, 0.698859f, 0.666422f)),
+        material("red", Rgb(0.570068f, 0.0430135f, 0.0443706f)),
+        material("green", Rgb(0.105421f, 0.37798f, 0.076425f)),
+        material("lamp", Rgb(0.78f, 0.78f, 0.78f), Rgb(18.387f, 13.9873f, 6.75357f))};
     using Quad = std::array<Point3, 4>;
     auto object = [&](const char* name, std::vector<Quad> quads, std::uint32_t mat) {
         mesh::TriangleMesh m;
@@ -62,8 +62,7 @@ inline mesh::Scene cornell_box(int width = 256, int height = 256) {
            {{P(556, 548.8f, 0), P(556, 548.8f, 559.2f), P(0, 548.8f, 559.2f), P(0, 548.8f, 0)}},
            k_white);
     object("back",
-           {{P(549.6f, 0, 559.2f), P(0, 0, 559.2f), P(0, 548.8f, 559.2f),
-             P(556, 548.8f, 559.2f)}},
+           {{P(549.6f, 0, 559.2f), P(0, 0, 559.2f), P(0, 548.8f, 559.2f), P(556, 548.8f, 559.2f)}},
            k_white);
     object("right", {{P(0, 0, 559.2f), P(0, 0, 0), P(0, 548.8f, 0), P(0, 548.8f, 559.2f)}},
            k_green);
@@ -94,13 +93,14 @@ inline mesh::Scene cornell_box(int width = 256, int height = 256) {
 /// origin, wound so that front faces point inward.
 inline mesh::TriangleMesh inward_geodesic_sphere(float radius, int levels, std::uint32_t mat) {
     const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-    std::vector<Point3> p{{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<Point3> p{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                          {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                          {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
     // Outward counter-clockwise faces of the icosahedron.
     std::vector<std::array<std::uint32_t, 3>> f{
-        {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-        {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+        {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     for (int level = 0; level < levels; ++level) {
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoints;
         auto midpoint = [&](std::uint32_t a, std::uint32_t b) {

@@ -131,9 +131,9 @@ TEST(SceneGeometry, TriangleLightDensityIntegratesToItsSolidAngle) {
             EXPECT_NEAR(g.light_pdf(Point3::Zero(), *hit) / ls->pdf, 1.0f, 1e-3f);
         }
     }
-    const double expected = triangle_solid_angle(m.positions[0].cast<double>(),
-                                                 m.positions[1].cast<double>(),
-                                                 m.positions[2].cast<double>());
+    const double expected =
+        triangle_solid_angle(m.positions[0].cast<double>(), m.positions[1].cast<double>(),
+                             m.positions[2].cast<double>());
     EXPECT_NEAR(sum / n / expected, 1.0, 0.01);
     // From behind, the light's back side gives nothing.
     EXPECT_FALSE(g.sample_light(Point3(0, 0, 10), 0.5f, Vec2(0.3f, 0.3f)).has_value());
@@ -174,7 +174,8 @@ TEST(SceneGeometry, SphereLightSamplesTheVisibleCapByItsDensity) {
             const double cos_light = (3.0 * z - 1.0) / std::sqrt(d2);  // n . (ref - p) / d
             if (cos_light > 0.0) band += cone_pdf * cos_light / d2 * (2.0 / zb / sub) * 2 * M_PI;
         }
-        for (int pi = 0; pi < pb; ++pi) expected[static_cast<std::size_t>(zi * pb + pi)] = n * band / pb;
+        for (int pi = 0; pi < pb; ++pi)
+            expected[static_cast<std::size_t>(zi * pb + pi)] = n * band / pb;
     }
     const auto r = test::chi_square(observed, expected);
     EXPECT_GT(r.p_value, 0.01) << "chi2 " << r.statistic << " dof " << r.degrees_of_freedom;

@@ -21,8 +21,8 @@ void run(benchmark::State& state, whitted::SamplerKind kind) {
     options.sampler = kind;
     std::unique_ptr<tbb::global_control> limit;
     if (state.range(1) > 0) {
-        limit = std::make_unique<tbb::global_control>(
-            tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(1)));
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      static_cast<std::size_t>(state.range(1)));
     }
     std::uint64_t samples = 0, rays = 0;
     for (auto _ : state) {
@@ -31,8 +31,8 @@ void run(benchmark::State& state, whitted::SamplerKind kind) {
         samples += r.stats.samples;
         rays += r.stats.closest_rays + r.stats.shadow_rays;
     }
-    state.counters["samples/s"] = benchmark::Counter(static_cast<double>(samples),
-                                                     benchmark::Counter::kIsRate);
+    state.counters["samples/s"] =
+        benchmark::Counter(static_cast<double>(samples), benchmark::Counter::kIsRate);
     state.counters["rays/s"] =
         benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
     state.counters["rays/sample"] = static_cast<double>(rays) / static_cast<double>(samples);
@@ -43,8 +43,16 @@ void BM_PathTraceIndependent(benchmark::State& state) {
     run(state, whitted::SamplerKind::independent);
 }
 
-BENCHMARK(BM_PathTraceSobol)->Args({16, 0})->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_PathTraceIndependent)->Args({16, 0})->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PathTraceSobol)
+    ->Args({16, 0})
+    ->Args({16, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_PathTraceIndependent)
+    ->Args({16, 0})
+    ->Args({16, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -48,8 +48,8 @@ struct Fixture {
         Rng rng(42);
         auto point = [&](Vec3& normal) {
             const double u = rng.uniform_double() * total;
-            const std::size_t i = static_cast<std::size_t>(
-                std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+            const std::size_t i =
+                static_cast<std::size_t>(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
             const Tri& t = tris[std::min(i, tris.size() - 1)];
             const auto b = sample_triangle(Vec2(rng.uniform(), rng.uniform()));
             normal = t.n;
@@ -58,8 +58,8 @@ struct Fixture {
         for (std::size_t i = 0; i < k_rays; ++i) {
             Vec3 n;
             const Point3 p = point(n);
-            const Vec3 d =
-                Frame::from_normal(n).to_world(sample_cosine_hemisphere(Vec2(rng.uniform(), rng.uniform())));
+            const Vec3 d = Frame::from_normal(n).to_world(
+                sample_cosine_hemisphere(Vec2(rng.uniform(), rng.uniform())));
             bounce_rays.push_back({radiosity::offset_ray_origin(p, n), d});
             const auto light = geometry.sample_light(p, Vec2(rng.uniform(), rng.uniform()));
             radiosity::Ray s;
@@ -80,27 +80,29 @@ template <class Body>
 void run(benchmark::State& state, bool parallel, Body body) {
     for (auto _ : state) {
         if (parallel) {
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, k_rays, k_chunk),
-                              [&](const tbb::blocked_range<std::size_t>& r) {
-                                  radiosity::prepare_thread_for_rays();
-                                  body(r.begin(), r.end());
-                              },
-                              tbb::simple_partitioner());
+            tbb::parallel_for(
+                tbb::blocked_range<std::size_t>(0, k_rays, k_chunk),
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    radiosity::prepare_thread_for_rays();
+                    body(r.begin(), r.end());
+                },
+                tbb::simple_partitioner());
         } else {
             radiosity::prepare_thread_for_rays();
             body(0, k_rays);
         }
     }
-    state.counters["rays/s"] = benchmark::Counter(
-        static_cast<double>(k_rays) * static_cast<double>(state.iterations()),
-        benchmark::Counter::kIsRate);
+    state.counters["rays/s"] =
+        benchmark::Counter(static_cast<double>(k_rays) * static_cast<double>(state.iterations()),
+                           benchmark::Counter::kIsRate);
 }
 
 void BM_ClosestSingleRays(benchmark::State& state) {
     const Fixture& f = fixture();
     run(state, state.range(0) != 0, [&](std::size_t begin, std::size_t end) {
         std::uint32_t hits = 0;
-        for (std::size_t i = begin; i < end; ++i) hits += f.geometry.rays().intersect(f.bounce_rays[i]).valid();
+        for (std::size_t i = begin; i < end; ++i)
+            hits += f.geometry.rays().intersect(f.bounce_rays[i]).valid();
         benchmark::DoNotOptimize(hits);
     });
 }
@@ -122,7 +124,8 @@ void BM_ShadowSingleRays(benchmark::State& state) {
     const Fixture& f = fixture();
     run(state, state.range(0) != 0, [&](std::size_t begin, std::size_t end) {
         std::uint32_t blocked = 0;
-        for (std::size_t i = begin; i < end; ++i) blocked += f.geometry.rays().occluded(f.shadow_rays[i]);
+        for (std::size_t i = begin; i < end; ++i)
+            blocked += f.geometry.rays().occluded(f.shadow_rays[i]);
         benchmark::DoNotOptimize(blocked);
     });
 }
