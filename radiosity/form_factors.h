@@ -78,7 +78,8 @@ class FormFactors {
 public:
     FormFactors() = default;
     /// Builds the matrices from entries in any order (duplicates are summed in a fixed order).
-    /// `area` is per unknown; `lost` is the fraction of each row's rays that left the scene.
+    /// `area` is per unknown; `lost` is the fraction of each row's rays that left the scene
+    /// (empty: none). Throws InputError when a size does not match or an entry is out of range.
     FormFactors(std::size_t unknowns, std::vector<FormFactorEntry> entries,
                 std::vector<RgbFormFactorEntry> rgb_entries, std::vector<float> area,
                 std::vector<float> lost, FormFactorStats stats = {});

@@ -215,6 +215,46 @@ TEST(Solvers, ThinDoubleWallLeaksNoLightIntoTheClosedRoomBehindIt) {
     }
 }
 
+// Two patches facing each other with a hand-made F (scalar entries split in two to check that
+// duplicates are summed, and an RGB entry): B_0 = E / (1 - rho_0 rho_1 F_01 F_10), per channel.
+TEST(Solvers, HandMadeTwoPatchSystemMatchesItsClosedForm) {
+    PatchBuilder b;
+    b.triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, Rgb(0.8f, 0.5f, 0.3f), Rgb(2, 3, 4));  // front +z
+    b.triangle({0, 0, 1}, {0, 1, 1}, {1, 0, 1}, Rgb(0.6f, 0.7f, 0.9f));                // front -z
+    const float f01 = 0.3f, f10 = 0.3f;
+    const Rgb via_mirror(0.1f, 0.05f, 0.0f);  // extra 1 <- 0 exchange through a "mirror"
+    std::vector<FormFactorEntry> entries{{0, 2, 0.5f * f01}, {2, 0, f10}, {0, 2, 0.5f * f01}};
+    std::vector<RgbFormFactorEntry> rgb{{2, 0, via_mirror}};
+    const std::vector<float> area{0.5f, 0.5f, 0.5f, 0.5f};
+    const FormFactors ff(4, entries, rgb, area, {0.7f, 1.0f, 0.6f, 1.0f});
+    EXPECT_EQ(ff.columns(0).size(), 1u);
+    EXPECT_FLOAT_EQ(ff.at(0, 2)[0], f01);
+    EXPECT_FLOAT_EQ(ff.at(2, 0)[1], f10 + via_mirror[1]);
+    for (const SolverMethod m :
+         {SolverMethod::jacobi, SolverMethod::gauss_seidel, SolverMethod::progressive}) {
+        const RadiositySolution s = solve(b.mesh, ff, method(m, 1e-7));
+        for (int c = 0; c < 3; ++c) {
+            const double rho0 = b.mesh.patches[0].reflectance[c];
+            const double rho1 = b.mesh.patches[1].reflectance[c];
+            const double e = b.mesh.patches[0].emittance[c];
+            const double f_back = f10 + via_mirror[c];
+            const double b0 = e / (1.0 - rho0 * rho1 * f01 * f_back);
+            const double b1 = rho1 * f_back * b0;
+            EXPECT_NEAR(s.radiosity[0][c], b0, 1e-5 * b0) << solver_method_name(m);
+            EXPECT_NEAR(s.radiosity[2][c], b1, 1e-5 * b0) << solver_method_name(m);
+            // Direct light is the scalar exchange with the emitter only (not the mirror path).
+            EXPECT_NEAR(s.direct[2][c], rho1 * f10 * e, 1e-6);
+            EXPECT_EQ(s.radiosity[1][c], 0.0f);
+            // Power balance of the hand-made system: what no row gathers escapes.
+            EXPECT_NEAR(s.energy.absorbed[c] + s.energy.escaped[c], s.energy.emitted[c],
+                        1e-5 * s.energy.emitted[c]);
+            EXPECT_NEAR(s.energy.escaped_rays[c],
+                        0.5 * (0.7 * s.radiosity[0][c] + 0.6 * s.radiosity[2][c]), 1e-6);
+        }
+    }
+    EXPECT_THROW(FormFactors(4, {{0, 9, 0.1f}}, {}, area, {}), InputError);
+}
+
 TEST(Solvers, BadOptionsThrowInputError) {
     PatchBuilder b;
     b.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 1, Rgb::Constant(0.5f));
