@@ -22,5 +22,7 @@ foreach(src ${test_sources})
   if(name MATCHES "_slow_test$")
     list(APPEND labels slow)
   endif()
+  # The generated ctest script splits an unescaped list, so the separator is escaped.
+  string(REPLACE ";" "\\;" labels "${labels}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endforeach()
