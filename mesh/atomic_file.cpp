@@ -20,9 +20,11 @@ void write_atomically(const std::filesystem::path& target,
                          " does not exist");
     }
     // Keep the extension last: some writers (VTK, OpenEXR) choose behaviour by it.
-    const fs::path temporary =
-        folder / ("." + target.stem().string() + ".tmp" + std::to_string(getpid()) + "-" +
-                  std::to_string(counter++) + target.extension().string());
+    std::string name = ".";
+    name += target.stem().string();
+    name += ".tmp" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+    name += target.extension().string();
+    const fs::path temporary = folder / name;
     try {
         write(temporary);
     } catch (...) {

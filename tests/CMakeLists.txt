@@ -1,6 +1,7 @@
 # One GoogleTest program per tests/<layer>/<name>_test.cpp, mirroring the source tree, labelled
-# with its layer. Programs named *_slow_test.cpp also get the label "slow" (more than a few seconds); tests labelled "display" need an X server
-# (the README's test command runs ctest under xvfb-run).
+# with its layer; programs named *_slow_test.cpp (more than a few seconds) are labelled
+# <layer>_slow instead. The viewer's tests need an X server: the README's test command runs ctest
+# under xvfb-run.
 include(GoogleTest)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${test_sources})
@@ -18,11 +19,11 @@ foreach(src ${test_sources})
   add_dependencies(${name} radbake)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${layer})
   vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
-  set(labels ${layer})
+  # One label per test (the discovery script cannot carry a list): the layer, or <layer>_slow.
+  # ctest -L takes a regular expression, so -L slow and -L whitted both match whitted_slow.
+  set(label ${layer})
   if(name MATCHES "_slow_test$")
-    list(APPEND labels slow)
+    set(label ${layer}_slow)
   endif()
-  # The generated ctest script splits an unescaped list, so the separator is escaped.
-  string(REPLACE ";" "\\;" labels "${labels}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endforeach()
