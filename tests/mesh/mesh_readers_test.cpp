@@ -3,6 +3,7 @@
 // area 6, and each malformed file gives a one-line error naming the file and line (or face).
 #include "mesh/mesh_readers.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,7 +22,7 @@ namespace {
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
 
 std::filesystem::path tmp_dir() {
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "mesh_readers";
+    const std::filesystem::path dir = radbake_test::scratch_dir() / "mesh_readers";
     std::filesystem::create_directories(dir);
     return dir;
 }

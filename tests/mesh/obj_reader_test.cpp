@@ -2,6 +2,7 @@
 // one-line message (file and line) for each malformed input.
 #include "mesh/obj_reader.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -14,7 +15,7 @@ namespace radbake::mesh {
 namespace {
 
 std::filesystem::path tmp_dir() {
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "obj_reader";
+    const std::filesystem::path dir = radbake_test::scratch_dir() / "obj_reader";
     std::filesystem::create_directories(dir);
     return dir;
 }

@@ -4,6 +4,7 @@
 // InputError naming the file and the line or key.
 #include "mesh/scene_loader.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -22,7 +23,7 @@ namespace {
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
 
 std::filesystem::path tmp_dir() {
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "scene_loader";
+    const std::filesystem::path dir = radbake_test::scratch_dir() / "scene_loader";
     std::filesystem::create_directories(dir);
     return dir;
 }

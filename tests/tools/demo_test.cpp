@@ -1,5 +1,6 @@
 // `radbake demo` end to end on the Cornell box at a small size: every file it lists is written
 // (the pictures that need an X display only when there is one) and the summary names them.
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -12,7 +13,7 @@
 namespace {
 
 TEST(Demo, WritesEveryFileAndTheSummary) {
-    const std::filesystem::path out = std::filesystem::path(RADBAKE_TEST_TMP) / "out";
+    const std::filesystem::path out = radbake_test::scratch_dir() / "out";
     std::filesystem::remove_all(out);
     const std::string command = std::string(RADBAKE_BINARY) + " demo --scene " + RADBAKE_DATA_DIR +
                                 "/cornell-box/scene.json --out " + out.string() +

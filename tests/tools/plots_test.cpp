@@ -2,6 +2,7 @@
 // series' palette colours on the plot, and bad input is an InputError.
 #include "tools/view/plots.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +19,7 @@ using radbake::tools::PlotSeries;
 namespace {
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(RADBAKE_TEST_TMP) / "plots";
+    const fs::path dir = radbake_test::scratch_dir() / "plots";
     fs::create_directories(dir);
     return dir / name;
 }

@@ -4,6 +4,7 @@
 // linear and log scales, automatic framing frames the bake, and bad input is an InputError.
 #include "tools/view/view.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <vtkXMLPolyDataReader.h>
 
@@ -28,7 +29,7 @@ using radbake::tools::ViewOptions;
 namespace {
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(RADBAKE_TEST_TMP) / "view";
+    const fs::path dir = radbake_test::scratch_dir() / "view";
     fs::create_directories(dir);
     return dir / name;
 }

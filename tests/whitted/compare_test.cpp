@@ -2,6 +2,7 @@
 // and `radbake compare`'s exit codes.
 #include "whitted/compare.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -176,7 +177,7 @@ int run(const std::string& arguments) {
 }
 
 TEST(CompareCommand, ExitCodes) {
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "compare_command";
+    const std::filesystem::path dir = radbake_test::scratch_dir() / "compare_command";
     std::filesystem::create_directories(dir);
     const Image reference = pattern_image(32, 32);
     Image test = reference;

@@ -1,0 +1,25 @@
+#pragma once
+// A scratch folder of the running test's own. ctest runs the tests of one program as separate
+// processes in parallel, so tests must not share file names.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+namespace radbake_test {
+
+/// RADBAKE_TEST_TMP/<Suite.Test> (created), or .../pid-<pid> outside a test body.
+inline std::filesystem::path scratch_dir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string leaf = info ? std::string(info->test_suite_name()) + "." + info->name()
+                            : "pid-" + std::to_string(getpid());
+    for (char& c : leaf) {
+        if (c == '/') c = '_';  // parameterised tests
+    }
+    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / leaf;
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+}  // namespace radbake_test
