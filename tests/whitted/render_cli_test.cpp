@@ -108,6 +108,10 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
     ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
     EXPECT_EQ(quiet.output, "");
     EXPECT_EQ(whitted::read_exr(exr).width, 8);
+    // A bare model renders too, with the camera the loader frames it with.
+    const Outcome model =
+        run("--quiet render " + (dir() / "box.obj").string() + " --spp 2 -o " + exr.string());
+    ASSERT_EQ(model.exit_code, 0) << model.output;
 }
 
 TEST(RenderCli, OneAndTwoThreadsWriteTheSameBytes) {
