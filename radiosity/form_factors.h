@@ -4,6 +4,7 @@
 // fraction of the power leaving side u that arrives at side v; by reciprocity it is also the
 // factor by which B_v contributes to the irradiance of u. Unknowns are patch sides:
 // u = 2 * patch + side (side 0 front, 1 back). docs/radiosity.md describes the estimators.
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -19,6 +20,10 @@ namespace radbake::radiosity {
 inline constexpr int k_default_rays_per_patch = 256;
 inline constexpr int k_default_emitter_rays_per_patch = 4096;
 inline constexpr int k_default_emitter_receiver_samples = 9;
+/// The analytic emitter exchange costs (emitting sides x receiver samples) shadow rays per
+/// receiving side. Past this many (16 times the default gathering rays; a scene lit by large
+/// glowing surfaces, such as a furnace) it is not used: there gathering rays see emitters well.
+inline constexpr std::size_t k_analytic_emitter_budget = 4096;
 
 struct FormFactorOptions {
     int rays_per_patch = 0;  ///< gathering rays per patch side; 0: k_default_rays_per_patch
@@ -26,7 +31,7 @@ struct FormFactorOptions {
     bool specular_paths = true;  ///< rays continue through mirrors and glass
     int specular_depth = 8;      ///< most specular bounces a ray takes before it is dropped
     /// Exchange with emitters (front sides with E > 0) by the point-to-polygon form factor times
-    /// shadow-ray visibility instead of by gathering rays.
+    /// shadow-ray visibility instead of by gathering rays, within k_analytic_emitter_budget.
     bool analytic_emitters = true;
     /// Stratified points per receiving side for the analytic emitter estimator (one shadow ray
     /// from each point to each emitter patch); 0: k_default_emitter_receiver_samples.
