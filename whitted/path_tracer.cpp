@@ -19,7 +19,7 @@ namespace {
 
 constexpr int k_tile = 16;
 /// Bounces always taken before Russian roulette may end a path.
-constexpr int k_roulette_start = 3;
+constexpr int k_roulette_start = 5;
 /// A safety net for paths Russian roulette cannot end (a closed box of perfect mirrors).
 constexpr int k_depth_cap = 1024;
 
@@ -59,7 +59,7 @@ Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& 
         if ((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap) break;
 
         // Dimension pairs are always drawn in the same order so that each keeps its meaning
-        // across the samples of a pixel: light (choice and point), BSDF, and from the third
+        // across the samples of a pixel: light (choice and point), BSDF, and from the fifth
         // bounce on (Russian roulette, unused).
         const Vec2 u_light = sampler.next_2d();
         const Vec2 u_bsdf = sampler.next_2d();
