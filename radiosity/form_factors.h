@@ -17,7 +17,7 @@
 
 namespace radbake::radiosity {
 
-inline constexpr int k_default_rays_per_patch = 256;
+inline constexpr int k_default_rays_per_patch = 576;
 inline constexpr int k_default_emitter_rays_per_patch = 4096;
 inline constexpr int k_default_emitter_receiver_samples = 9;
 /// The analytic emitter exchange costs (emitting sides x receiver samples) shadow rays per

@@ -184,7 +184,7 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_flag("--remesh", options->remesh,
                   "Isotropic remeshing (CGAL) to the patch size before cutting");
     cmd->add_option("--rays-per-patch", options->rays_per_patch,
-                    "Form-factor rays per patch side (default 256)");
+                    "Form-factor rays per patch side (default 576)");
     cmd->add_option("--solver", options->solver, "jacobi, gauss-seidel (default) or progressive");
     cmd->add_option("--tolerance", options->tolerance,
                     "Relative residual at which the solver stops (default 1e-4)");

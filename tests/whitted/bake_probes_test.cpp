@@ -138,12 +138,10 @@ TEST(BakeProbes, RadianceAtTwentyPointsMatchesThePathTracerWithinThreePercent) {
                     reference[i][2], 100.0f * rel);
         EXPECT_LT(std::fabs(rel), 0.03f) << probes[i].where;
         // Each channel too, where it carries at least a tenth of the luminance (the red wall
-        // reflects almost no blue). The bake's own Monte Carlo noise is about 1.5% on surfaces
-        // lit only indirectly (256 rays per patch side, measured with other seeds), so a
-        // channel gets half a percent more room than the luminance.
+        // reflects almost no blue).
         for (int c = 0; c < 3; ++c) {
             if (reference[i][c] < 0.1f * luminance(reference[i])) continue;
-            EXPECT_NEAR(baked[c], reference[i][c], 0.035f * reference[i][c])
+            EXPECT_NEAR(baked[c], reference[i][c], 0.03f * reference[i][c])
                 << probes[i].where << ", channel " << c;
         }
     }
