@@ -63,6 +63,20 @@ void write_outputs(const whitted::Image& image, const RenderCommandOptions& opti
     }
 }
 
+/// Loads the scene and, unless --quiet, tells what load_scene noticed (dropped faces, no emitter).
+mesh::Scene load_for_render(const RenderCommandOptions& options, const CommonOptions& common) {
+    mesh::LoadOptions load;
+    load.width = options.width;
+    load.height = options.height;
+    mesh::Scene scene = mesh::load_scene(options.scene, load);
+    if (!common.quiet) {
+        for (const std::string& w : scene.warnings) {
+            std::fprintf(stderr, "radbake: warning: %s\n", w.c_str());
+        }
+    }
+    return scene;
+}
+
 std::string rate(double per_second) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2fM", per_second / 1e6);
@@ -71,10 +85,7 @@ std::string rate(double per_second) {
 
 void run_path(const RenderCommandOptions& options, const CommonOptions& common) {
     if (options.output.empty()) throw InputError("-o: the path tracer needs an output .exr");
-    mesh::LoadOptions load;
-    load.width = options.width;
-    load.height = options.height;
-    const mesh::Scene scene = mesh::load_scene(options.scene, load);
+    const mesh::Scene scene = load_for_render(options, common);
 
     whitted::RenderOptions render;
     render.samples_per_pixel = options.spp;
@@ -120,10 +131,7 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     render.gather_samples = options.gather_samples;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
-    mesh::LoadOptions load;
-    load.width = options.width;
-    load.height = options.height;
-    const mesh::Scene scene = mesh::load_scene(options.scene, load);
+    const mesh::Scene scene = load_for_render(options, common);
     const radiosity::Bake bake = radiosity::read_bake(options.bake);
     whitted::check_bake_matches(scene, bake, options.bake.string());
 

@@ -2,6 +2,7 @@
 // `radbake bake` of the Cornell box seen through the scene camera (lamp brightest where the
 // camera puts it), and exit code 2 with a one-line message for a missing or malformed .vtp, a
 // missing X display (with the xvfb-run hint) and bad options.
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -25,7 +26,7 @@ using radbake::test::Rgb8Image;
 namespace {
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(RADBAKE_TEST_TMP);
+    const fs::path dir = radbake_test::scratch_dir();
     fs::create_directories(dir);
     return dir / name;
 }

@@ -1,5 +1,6 @@
 #include "whitted/image.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <stb/stb_image.h>
 
@@ -13,7 +14,7 @@ namespace radbake::whitted {
 namespace {
 
 std::filesystem::path tmp(const char* name) {
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP);
+    const std::filesystem::path dir = radbake_test::scratch_dir();
     std::filesystem::create_directories(dir);
     return dir / name;
 }

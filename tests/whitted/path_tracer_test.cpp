@@ -1,5 +1,6 @@
 #include "whitted/path_tracer.h"
 
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -132,7 +133,7 @@ std::string file_bytes(const std::filesystem::path& path) {
 TEST(PathTracer, OneAndTwoThreadsGiveIdenticalExrBytes) {
     const mesh::Scene scene = test::cornell_box(40, 24);  // partial tiles on both axes
     const SceneGeometry geometry(scene);
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "threads";
+    const std::filesystem::path dir = radbake_test::scratch_dir() / "threads";
     std::filesystem::create_directories(dir);
     for (SamplerKind kind : {SamplerKind::sobol, SamplerKind::independent}) {
         RenderOptions options;

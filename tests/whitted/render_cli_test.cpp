@@ -1,4 +1,5 @@
 // `radbake render` end to end: runs the real binary (RADBAKE_BINARY) on scenes written here.
+#include "scratch.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -36,7 +37,7 @@ Outcome run(const std::string& arguments) {
 }
 
 fs::path dir() {
-    const fs::path d = fs::path(RADBAKE_TEST_TMP) / "cli";
+    const fs::path d = radbake_test::scratch_dir() / "cli";
     fs::create_directories(d);
     return d;
 }
