@@ -1,10 +1,10 @@
 #include "mesh/atomic_file.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <string>
 #include <system_error>
-
-#include <unistd.h>
 
 #include "mesh/errors.h"
 

@@ -42,7 +42,8 @@ std::uint64_t Scene::content_hash() const {
         }
         hash.value(m.triangles.size());
         if (!m.triangles.empty()) hash.bytes(m.triangles.data(), m.triangles.size() * 12);
-        if (!m.face_material.empty()) hash.bytes(m.face_material.data(), m.face_material.size() * 4);
+        if (!m.face_material.empty())
+            hash.bytes(m.face_material.data(), m.face_material.size() * 4);
     }
     hash.value(spheres.size());
     for (const Sphere& s : spheres) {

@@ -61,7 +61,8 @@ struct Scene {
     std::vector<Sphere> spheres;
     std::vector<std::string> warnings;  ///< one line each: dropped faces, no emitter, ...
 
-    /// Hash of geometry and materials (not the camera): a bake belongs to a scene with the same hash.
+    /// Hash of geometry and materials (not the camera): a bake belongs to a scene with the same
+    /// hash.
     std::uint64_t content_hash() const;
     std::size_t triangle_count() const;
 };

@@ -660,10 +660,9 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
     res.receiver_samples = options.emitter_receiver_samples > 0
                                ? options.emitter_receiver_samples
                                : k_default_emitter_receiver_samples;
-    res.analytic_emitters =
-        options.analytic_emitters && !fs.emitters.empty() &&
-        fs.emitters.size() * static_cast<std::size_t>(res.receiver_samples) <=
-            k_analytic_emitter_budget;
+    res.analytic_emitters = options.analytic_emitters && !fs.emitters.empty() &&
+                            fs.emitters.size() * static_cast<std::size_t>(res.receiver_samples) <=
+                                k_analytic_emitter_budget;
     res.shoot_from_emitters = res.analytic_emitters && options.specular_paths && fs.has_specular &&
                               options.specular_depth > 0;
 

@@ -268,8 +268,8 @@ void fill_packet(RTCRay16& p, int valid[k_packet], std::span<const Ray> rays, st
 void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                             : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     for (std::size_t base = 0; base < rays.size(); base += k_packet) {
         const std::size_t count = std::min<std::size_t>(k_packet, rays.size() - base);
         alignas(64) RTCRayHit16 rh;
@@ -298,8 +298,8 @@ void RayScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occlu
                         bool coherent) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                             : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     for (std::size_t base = 0; base < rays.size(); base += k_packet) {
         const std::size_t count = std::min<std::size_t>(k_packet, rays.size() - base);
         alignas(64) RTCRay16 r;

@@ -27,3 +27,10 @@ foreach(src ${test_sources})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endforeach()
+
+# House style: every C++ file as .clang-format says (scripts/check-format.sh).
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+  set_tests_properties(format PROPERTIES LABELS format)
+endif()

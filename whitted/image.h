@@ -14,7 +14,8 @@ struct Image {
     std::vector<Rgb> pixels;  ///< row-major, row 0 at the top
 
     Image() = default;
-    Image(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, Rgb::Zero()) {}
+    Image(int w, int h)
+        : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, Rgb::Zero()) {}
     Rgb& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
     const Rgb& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };

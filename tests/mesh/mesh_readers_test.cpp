@@ -3,7 +3,6 @@
 // area 6, and each malformed file gives a one-line error naming the file and line (or face).
 #include "mesh/mesh_readers.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
+#include "scratch.h"
 
 namespace radbake::mesh {
 namespace {

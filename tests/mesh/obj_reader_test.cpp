@@ -2,7 +2,6 @@
 // one-line message (file and line) for each malformed input.
 #include "mesh/obj_reader.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -10,6 +9,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "scratch.h"
 
 namespace radbake::mesh {
 namespace {

@@ -4,7 +4,6 @@
 // InputError naming the file and the line or key.
 #include "mesh/scene_loader.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -16,6 +15,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "scratch.h"
 
 namespace radbake::mesh {
 namespace {

@@ -23,8 +23,8 @@ TEST(RayScene, TriangleHitGivesDistanceBarycentricsAndFrontNormal) {
     EXPECT_EQ(hit.prim_id, 0u);
     EXPECT_NEAR(hit.t, 2.0f, 1e-6f);
     // p = (1-u-v) v0 + u v1 + v v2 = (0.5, -0.5, 0)
-    const Point3 p = (1 - hit.u - hit.v) * f.positions[0] + hit.u * f.positions[1] +
-                     hit.v * f.positions[2];
+    const Point3 p =
+        (1 - hit.u - hit.v) * f.positions[0] + hit.u * f.positions[1] + hit.v * f.positions[2];
     EXPECT_NEAR((p - Point3(0.5f, -0.5f, 0)).norm(), 0.0f, 1e-6f);
     EXPECT_NEAR(hit.normal.z(), 1.0f, 1e-6f);  // (v1 - v0) x (v2 - v0) is +z
 }

@@ -1,6 +1,5 @@
 // `radbake demo` end to end on the Cornell box at a small size: every file it lists is written
 // (the pictures that need an X display only when there is one) and the summary names them.
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -9,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+
+#include "scratch.h"
 
 namespace {
 

@@ -2,7 +2,6 @@
 // series' palette colours on the plot, and bad input is an InputError.
 #include "tools/view/plots.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +9,7 @@
 #include <filesystem>
 
 #include "mesh/errors.h"
+#include "scratch.h"
 #include "view_png.h"
 
 namespace fs = std::filesystem;

@@ -2,7 +2,6 @@
 // `radbake bake` of the Cornell box seen through the scene camera (lamp brightest where the
 // camera puts it), and exit code 2 with a one-line message for a missing or malformed .vtp, a
 // missing X display (with the xvfb-run hint) and bad options.
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -17,6 +16,7 @@
 #include <thread>
 
 #include "mesh/scene_loader.h"
+#include "scratch.h"
 #include "view_fixture.h"
 #include "view_png.h"
 

@@ -4,7 +4,6 @@
 // linear and log scales, automatic framing frames the bake, and bad input is an InputError.
 #include "tools/view/view.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <vtkXMLPolyDataReader.h>
 
@@ -14,6 +13,7 @@
 #include <iterator>
 
 #include "mesh/errors.h"
+#include "scratch.h"
 #include "view_fixture.h"
 #include "view_png.h"
 #include "whitted/image.h"

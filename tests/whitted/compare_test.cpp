@@ -2,7 +2,6 @@
 // and `radbake compare`'s exit codes.
 #include "whitted/compare.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "scratch.h"
 #include "whitted/image.h"
 
 namespace radbake::whitted {

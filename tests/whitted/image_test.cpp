@@ -1,6 +1,5 @@
 #include "whitted/image.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <stb/stb_image.h>
 
@@ -9,6 +8,7 @@
 
 #include "mesh/errors.h"
 #include "mesh/random.h"
+#include "scratch.h"
 
 namespace radbake::whitted {
 namespace {

@@ -1,6 +1,5 @@
 #include "whitted/path_tracer.h"
 
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -11,6 +10,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "scratch.h"
 #include "tests/whitted/scene_fixtures.h"
 #include "whitted/image.h"
 

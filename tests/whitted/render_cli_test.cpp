@@ -1,5 +1,4 @@
 // `radbake render` end to end: runs the real binary (RADBAKE_BINARY) on scenes written here.
-#include "scratch.h"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -10,6 +9,7 @@
 #include <iterator>
 #include <string>
 
+#include "scratch.h"
 #include "whitted/image.h"
 
 namespace radbake {
