@@ -80,26 +80,6 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o) {
     return options;
 }
 
-void write_residual_plot(const radiosity::Bake& bake, const std::filesystem::path& png) {
-    static constexpr const char* k_channels[3] = {"red", "green", "blue"};
-    std::vector<PlotSeries> series(3);
-    for (int c = 0; c < 3; ++c) {
-        series[c].label = k_channels[c];
-        for (const radiosity::ResidualSample& s : bake.stats.history) {
-            series[c].x.push_back(s.iteration);
-            series[c].y.push_back(s.residual[c]);
-        }
-    }
-    PlotOptions options;
-    options.title = std::string("Radiosity solve (") +
-                    std::string(radiosity::solver_method_name(bake.stats.options.solver.method)) +
-                    "): relative residual";
-    options.x_label = "iteration";
-    options.y_label = "relative residual";
-    options.log_y = true;
-    write_plot(series, options, png);
-}
-
 void run(const BakeCommandOptions& o, const CommonOptions& common) {
     const radiosity::BakeOptions options = to_bake_options(o);
     std::unique_ptr<tbb::global_control> threads;
@@ -147,7 +127,10 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
     solving.finish();
 
     radiosity::write_bake(bake, o.out);
-    if (!o.plot.empty()) write_residual_plot(bake, o.plot);
+    if (!o.plot.empty())
+        write_residual_plot(bake.stats.history,
+                            radiosity::solver_method_name(bake.stats.options.solver.method),
+                            o.plot);
 
     if (!common.quiet) {
         const radiosity::BakeStats& s = bake.stats;
@@ -193,8 +176,10 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("--seed", options->seed, "Seed of the form-factor rays (default 1)");
     cmd->add_option("--specular-paths", options->specular_paths,
                     "on (default) or off: form-factor rays continue through mirrors and glass");
-    cmd->add_option("--plot", options->plot,
-                    "Write the solver's residual per iteration to this PNG (needs a display)");
+    cmd->add_option(
+        "--plot", options->plot,
+        "Write the solver's residual per iteration to this PNG, and per second of solver time "
+        "to <name>-time.png beside it (needs a display)");
     cmd->callback([options, &common] { run(*options, common); });
 }
 

@@ -180,21 +180,9 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         view.camera = scene.camera;
         render_view(view);
 
-        std::vector<PlotSeries> residual(3);
-        const char* channel[3] = {"R", "G", "B"};
-        for (int c = 0; c < 3; ++c) {
-            residual[c].label = channel[c];
-            for (const radiosity::ResidualSample& s : bake.stats.history) {
-                residual[c].x.push_back(s.iteration);
-                residual[c].y.push_back(s.residual[c]);
-            }
-        }
-        PlotOptions convergence;
-        convergence.title = "Radiosity solve: relative residual per iteration";
-        convergence.x_label = "iteration";
-        convergence.y_label = "relative residual";
-        convergence.log_y = true;
-        write_plot(residual, convergence, o.out / "convergence.png");
+        write_residual_plot(bake.stats.history,
+                            radiosity::solver_method_name(bake.stats.options.solver.method),
+                            o.out / "convergence.png");
 
         PlotSeries path{"path tracer", {}, {}, false};
         for (const PathPoint& p : path_points) {
@@ -217,7 +205,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         error.log_x = error.log_y = true;
         write_plot(error_series, error, o.out / "error-vs-time.png");
     } else {
-        skipped = {"view.png", "convergence.png", "error-vs-time.png"};
+        skipped = {"view.png", "convergence.png", "convergence-time.png", "error-vs-time.png"};
     }
 
     if (common.quiet) return;
@@ -265,6 +253,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         {"compare-whitted-direct.png", "sheet for --gi direct+baked"},
         {"view.png", "VTK view of the bake from the scene camera"},
         {"convergence.png", "radiosity solver residual per iteration"},
+        {"convergence-time.png", "radiosity solver residual against solver time"},
         {"error-vs-time.png", "path tracer relMSE vs time, Whitted points marked"}};
     for (const auto& f : files) std::printf("  %-40s %s\n", f[0], f[1]);
     for (const std::string& s : skipped) {

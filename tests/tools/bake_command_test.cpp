@@ -133,6 +133,7 @@ TEST(BakeCommand, PlotsTheResidualHistory) {
     in.read(magic, sizeof magic);
     EXPECT_EQ(std::string(magic + 1, 3), "PNG");
     EXPECT_GT(fs::file_size(png), 2000u);
+    EXPECT_GT(fs::file_size(out / "residual-time.png"), 2000u);  // against solver time
     // A plot into a missing folder is refused before any work.
     const CommandRun bad = radbake("bake " + k_scene + " -o " + out.string() + " --plot " +
                                    (out / "no" / "such.png").string());

@@ -33,7 +33,8 @@ TEST(Demo, WritesEveryFileAndTheSummary) {
         EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
     }
     const bool display = std::getenv("DISPLAY") != nullptr;
-    for (const char* file : {"view.png", "convergence.png", "error-vs-time.png"}) {
+    for (const char* file :
+         {"view.png", "convergence.png", "convergence-time.png", "error-vs-time.png"}) {
         if (display) {
             EXPECT_TRUE(std::filesystem::exists(out / file)) << file << "\n" << output;
         }

@@ -122,6 +122,29 @@ TEST(Plots, OptionsPaletteReplacesTheDefault) {
     EXPECT_GT(count_colour(image, {255, 127, 14}, 40), 300u);
 }
 
+TEST(Plots, ResidualPlotAgainstIterationAndTimeInChannelColours) {
+    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    std::vector<radbake::radiosity::ResidualSample> history;
+    for (int i = 0; i < 12; ++i) {
+        const double r = std::pow(0.5, i);
+        history.push_back({i, 0.01 * (i + 1), {r, 0.5 * r, 0.25 * r}});
+    }
+    const fs::path png = scratch("convergence.png");
+    const fs::path time_png = radbake::tools::residual_time_plot_path(png);
+    EXPECT_EQ(time_png.filename(), "convergence-time.png");
+    fs::remove(png);
+    fs::remove(time_png);
+    radbake::tools::write_residual_plot(history, "gauss-seidel", png);
+    for (const fs::path& p : {png, time_png}) {
+        const auto image = radbake::test::read_png_rgb(p);
+        // red, green and blue curves; the default palette's orange is not used.
+        EXPECT_GT(count_colour(image, {214, 39, 40}, 40), 300u) << p;
+        EXPECT_GT(count_colour(image, {44, 160, 44}, 40), 300u) << p;
+        EXPECT_GT(count_colour(image, {31, 119, 180}, 40), 300u) << p;
+        EXPECT_LT(count_colour(image, {255, 127, 14}, 20), 20u) << p;
+    }
+}
+
 TEST(Plots, MismatchedSeriesIsInputError) {
     PlotSeries bad{"bad", {1.0, 2.0}, {1.0}};
     const fs::path png = scratch("bad.png");

@@ -144,4 +144,33 @@ void write_plot(const std::vector<PlotSeries>& series, const PlotOptions& option
     });
 }
 
+std::filesystem::path residual_time_plot_path(const std::filesystem::path& png) {
+    std::filesystem::path out = png;
+    out.replace_filename(png.stem().string() + "-time" + png.extension().string());
+    return out;
+}
+
+void write_residual_plot(const std::vector<radiosity::ResidualSample>& history,
+                         std::string_view solver_name, const std::filesystem::path& png) {
+    static constexpr const char* k_channels[3] = {"red", "green", "blue"};
+    // The same curves against iteration (png) and against solver wall time (the -time file).
+    for (const bool against_time : {false, true}) {
+        std::vector<PlotSeries> series(3);
+        for (int c = 0; c < 3; ++c) {
+            series[c].label = k_channels[c];
+            for (const radiosity::ResidualSample& s : history) {
+                series[c].x.push_back(against_time ? s.seconds : s.iteration);
+                series[c].y.push_back(s.residual[static_cast<std::size_t>(c)]);
+            }
+        }
+        PlotOptions options;
+        options.title = "Radiosity solve (" + std::string(solver_name) + "): relative residual";
+        options.x_label = against_time ? "solver time (s)" : "iteration";
+        options.y_label = "relative residual";
+        options.log_y = true;
+        options.palette = {{214, 39, 40}, {44, 160, 44}, {31, 119, 180}};
+        write_plot(series, options, against_time ? residual_time_plot_path(png) : png);
+    }
+}
+
 }  // namespace radbake::tools

@@ -4,7 +4,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "radiosity/solvers.h"
 
 namespace radbake::tools {
 
@@ -31,5 +34,13 @@ struct PlotOptions {
 /// series, a bad size or a missing output folder, throws radbake::InputError.
 void write_plot(const std::vector<PlotSeries>& series, const PlotOptions& options,
                 const std::filesystem::path& png);
+
+/// The radiosity solver's relative residual, log scale, one curve per channel in its own colour
+/// (red, green, blue): against iteration to `png`, and against solver time to
+/// residual_time_plot_path(png) (`convergence.png` -> `convergence-time.png`). Same requirements
+/// as write_plot.
+std::filesystem::path residual_time_plot_path(const std::filesystem::path& png);
+void write_residual_plot(const std::vector<radiosity::ResidualSample>& history,
+                         std::string_view solver_name, const std::filesystem::path& png);
 
 }  // namespace radbake::tools
