@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/line_reader.h"
 
 namespace radbake::mesh {
 namespace {
@@ -27,21 +28,6 @@ std::string type_of(const Json& j) { return j.is_null() ? "null" : j.type_name()
 std::string describe(const Json& j) {
     if (j.is_array()) return "an array of " + std::to_string(j.size());
     return type_of(j);
-}
-
-std::string read_text(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) {
-        throw InputError(path.string() + ": cannot open: no such file");
-    }
-    if (std::filesystem::is_directory(path, ec)) {
-        throw InputError(path.string() + ": cannot open: is a directory");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string() + ": cannot open: permission denied or unreadable");
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    return std::move(buffer).str();
 }
 
 // "file:line:column" of the 0-based byte `offset` of `text`.
@@ -164,7 +150,7 @@ Json parse_json(const std::string& text, const std::string& file) {
 }
 
 Json read_json_file(const std::filesystem::path& path) {
-    return parse_json(read_text(path), path.string());
+    return parse_json(read_text_file(path), path.string());
 }
 
 void JsonChecker::fail(const std::string& key, const std::string& message) const {

@@ -30,7 +30,7 @@ std::string in_quotes(std::string_view text) {
     return out + "\"";
 }
 
-LineReader::LineReader(const std::filesystem::path& path) : m_path(path) {
+std::string read_text_file(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) {
         throw InputError(path.string() + ": cannot open: no such file");
@@ -43,7 +43,11 @@ LineReader::LineReader(const std::filesystem::path& path) : m_path(path) {
     std::ostringstream buffer;
     buffer << in.rdbuf();
     if (in.bad()) throw InputError(path.string() + ": cannot read: " + std::strerror(errno));
-    m_text = std::move(buffer).str();
+    return std::move(buffer).str();
+}
+
+LineReader::LineReader(const std::filesystem::path& path)
+    : m_path(path), m_text(read_text_file(path)) {
     // Some editors start UTF-8 files with a byte-order mark; it is not part of the first line.
     if (m_text.rfind("\xEF\xBB\xBF", 0) == 0) m_offset = 3;
 }

@@ -9,6 +9,10 @@
 
 namespace radbake::mesh {
 
+/// The whole file as bytes; throws InputError "path: cannot open: ..." (missing, a folder,
+/// unreadable) or "path: cannot read: ...".
+std::string read_text_file(const std::filesystem::path& path);
+
 /// Reads a whole text file up front (throws InputError "path: cannot open ..." if it cannot),
 /// then hands out its lines with `#` comments, trailing whitespace and '\r' removed.
 class LineReader {

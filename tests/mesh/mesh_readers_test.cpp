@@ -13,40 +13,19 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "mesh/input_files.h"
 #include "mesh/scene_loader.h"
-#include "scratch.h"
 
 namespace radbake::mesh {
 namespace {
 
+using radbake_test::input_error;
+using radbake_test::write_file;
+
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
 
-std::filesystem::path tmp_dir() {
-    const std::filesystem::path dir = radbake_test::scratch_dir() / "mesh_readers";
-    std::filesystem::create_directories(dir);
-    return dir;
-}
-
-std::filesystem::path write_file(const std::string& name, const std::string& bytes) {
-    const std::filesystem::path path = tmp_dir() / name;
-    std::ofstream(path, std::ios::binary) << bytes;
-    return path;
-}
-
-std::string input_error(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        const std::string message = e.what();
-        EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-        return message;
-    }
-    ADD_FAILURE() << "no InputError thrown";
-    return {};
-}
-
 std::string without_dir(const std::string& message) {
-    const std::string dir = tmp_dir().string() + "/";
+    const std::string dir = radbake_test::scratch_dir().string() + "/";
     return message.rfind(dir, 0) == 0 ? message.substr(dir.size()) : message;
 }
 
@@ -190,7 +169,8 @@ TEST(MeshReaders, PlyErrorsNameFileAndLine) {
               "bad.ply: PLY header has no end_header line");
     EXPECT_EQ(ply_error("ply\nformat weird 1.0\nelement vertex 0\nend_header\n"),
               "bad.ply: OpenMesh cannot read this PLY file (Unsupported PLY format: weird)");
-    const std::string missing = input_error([] { read_ply(tmp_dir() / "missing.ply"); });
+    const std::string missing =
+        input_error([] { read_ply(radbake_test::scratch_dir() / "missing.ply"); });
     EXPECT_EQ(without_dir(missing), "missing.ply: cannot open: no such file");
 }
 

@@ -9,35 +9,13 @@
 #include <string>
 
 #include "mesh/errors.h"
-#include "scratch.h"
+#include "mesh/input_files.h"
 
 namespace radbake::mesh {
 namespace {
 
-std::filesystem::path tmp_dir() {
-    const std::filesystem::path dir = radbake_test::scratch_dir() / "obj_reader";
-    std::filesystem::create_directories(dir);
-    return dir;
-}
-
-std::filesystem::path write_file(const std::string& name, const std::string& text) {
-    const std::filesystem::path path = tmp_dir() / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-}
-
-// The message of the InputError that `f` throws ("" and a test failure if it throws none).
-std::string input_error(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        const std::string message = e.what();
-        EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-        return message;
-    }
-    ADD_FAILURE() << "no InputError thrown";
-    return {};
-}
+using radbake_test::input_error;
+using radbake_test::write_file;
 
 std::string obj_error(const std::string& text) {
     const auto path = write_file("bad.obj", text);
@@ -50,7 +28,7 @@ std::string mtl_error(const std::string& text) {
 }
 
 std::string suffix_after_dir(const std::string& message) {
-    const std::string dir = tmp_dir().string() + "/";
+    const std::string dir = radbake_test::scratch_dir().string() + "/";
     return message.rfind(dir, 0) == 0 ? message.substr(dir.size()) : message;
 }
 
@@ -98,7 +76,7 @@ TEST(ObjReader, UsemtlAppliesPerFaceAndMtllibIsRelativeToTheModel) {
                                  "usemtl red\nf 1 2 3\n");
     const PolygonModel m = read_obj(path);
     ASSERT_EQ(m.material_libraries.size(), 1u);
-    EXPECT_EQ(m.material_libraries[0], tmp_dir() / "my materials.mtl");
+    EXPECT_EQ(m.material_libraries[0], radbake_test::scratch_dir() / "my materials.mtl");
     EXPECT_EQ(m.material_library_line[0], 1);
     ASSERT_EQ(m.material_names.size(), 3u);
     EXPECT_EQ(m.material_names[m.face_slot[0]], "");
@@ -112,7 +90,7 @@ TEST(ObjReader, SeveralMtllibsOnOneLineAndByteOrderMark) {
     const auto path = write_file("libs.obj", "\xEF\xBB\xBFmtllib a.mtl b.mtl\nv 0 0 0\n");
     const PolygonModel m = read_obj(path);
     ASSERT_EQ(m.material_libraries.size(), 2u);
-    EXPECT_EQ(m.material_libraries[1], tmp_dir() / "b.mtl");
+    EXPECT_EQ(m.material_libraries[1], radbake_test::scratch_dir() / "b.mtl");
     EXPECT_EQ(m.positions.size(), 1u);
 }
 
@@ -162,7 +140,8 @@ TEST(ObjReader, MalformedLinesNameFileAndLine) {
 }
 
 TEST(ObjReader, MissingFileNamesIt) {
-    const std::string message = input_error([] { read_obj(tmp_dir() / "does-not-exist.obj"); });
+    const std::string message =
+        input_error([] { read_obj(radbake_test::scratch_dir() / "does-not-exist.obj"); });
     EXPECT_EQ(suffix_after_dir(message), "does-not-exist.obj: cannot open: no such file");
 }
 

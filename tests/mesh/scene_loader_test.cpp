@@ -15,39 +15,18 @@
 #include <string>
 
 #include "mesh/errors.h"
-#include "scratch.h"
+#include "mesh/input_files.h"
 
 namespace radbake::mesh {
 namespace {
 
+using radbake_test::input_error;
+using radbake_test::write_file;
+
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
 
-std::filesystem::path tmp_dir() {
-    const std::filesystem::path dir = radbake_test::scratch_dir() / "scene_loader";
-    std::filesystem::create_directories(dir);
-    return dir;
-}
-
-std::filesystem::path write_file(const std::string& name, const std::string& text) {
-    const std::filesystem::path path = tmp_dir() / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-}
-
-std::string input_error(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        const std::string message = e.what();
-        EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-        return message;
-    }
-    ADD_FAILURE() << "no InputError thrown";
-    return {};
-}
-
 std::string without_dir(const std::string& message) {
-    const std::string dir = tmp_dir().string() + "/";
+    const std::string dir = radbake_test::scratch_dir().string() + "/";
     std::string out = message;
     for (std::size_t at; (at = out.find(dir)) != std::string::npos;) out.erase(at, dir.size());
     return out;
@@ -693,8 +672,9 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
 
 TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
     // Missing files: the scene file itself, a mesh it names, an MTL an OBJ names.
-    EXPECT_EQ(without_dir(input_error([] { load_scene(tmp_dir() / "nothing.json"); })),
-              "nothing.json: cannot open: no such file");
+    EXPECT_EQ(
+        without_dir(input_error([] { load_scene(radbake_test::scratch_dir() / "nothing.json"); })),
+        "nothing.json: cannot open: no such file");
     EXPECT_EQ(objects_error(R"({"mesh": "flor.obj"})"),
               "bad.json: objects[0].mesh: cannot open \"flor.obj\" (flor.obj): no such file");
     write_file("model.txt", "v 0 0 0\n");
@@ -757,9 +737,10 @@ TEST(SceneLoader, PathsAreRelativeToTheSceneFileAndAbsolutePathsWork) {
 
 TEST(SceneLoader, CommandLineReportsBadInputWithExitCode2) {
     const auto scene = write_file("cli.json", "{\"objects\": [{\"mesh\": \"none.obj\"}]}");
-    const auto err = tmp_dir() / "cli.err";
+    const auto err = radbake_test::scratch_dir() / "cli.err";
     const std::string command = std::string(RADBAKE_BINARY) + " -q render " + scene.string() +
-                                " -o " + (tmp_dir() / "cli.exr").string() + " 2> " + err.string();
+                                " -o " + (radbake_test::scratch_dir() / "cli.exr").string() +
+                                " 2> " + err.string();
     const int status = std::system(command.c_str());
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 2);
