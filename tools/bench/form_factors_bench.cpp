@@ -6,6 +6,7 @@
 
 #include <array>
 #include <memory>
+#include <string>
 
 #include "mesh/patches.h"
 #include "mesh/scene_loader.h"
@@ -112,42 +113,20 @@ void BM_EmbreeRaw(benchmark::State& state) {
         benchmark::Counter::kIsRate);
 }
 
-/// Gauss-Seidel to the default tolerance on the default form factors.
-void BM_SolveGaussSeidel(benchmark::State& state) {
-    const Cornell& c = cornell();
-    static const radiosity::FormFactors ff =
-        radiosity::compute_form_factors(c.scene, c.patches, radiosity::FormFactorOptions{});
-    int iterations = 0;
-    for (auto _ : state) {
-        const radiosity::RadiositySolution s =
-            radiosity::solve(c.patches, ff, radiosity::SolverOptions{});
-        iterations = s.iterations;
-        benchmark::DoNotOptimize(s.radiosity.data());
-    }
-    state.counters["sweeps"] = iterations;
+/// The default form factors of the Cornell box, computed once for all solver benchmarks.
+const radiosity::FormFactors& cornell_form_factors() {
+    static const radiosity::FormFactors ff = radiosity::compute_form_factors(
+        cornell().scene, cornell().patches, radiosity::FormFactorOptions{});
+    return ff;
 }
 
-void BM_SolveJacobi(benchmark::State& state) {
+/// One solver (the benchmark's argument, a radiosity::SolverMethod) to the default tolerance.
+void BM_Solve(benchmark::State& state) {
     const Cornell& c = cornell();
-    static const radiosity::FormFactors ff =
-        radiosity::compute_form_factors(c.scene, c.patches, radiosity::FormFactorOptions{});
+    const radiosity::FormFactors& ff = cornell_form_factors();
     radiosity::SolverOptions o;
-    o.method = radiosity::SolverMethod::jacobi;
-    int iterations = 0;
-    for (auto _ : state) {
-        const radiosity::RadiositySolution s = radiosity::solve(c.patches, ff, o);
-        iterations = s.iterations;
-        benchmark::DoNotOptimize(s.radiosity.data());
-    }
-    state.counters["sweeps"] = iterations;
-}
-
-void BM_SolveProgressive(benchmark::State& state) {
-    const Cornell& c = cornell();
-    static const radiosity::FormFactors ff =
-        radiosity::compute_form_factors(c.scene, c.patches, radiosity::FormFactorOptions{});
-    radiosity::SolverOptions o;
-    o.method = radiosity::SolverMethod::progressive;
+    o.method = static_cast<radiosity::SolverMethod>(state.range(0));
+    state.SetLabel(std::string(radiosity::solver_method_name(o.method)));
     int iterations = 0;
     for (auto _ : state) {
         const radiosity::RadiositySolution s = radiosity::solve(c.patches, ff, o);
@@ -166,12 +145,10 @@ BENCHMARK(BM_FormFactorsDefaults)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
-BENCHMARK(BM_SolveGaussSeidel)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime()
-    ->UseRealTime();
-BENCHMARK(BM_SolveJacobi)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_SolveProgressive)
+BENCHMARK(BM_Solve)
+    ->Arg(static_cast<int>(radiosity::SolverMethod::gauss_seidel))
+    ->Arg(static_cast<int>(radiosity::SolverMethod::jacobi))
+    ->Arg(static_cast<int>(radiosity::SolverMethod::progressive))
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
