@@ -69,6 +69,23 @@ std::array<double, 3> residual_and_irradiance(const System& sys, const std::vect
 
 double largest(const std::array<double, 3>& r) { return std::max({r[0], r[1], r[2]}); }
 
+/// The sweeps a solve will take in all, extrapolated from the history's last convergence factor
+/// (largest channel), so the progress bar's total and ETA mean something; max_iterations while
+/// there is no factor yet.
+std::uint64_t expected_sweeps(const std::vector<ResidualSample>& history, double tolerance,
+                              int max_iterations) {
+    const auto cap = static_cast<std::uint64_t>(max_iterations);
+    const std::uint64_t done = history.size();  // at least the sweeps reported so far
+    if (history.size() < 2) return std::max(cap, done);
+    const double now = largest(history.back().residual);
+    const double before = largest(history[history.size() - 2].residual);
+    if (!(now > tolerance)) return std::max<std::uint64_t>(done, 1);
+    if (!(before > 0.0) || !(now < before)) return std::max(cap, done);
+    const double more = std::ceil(std::log(now / tolerance) / std::log(before / now));
+    return std::clamp<std::uint64_t>(done + static_cast<std::uint64_t>(more), done,
+                                     std::max(cap, done));
+}
+
 void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<Rgb>& b,
                   RadiositySolution& out, Clock::time_point start, const ProgressFn& progress) {
     const std::size_t n = b.size();
@@ -86,9 +103,10 @@ void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<R
         }
         std::swap(b, next);
         out.iterations = it + 1;
-        if (progress)
+        if (progress) {
             progress("solve", static_cast<std::uint64_t>(it + 1),
-                     static_cast<std::uint64_t>(options.max_iterations));
+                     expected_sweeps(out.history, options.tolerance, options.max_iterations));
+        }
     }
 }
 
@@ -109,9 +127,10 @@ void solve_gauss_seidel(const System& sys, const SolverOptions& options, std::ve
                        .cast<float>();
         }
         out.iterations = it + 1;
-        if (progress)
+        if (progress) {
             progress("solve", static_cast<std::uint64_t>(it + 1),
-                     static_cast<std::uint64_t>(options.max_iterations));
+                     expected_sweeps(out.history, options.tolerance, options.max_iterations));
+        }
     }
 }
 
@@ -269,9 +288,10 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
             const int it = static_cast<int>(shots / shots_per_iteration);
             for (std::size_t u = 0; u < n; ++u) b[u] = bd[u].cast<float>();
             record(it);
-            if (progress)
+            if (progress) {
                 progress("solve", static_cast<std::uint64_t>(it),
-                         static_cast<std::uint64_t>(options.max_iterations));
+                         expected_sweeps(out.history, options.tolerance, options.max_iterations));
+            }
         }
     }
     for (std::size_t u = 0; u < n; ++u) b[u] = bd[u].cast<float>();
