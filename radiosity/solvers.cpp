@@ -86,10 +86,12 @@ std::uint64_t expected_sweeps(const std::vector<ResidualSample>& history, double
                                      std::max(cap, done));
 }
 
-void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<Rgb>& b,
-                  RadiositySolution& out, Clock::time_point start, const ProgressFn& progress) {
-    const std::size_t n = b.size();
-    std::vector<Rgb> next(n);
+/// The loop Jacobi and Gauss-Seidel share: residual and history, stop at the tolerance, one
+/// sweep, progress. `sweep(b, h)` updates b from the irradiance h gathered from it.
+template <class Sweep>
+void iterate(const System& sys, const SolverOptions& options, std::vector<Rgb>& b,
+             RadiositySolution& out, Clock::time_point start, const ProgressFn& progress,
+             Sweep&& sweep) {
     std::vector<Rgbd> h;
     for (int it = 0; it < options.max_iterations; ++it) {
         const auto res = residual_and_irradiance(sys, b, h);
@@ -97,11 +99,7 @@ void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<R
             {it, std::chrono::duration<double>(Clock::now() - start).count(), res});
         if (options.intermediate) options.intermediate(it, b);
         if (largest(res) <= options.tolerance) return;
-        for (std::size_t u = 0; u < n; ++u) {
-            next[u] = (sys.emittance[u].cast<double>() + sys.reflectance[u].cast<double>() * h[u])
-                          .cast<float>();
-        }
-        std::swap(b, next);
+        sweep(b, h);
         out.iterations = it + 1;
         if (progress) {
             progress("solve", static_cast<std::uint64_t>(it + 1),
@@ -110,28 +108,32 @@ void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<R
     }
 }
 
+void solve_jacobi(const System& sys, const SolverOptions& options, std::vector<Rgb>& b,
+                  RadiositySolution& out, Clock::time_point start, const ProgressFn& progress) {
+    std::vector<Rgb> next(b.size());
+    iterate(sys, options, b, out, start, progress,
+            [&](std::vector<Rgb>& current, const std::vector<Rgbd>& h) {
+                for (std::size_t u = 0; u < current.size(); ++u) {
+                    next[u] =
+                        (sys.emittance[u].cast<double>() + sys.reflectance[u].cast<double>() * h[u])
+                            .cast<float>();
+                }
+                std::swap(current, next);
+            });
+}
+
 void solve_gauss_seidel(const System& sys, const SolverOptions& options, std::vector<Rgb>& b,
                         RadiositySolution& out, Clock::time_point start,
                         const ProgressFn& progress) {
-    const std::size_t n = b.size();
-    std::vector<Rgbd> h;
-    for (int it = 0; it < options.max_iterations; ++it) {
-        const auto res = residual_and_irradiance(sys, b, h);
-        out.history.push_back(
-            {it, std::chrono::duration<double>(Clock::now() - start).count(), res});
-        if (options.intermediate) options.intermediate(it, b);
-        if (largest(res) <= options.tolerance) return;
-        for (std::size_t u = 0; u < n; ++u) {
-            b[u] = (sys.emittance[u].cast<double>() +
-                    sys.reflectance[u].cast<double>() * gather(sys.ff, u, b))
-                       .cast<float>();
-        }
-        out.iterations = it + 1;
-        if (progress) {
-            progress("solve", static_cast<std::uint64_t>(it + 1),
-                     expected_sweeps(out.history, options.tolerance, options.max_iterations));
-        }
-    }
+    // Each unknown gathers from the values updated earlier in the same sweep, so h is not used.
+    iterate(sys, options, b, out, start, progress,
+            [&](std::vector<Rgb>& current, const std::vector<Rgbd>&) {
+                for (std::size_t u = 0; u < current.size(); ++u) {
+                    current[u] = (sys.emittance[u].cast<double>() +
+                                  sys.reflectance[u].cast<double>() * gather(sys.ff, u, current))
+                                     .cast<float>();
+                }
+            });
 }
 
 /// Columns of F (the rows that gather from each unknown): what a shot from v reaches.
