@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -20,6 +21,15 @@ inline std::filesystem::path scratch_dir() {
     const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / leaf;
     std::filesystem::create_directories(dir);
     return dir;
+}
+
+/// scratch_dir()/name.
+inline std::filesystem::path scratch_file(const std::string& name) { return scratch_dir() / name; }
+
+/// True when DISPLAY names an X display (the suite runs under xvfb-run; VTK needs one).
+inline bool has_display() {
+    const char* d = std::getenv("DISPLAY");
+    return d != nullptr && *d != '\0';
 }
 
 }  // namespace radbake_test

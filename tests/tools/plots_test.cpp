@@ -18,16 +18,8 @@ using radbake::tools::PlotSeries;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-    const fs::path dir = radbake_test::scratch_dir() / "plots";
-    fs::create_directories(dir);
-    return dir / name;
-}
-
-bool has_display() {
-    const char* d = std::getenv("DISPLAY");
-    return d != nullptr && *d != '\0';
-}
+using radbake_test::has_display;
+constexpr auto scratch = radbake_test::scratch_file;
 
 // Pixels within `tolerance` (per channel) of `rgb`.
 std::size_t count_colour(const radbake::test::Rgb8Image& image, std::array<int, 3> rgb,

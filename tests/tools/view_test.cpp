@@ -28,16 +28,8 @@ using radbake::tools::ViewOptions;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-    const fs::path dir = radbake_test::scratch_dir() / "view";
-    fs::create_directories(dir);
-    return dir / name;
-}
-
-bool has_display() {
-    const char* d = std::getenv("DISPLAY");
-    return d != nullptr && *d != '\0';
-}
+using radbake_test::has_display;
+constexpr auto scratch = radbake_test::scratch_file;
 
 #define REQUIRE_DISPLAY() \
     if (!has_display()) GTEST_SKIP() << "needs an X display (the suite runs under xvfb-run -a)"
