@@ -166,9 +166,9 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                         for (int x = x0; x < x1; ++x) {
                             const auto pixel = static_cast<std::uint32_t>(y * width + x);
                             double* sum = &sums[3 * static_cast<std::size_t>(pixel)];
+                            const PixelStream stream(options.sampler, options.seed, pixel);
                             for (int s = s_begin; s < s_end; ++s) {
-                                PixelSampler sampler(options.sampler, options.seed, pixel,
-                                                     static_cast<std::uint32_t>(s));
+                                PixelSampler sampler(stream, static_cast<std::uint32_t>(s));
                                 const Vec2 u = sampler.next_2d();
                                 const radiosity::Ray ray = camera.generate_ray(
                                     static_cast<float>(x) + u.x(), static_cast<float>(y) + u.y());

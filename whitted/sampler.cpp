@@ -74,42 +74,57 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
     return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
 }
 
-Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
+SobolSeeds sobol_seeds(std::uint64_t seed) {
+    const std::uint64_t a = mix64(seed);
+    const std::uint64_t b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
+    return SobolSeeds{static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(a >> 32),
+                      static_cast<std::uint32_t>(b >> 32)};
+}
+
+Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
     // Shuffling the index by an Owen scramble keeps every power-of-two prefix a (0, k, 2)-net
     // while decorrelating dimension pairs from each other (Burley 2020, section 4).
     // Equal to owen_scramble(sobol_dimension{0,1}(shuffled), ...) with shuffled =
     // owen_scramble(index, ...), with the bit reversals that cancel taken out.
-    const std::uint64_t a = mix64(seed);
-    const std::uint64_t b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
-    const std::uint32_t reversed_shuffled =
-        laine_karras_permutation(reverse_bits(index), static_cast<std::uint32_t>(a));
+    const std::uint32_t reversed_shuffled = laine_karras_permutation(reversed_index, seeds.shuffle);
     const std::uint32_t shuffled = reverse_bits(reversed_shuffled);
-    const std::uint32_t x =
-        reverse_bits(laine_karras_permutation(shuffled, static_cast<std::uint32_t>(a >> 32)));
-    const std::uint32_t y = reverse_bits(laine_karras_permutation(
-        reversed_sobol1(reversed_shuffled), static_cast<std::uint32_t>(b >> 32)));
+    const std::uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seeds.x));
+    const std::uint32_t y =
+        reverse_bits(laine_karras_permutation(reversed_sobol1(reversed_shuffled), seeds.y));
     return Vec2(to_unit_float(x), to_unit_float(y));
 }
 
-PixelSampler::PixelSampler(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel,
-                           std::uint32_t sample_index)
-    : m_kind(kind),
-      m_seed(seed),
-      m_pixel(pixel),
-      m_sample(sample_index),
-      m_pixel_key(mix64(seed ^ mix64(pixel + 0x9e3779b97f4a7c15ull))) {
-    if (kind == SamplerKind::independent) m_rng.emplace(seed, pixel, sample_index);
+Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
+    return scrambled_sobol_2d_reversed(reverse_bits(index), sobol_seeds(seed));
+}
+
+PixelStream::PixelStream(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel)
+    : m_kind(kind), m_seed(seed), m_pixel(pixel) {
+    if (kind != SamplerKind::sobol) return;
+    const std::uint64_t pixel_key = mix64(seed ^ mix64(pixel + 0x9e3779b97f4a7c15ull));
+    for (std::uint32_t pair = 0; pair < k_sobol_pairs; ++pair) {
+        m_pairs[pair] = sobol_seeds(pixel_key + 0x632be59bd9b4e019ull * (pair + 1));
+    }
+}
+
+PixelSampler::PixelSampler(const PixelStream& stream, std::uint32_t sample_index)
+    : m_stream(&stream), m_sample(sample_index), m_reversed_sample(reverse_bits(sample_index)) {
+    if (stream.kind() == SamplerKind::independent) {
+        m_rng.emplace(stream.seed(), stream.pixel(), sample_index);
+    }
 }
 
 Vec2 PixelSampler::next_2d() {
     const std::uint32_t pair = m_pair++;
-    if (m_kind == SamplerKind::independent) return uniform_pair();
-    if (pair >= k_sobol_pairs) {
+    if (m_stream->kind() == SamplerKind::independent) return uniform_pair();
+    if (pair >= PixelStream::k_sobol_pairs) {
         // Deep dimensions: an Rng of their own, started on first use.
-        if (pair == k_sobol_pairs) m_rng.emplace(m_seed, m_pixel, 0x8000000000000000ull | m_sample);
+        if (pair == PixelStream::k_sobol_pairs) {
+            m_rng.emplace(m_stream->seed(), m_stream->pixel(), 0x8000000000000000ull | m_sample);
+        }
         return uniform_pair();
     }
-    return scrambled_sobol_2d(m_sample, m_pixel_key + 0x632be59bd9b4e019ull * (pair + 1));
+    return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(pair));
 }
 
 }  // namespace radbake::whitted

@@ -1,6 +1,7 @@
 #pragma once
 // Sample values for the path tracer. Each value depends only on (seed, pixel, sample index,
 // dimension), never on thread or order, so images are the same bytes for any thread count.
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -19,18 +20,48 @@ std::uint32_t sobol_dimension1(std::uint32_t index);
 /// "Practical Hash-based Owen Scrambling", nested_uniform_scramble with the Laine-Karras hash).
 std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed);
 
+/// The three 32-bit scramble seeds of one scrambled Sobol' stream: the index shuffle and the
+/// two coordinates' Owen scrambles.
+struct SobolSeeds {
+    std::uint32_t shuffle = 0, x = 0, y = 0;
+};
+
+/// The seeds scrambled_sobol_2d derives from a 64-bit stream key.
+SobolSeeds sobol_seeds(std::uint64_t seed);
+
 /// Point `index` of the Owen-scrambled, index-shuffled Sobol (0,2)-sequence keyed by `seed`, in
 /// [0, 1)^2. For a fixed seed the first 2^k indices form a (0, k, 2)-net.
 Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed);
+/// The same point from the seeds and the bit-reversed index, for callers that reuse both.
+Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds);
 
-/// The random numbers of one pixel sample, drawn as successive dimension pairs.
-class PixelSampler {
+/// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
+/// sampler, the scramble seeds of every Sobol' dimension pair. A pixel computes it once and all
+/// its samples share it (hashing the seeds per sample cost a tenth of the render).
+class PixelStream {
 public:
     /// Dimension pairs past this count come from Rng (low discrepancy matters little there).
     static constexpr std::uint32_t k_sobol_pairs = 32;
 
-    PixelSampler(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel,
-                 std::uint32_t sample_index);
+    PixelStream(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel);
+
+    SamplerKind kind() const { return m_kind; }
+    std::uint64_t seed() const { return m_seed; }
+    std::uint32_t pixel() const { return m_pixel; }
+    const SobolSeeds& pair_seeds(std::uint32_t pair) const { return m_pairs[pair]; }
+
+private:
+    SamplerKind m_kind;
+    std::uint64_t m_seed;
+    std::uint32_t m_pixel;
+    std::array<SobolSeeds, k_sobol_pairs> m_pairs{};
+};
+
+/// The random numbers of one pixel sample, drawn as successive dimension pairs. It refers to its
+/// PixelStream, which must outlive it.
+class PixelSampler {
+public:
+    PixelSampler(const PixelStream& stream, std::uint32_t sample_index);
 
     /// Next pair of values in [0, 1)^2.
     Vec2 next_2d();
@@ -43,11 +74,9 @@ private:
         return Vec2(a, m_rng->uniform());
     }
 
-    SamplerKind m_kind;
-    std::uint64_t m_seed;
-    std::uint32_t m_pixel;
+    const PixelStream* m_stream;
     std::uint32_t m_sample;
-    std::uint64_t m_pixel_key;
+    std::uint32_t m_reversed_sample;
     std::uint32_t m_pair = 0;
     std::optional<Rng> m_rng;  ///< started only when needed: it costs several hashes
 };
