@@ -99,15 +99,17 @@ Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
 }
 
 PixelStream::PixelStream(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel)
-    : m_kind(kind), m_seed(seed), m_pixel(pixel) {
-    if (kind != SamplerKind::sobol) return;
-    const std::uint64_t pixel_key = mix64(seed ^ mix64(pixel + 0x9e3779b97f4a7c15ull));
-    for (std::uint32_t pair = 0; pair < k_sobol_pairs; ++pair) {
-        m_pairs[pair] = sobol_seeds(pixel_key + 0x632be59bd9b4e019ull * (pair + 1));
-    }
+    : m_kind(kind),
+      m_seed(seed),
+      m_pixel(pixel),
+      m_pixel_key(mix64(seed ^ mix64(pixel + 0x9e3779b97f4a7c15ull))) {}
+
+void PixelStream::fill_next() {
+    m_pairs[m_filled] = sobol_seeds(m_pixel_key + 0x632be59bd9b4e019ull * (m_filled + 1));
+    ++m_filled;
 }
 
-PixelSampler::PixelSampler(const PixelStream& stream, std::uint32_t sample_index)
+PixelSampler::PixelSampler(PixelStream& stream, std::uint32_t sample_index)
     : m_stream(&stream), m_sample(sample_index), m_reversed_sample(reverse_bits(sample_index)) {
     if (stream.kind() == SamplerKind::independent) {
         m_rng.emplace(stream.seed(), stream.pixel(), sample_index);

@@ -36,8 +36,9 @@ Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed);
 Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds);
 
 /// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
-/// sampler, the scramble seeds of every Sobol' dimension pair. A pixel computes it once and all
-/// its samples share it (hashing the seeds per sample cost a tenth of the render).
+/// sampler, the scramble seeds of its Sobol' dimension pairs, hashed on first use. All samples
+/// of a pixel share one (hashing the seeds per sample cost a tenth of the render). Not for
+/// sharing between threads: pair_seeds fills the table as it goes.
 class PixelStream {
 public:
     /// Dimension pairs past this count come from Rng (low discrepancy matters little there).
@@ -48,20 +49,28 @@ public:
     SamplerKind kind() const { return m_kind; }
     std::uint64_t seed() const { return m_seed; }
     std::uint32_t pixel() const { return m_pixel; }
-    const SobolSeeds& pair_seeds(std::uint32_t pair) const { return m_pairs[pair]; }
+    /// Seeds of dimension pair `pair` < k_sobol_pairs (Sobol' sampler only).
+    const SobolSeeds& pair_seeds(std::uint32_t pair) {
+        while (m_filled <= pair) fill_next();
+        return m_pairs[pair];
+    }
 
 private:
+    void fill_next();
+
     SamplerKind m_kind;
     std::uint64_t m_seed;
     std::uint32_t m_pixel;
-    std::array<SobolSeeds, k_sobol_pairs> m_pairs{};
+    std::uint64_t m_pixel_key;
+    std::uint32_t m_filled = 0;  ///< pairs [0, m_filled) of m_pairs are computed
+    std::array<SobolSeeds, k_sobol_pairs> m_pairs;
 };
 
 /// The random numbers of one pixel sample, drawn as successive dimension pairs. It refers to its
 /// PixelStream, which must outlive it.
 class PixelSampler {
 public:
-    PixelSampler(const PixelStream& stream, std::uint32_t sample_index);
+    PixelSampler(PixelStream& stream, std::uint32_t sample_index);
 
     /// Next pair of values in [0, 1)^2.
     Vec2 next_2d();
@@ -74,7 +83,7 @@ private:
         return Vec2(a, m_rng->uniform());
     }
 
-    const PixelStream* m_stream;
+    PixelStream* m_stream;
     std::uint32_t m_sample;
     std::uint32_t m_reversed_sample;
     std::uint32_t m_pair = 0;

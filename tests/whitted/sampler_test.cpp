@@ -74,7 +74,7 @@ TEST(Sobol, OwenScrambleIsABijectionThatKeepsPrefixes) {
 
 TEST(PixelSampler, SameKeySameNumbersAndPairsAreDecorrelated) {
     for (SamplerKind kind : {SamplerKind::sobol, SamplerKind::independent}) {
-        const PixelStream pixel(kind, 9, 1234), same(kind, 9, 1234), next(kind, 9, 1235);
+        PixelStream pixel(kind, 9, 1234), same(kind, 9, 1234), next(kind, 9, 1235);
         PixelSampler a(pixel, 17), b(same, 17), c(next, 17);
         for (int d = 0; d < 40; ++d) {  // past k_sobol_pairs: the Rng fallback too
             const Vec2 va = a.next_2d(), vb = b.next_2d(), vc = c.next_2d();
@@ -87,7 +87,7 @@ TEST(PixelSampler, SameKeySameNumbersAndPairsAreDecorrelated) {
     // Two dimension pairs of one pixel: their correlation over 4096 samples is small.
     double sum_xy = 0, sum_x = 0, sum_y = 0;
     constexpr int n = 4096;
-    const PixelStream stream(SamplerKind::sobol, 3, 99);
+    PixelStream stream(SamplerKind::sobol, 3, 99);
     for (int s = 0; s < n; ++s) {
         PixelSampler p(stream, static_cast<std::uint32_t>(s));
         const float x = p.next_2d().x();
@@ -102,7 +102,7 @@ TEST(PixelSampler, SameKeySameNumbersAndPairsAreDecorrelated) {
 
 TEST(PixelSampler, EachPairOfAPixelIsStratified) {
     // The 256 samples of one pixel form a (0, 8, 2)-net in every Sobol' dimension pair.
-    const PixelStream stream(SamplerKind::sobol, 5, 4321);
+    PixelStream stream(SamplerKind::sobol, 5, 4321);
     for (int pair = 0; pair < 6; ++pair) {
         std::vector<Vec2> points;
         for (std::uint32_t s = 0; s < 256; ++s) {
