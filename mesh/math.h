@@ -3,6 +3,7 @@
 // sums that need more (form-factor rows, image means) use double where they happen.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace radbake {
 
@@ -17,6 +18,10 @@ using Transform = Eigen::Affine3f;
 
 inline constexpr float k_pi = 3.14159265358979323846f;
 inline constexpr float k_inv_pi = 0.31830988618379067154f;
+
+/// v / |v| with one division where Eigen's normalized() takes three: for the renderers' inner
+/// loops. `v` must not be zero.
+inline Vec3 unit_vector(const Vec3& v) { return v * (1.0f / std::sqrt(v.squaredNorm())); }
 
 /// Rec.709 luminance of a linear RGB value.
 inline float luminance(const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }

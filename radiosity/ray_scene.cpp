@@ -226,7 +226,7 @@ Hit RayScene::intersect(const Ray& ray) const {
     hit.t = rh.ray.tfar;
     hit.u = rh.hit.u;
     hit.v = rh.hit.v;
-    hit.normal = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+    hit.normal = unit_vector(Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
     hit.geom_id = rh.hit.geomID;
     hit.prim_id = rh.hit.primID;
     return hit;
@@ -287,7 +287,7 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool co
             h.t = rh.ray.tfar[i];
             h.u = rh.hit.u[i];
             h.v = rh.hit.v[i];
-            h.normal = Vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]).normalized();
+            h.normal = unit_vector(Vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
             h.geom_id = rh.hit.geomID[i];
             h.prim_id = rh.hit.primID[i];
         }

@@ -20,16 +20,18 @@ PinholeCamera::PinholeCamera(const mesh::Camera& camera)
     }
     if (camera.width <= 0 || camera.height <= 0) throw InputError("camera: empty image size");
     m_tan_half_fov_y = std::tan(0.5f * camera.fov_y_degrees * k_pi / 180.0f);
+    const float aspect = static_cast<float>(m_width) / static_cast<float>(m_height);
+    m_screen_per_pixel_x = 2.0f * aspect * m_tan_half_fov_y / static_cast<float>(m_width);
+    m_screen_per_pixel_y = 2.0f * m_tan_half_fov_y / static_cast<float>(m_height);
 }
 
 radiosity::Ray PinholeCamera::generate_ray(float px, float py) const {
-    // Screen coordinates in [-aspect, aspect] x [-1, 1], y up.
-    const float aspect = static_cast<float>(m_width) / static_cast<float>(m_height);
-    const float sx = (2.0f * px / static_cast<float>(m_width) - 1.0f) * aspect * m_tan_half_fov_y;
-    const float sy = (1.0f - 2.0f * py / static_cast<float>(m_height)) * m_tan_half_fov_y;
+    // Screen coordinates in [-aspect, aspect] x [-1, 1] times tan(fov_y / 2), y up.
+    const float sx = px * m_screen_per_pixel_x - 0.5f * m_width * m_screen_per_pixel_x;
+    const float sy = 0.5f * m_height * m_screen_per_pixel_y - py * m_screen_per_pixel_y;
     radiosity::Ray ray;
     ray.origin = m_position;
-    ray.direction = (m_forward + sx * m_right + sy * m_up).normalized();
+    ray.direction = unit_vector(m_forward + sx * m_right + sy * m_up);
     return ray;
 }
 

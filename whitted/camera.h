@@ -22,6 +22,9 @@ private:
     Point3 m_position;
     Vec3 m_forward, m_right, m_up;
     float m_tan_half_fov_y;
+    /// Screen coordinate per pixel along x and y: 2 aspect tan(fov_y / 2) / width and
+    /// 2 tan(fov_y / 2) / height.
+    float m_screen_per_pixel_x = 0.0f, m_screen_per_pixel_y = 0.0f;
     int m_width, m_height;
 };
 
