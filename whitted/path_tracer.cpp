@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@ namespace radbake::whitted {
 namespace {
 
 constexpr int k_tile = 16;
+/// Paths traced together in one wave (trace_wave): enough to fill Embree's 16-wide packets
+/// while most paths live, few enough that the wave's state stays in the core's caches.
+constexpr int k_wave_paths = 1024;
 /// Bounces always taken before Russian roulette may end a path.
 constexpr int k_roulette_start = 5;
 /// A safety net for paths Russian roulette cannot end (a closed box of perfect mirrors).
@@ -34,83 +38,153 @@ float power_heuristic(float a, float b) {
     return a2 / (a2 + b2);
 }
 
-/// One camera path's radiance estimate. `ray.direction` must be unit length.
-Rgb trace_path(const SceneGeometry& geometry, radiosity::Ray ray, PixelSampler& sampler,
-               int max_depth, RayCounters& counters) {
-    Rgb radiance = Rgb::Zero();
+/// One camera path in flight: the ray it traces next and what it has gathered so far.
+struct Path {
+    Path(PixelStream& stream, std::uint32_t sample) : sampler(stream, sample) {}
+
+    radiosity::Ray ray;  ///< unit direction
     Rgb throughput = Rgb::Ones();
-    // Emission found by a specular bounce (or the camera ray) has no competing light sample.
+    Rgb radiance = Rgb::Zero();
+    /// Emission found by a specular bounce (or the camera ray) has no competing light sample.
     bool specular_bounce = true;
     float previous_pdf = 0.0f;
-    Point3 previous_point = ray.origin;
-    for (int depth = 0;; ++depth) {
-        ++counters.closest;
-        const std::optional<SurfaceHit> hit = geometry.intersect(ray);
-        if (!hit) break;
-        if (hit->emitter != k_not_emitter && hit->front) {
-            const Rgb& emitted = geometry.emitters()[hit->emitter].radiance;
-            if (specular_bounce) {
-                radiance += throughput * emitted;
-            } else {
-                const float light = geometry.light_pdf(previous_point, *hit);
-                radiance += throughput * emitted * power_heuristic(previous_pdf, light);
-            }
-        }
-        if ((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap) break;
+    Point3 previous_point = Point3::Zero();
+    int depth = 0;  ///< scattering events so far
+    PixelSampler sampler;
+};
 
-        // Dimension pairs are always drawn in the same order so that each keeps its meaning
-        // across the samples of a pixel: light (choice and point), BSDF, and from the fifth
-        // bounce on (Russian roulette, unused).
-        const Vec2 u_light = sampler.next_2d();
-        const Vec2 u_bsdf = sampler.next_2d();
+/// A shadow ray's path and what that path gains when nothing blocks the ray.
+struct ShadowQuery {
+    std::uint32_t path;
+    Rgb contribution;
+};
 
-        const mesh::Material& material = geometry.material(hit->material);
-        const Vec3 wo = -ray.direction;
-        const Vec3& n = hit->normal;
-        const Vec3 n_wo = hit->front ? n : Vec3(-n);
-        // Rays leaving on the arriving side (shadow rays, reflections) share one offset origin.
-        const Point3 origin_wo = radiosity::offset_ray_origin(hit->position, n_wo);
-        if (material.type == mesh::MaterialType::diffuse) {
-            const std::optional<LightSample> light = geometry.sample_light(hit->position, u_light);
-            if (light && light->direction.dot(n_wo) > 0.0f) {
-                const Rgb f = eval_bsdf_cos(material, wo, light->direction, n);
-                radiosity::Ray shadow;
-                shadow.origin = origin_wo;
-                const Point3 target = radiosity::offset_ray_origin(light->position, light->normal);
-                shadow.direction = target - shadow.origin;
-                shadow.t_far = 1.0f;
-                ++counters.shadow;
-                if (!geometry.occluded(shadow)) {
-                    const float weight =
-                        power_heuristic(light->pdf, bsdf_pdf(material, wo, light->direction, n));
-                    radiance += throughput * f * light->radiance * (weight / light->pdf);
-                }
-            }
-        }
+/// Ray and result buffers of one wave, reused from step to step.
+struct WaveBuffers {
+    std::vector<std::uint32_t> active, next;
+    std::vector<radiosity::Ray> rays, shadow_rays;
+    std::vector<radiosity::Hit> hits;
+    std::vector<ShadowQuery> shadow_queries;
+    std::vector<std::uint8_t> occluded;
+};
 
-        const float u_lobe = material.type == mesh::MaterialType::dielectric ? u_bsdf.x() : 0.0f;
-        const std::optional<BsdfSample> scattered = sample_bsdf(material, wo, n, u_bsdf, u_lobe);
-        if (!scattered) break;
-        throughput *= scattered->weight;
-        if (!(throughput.maxCoeff() > 0.0f)) break;
-        specular_bounce = scattered->specular;
-        previous_pdf = scattered->pdf;
-        previous_point = hit->position;
-        ray.origin = scattered->wi.dot(n_wo) > 0.0f
-                         ? origin_wo
-                         : radiosity::offset_ray_origin(hit->position, Vec3(-n_wo));
-        ray.direction = scattered->wi;
-        ray.t_near = 0.0f;
-        ray.t_far = radiosity::k_infinity;
-
-        if (depth + 1 >= k_roulette_start) {
-            const float u_roulette = sampler.next_1d();
-            const float survive = std::min(1.0f, throughput.maxCoeff());
-            if (u_roulette >= survive) break;
-            throughput /= survive;
+/// One scattering event of `path` at `hit`: adds the emission found there, queues a light
+/// sample's shadow ray (its contribution is added once the ray is traced), samples the BSDF and
+/// plays Russian roulette. Returns false when the path ends here; otherwise path.ray is the next
+/// ray.
+bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth, Path& path,
+             std::uint32_t index, WaveBuffers& buffers) {
+    const radiosity::Ray& ray = path.ray;
+    if (hit.emitter != k_not_emitter && hit.front) {
+        const Rgb& emitted = geometry.emitters()[hit.emitter].radiance;
+        if (path.specular_bounce) {
+            path.radiance += path.throughput * emitted;
+        } else {
+            const float light = geometry.light_pdf(path.previous_point, hit);
+            path.radiance += path.throughput * emitted * power_heuristic(path.previous_pdf, light);
         }
     }
-    return radiance;
+    const int depth = path.depth;
+    if ((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap) {
+        return false;
+    }
+
+    // Dimension pairs are always drawn in the same order so that each keeps its meaning
+    // across the samples of a pixel: light (choice and point), BSDF, and from the fifth
+    // bounce on Russian roulette.
+    const Vec2 u_light = path.sampler.next_2d();
+    const Vec2 u_bsdf = path.sampler.next_2d();
+
+    const mesh::Material& material = geometry.material(hit.material);
+    const Vec3 wo = -ray.direction;
+    const Vec3& n = hit.normal;
+    const Vec3 n_wo = hit.front ? n : Vec3(-n);
+    // Rays leaving on the arriving side (shadow rays, reflections) share one offset origin.
+    const Point3 origin_wo = radiosity::offset_ray_origin(hit.position, n_wo);
+    if (material.type == mesh::MaterialType::diffuse) {
+        const std::optional<LightSample> light = geometry.sample_light(hit.position, u_light);
+        if (light && light->direction.dot(n_wo) > 0.0f) {
+            const Rgb f = eval_bsdf_cos(material, wo, light->direction, n);
+            radiosity::Ray shadow;
+            shadow.origin = origin_wo;
+            const Point3 target = radiosity::offset_ray_origin(light->position, light->normal);
+            shadow.direction = target - shadow.origin;
+            shadow.t_far = 1.0f;
+            const float weight =
+                power_heuristic(light->pdf, bsdf_pdf(material, wo, light->direction, n));
+            buffers.shadow_rays.push_back(shadow);
+            buffers.shadow_queries.push_back(
+                {index, path.throughput * f * light->radiance * (weight / light->pdf)});
+        }
+    }
+
+    const float u_lobe = material.type == mesh::MaterialType::dielectric ? u_bsdf.x() : 0.0f;
+    const std::optional<BsdfSample> scattered = sample_bsdf(material, wo, n, u_bsdf, u_lobe);
+    if (!scattered) return false;
+    path.throughput *= scattered->weight;
+    if (!(path.throughput.maxCoeff() > 0.0f)) return false;
+    path.specular_bounce = scattered->specular;
+    path.previous_pdf = scattered->pdf;
+    path.previous_point = hit.position;
+    path.ray.origin = scattered->wi.dot(n_wo) > 0.0f
+                          ? origin_wo
+                          : radiosity::offset_ray_origin(hit.position, Vec3(-n_wo));
+    path.ray.direction = scattered->wi;
+    path.ray.t_near = 0.0f;
+    path.ray.t_far = radiosity::k_infinity;
+    path.depth = depth + 1;
+
+    if (path.depth >= k_roulette_start) {
+        const float u_roulette = path.sampler.next_1d();
+        const float survive = std::min(1.0f, path.throughput.maxCoeff());
+        if (u_roulette >= survive) return false;
+        path.throughput *= 1.0f / survive;
+    }
+    return true;
+}
+
+/// Traces every path of a wave to its end, one bounce of all live paths at a time: their rays
+/// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
+/// where one path's chain of dependent operations would stall it. Each path computes exactly
+/// what it would alone, so the order of paths changes nothing.
+void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth,
+                WaveBuffers& buffers, RayCounters& counters) {
+    std::vector<std::uint32_t>& active = buffers.active;
+    active.resize(paths.size());
+    for (std::size_t i = 0; i < paths.size(); ++i) active[i] = static_cast<std::uint32_t>(i);
+    // Camera rays come first and are coherent: neighbouring pixels, same origin.
+    bool coherent = true;
+    while (!active.empty()) {
+        buffers.rays.resize(active.size());
+        buffers.hits.resize(active.size());
+        for (std::size_t i = 0; i < active.size(); ++i) buffers.rays[i] = paths[active[i]].ray;
+        geometry.rays().intersect(buffers.rays, buffers.hits, coherent);
+        coherent = false;
+        counters.closest += active.size();
+
+        buffers.next.clear();
+        buffers.shadow_rays.clear();
+        buffers.shadow_queries.clear();
+        for (std::size_t i = 0; i < active.size(); ++i) {
+            const std::optional<SurfaceHit> hit =
+                geometry.surface_hit(buffers.rays[i], buffers.hits[i]);
+            if (!hit) continue;  // no environment light: the path ends with nothing more
+            if (scatter(geometry, *hit, max_depth, paths[active[i]], active[i], buffers)) {
+                buffers.next.push_back(active[i]);
+            }
+        }
+
+        buffers.occluded.resize(buffers.shadow_rays.size());
+        geometry.rays().occluded(buffers.shadow_rays, buffers.occluded);
+        counters.shadow += buffers.shadow_rays.size();
+        for (std::size_t q = 0; q < buffers.shadow_queries.size(); ++q) {
+            if (!buffers.occluded[q]) {
+                const ShadowQuery& query = buffers.shadow_queries[q];
+                paths[query.path].radiance += query.contribution;
+            }
+        }
+        std::swap(active, buffers.next);
+    }
 }
 
 void check_options(const RenderOptions& options) {
@@ -158,22 +232,48 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
             tbb::blocked_range<int>(0, tile_count, 1),
             [&](const tbb::blocked_range<int>& range) {
                 radiosity::prepare_thread_for_rays();
+                WaveBuffers buffers;
+                std::vector<PixelStream> streams;
+                std::vector<Path> paths;
                 for (int tile = range.begin(); tile != range.end(); ++tile) {
                     RayCounters& counters = tile_counters[static_cast<std::size_t>(tile)];
                     const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
                     const int x1 = std::min(x0 + k_tile, width), y1 = std::min(y0 + k_tile, height);
+                    const int tile_width = x1 - x0;
+                    const int tile_pixels = tile_width * (y1 - y0);
+                    streams.clear();
                     for (int y = y0; y < y1; ++y) {
                         for (int x = x0; x < x1; ++x) {
-                            const auto pixel = static_cast<std::uint32_t>(y * width + x);
-                            double* sum = &sums[3 * static_cast<std::size_t>(pixel)];
-                            const PixelStream stream(options.sampler, options.seed, pixel);
-                            for (int s = s_begin; s < s_end; ++s) {
-                                PixelSampler sampler(stream, static_cast<std::uint32_t>(s));
-                                const Vec2 u = sampler.next_2d();
-                                const radiosity::Ray ray = camera.generate_ray(
-                                    static_cast<float>(x) + u.x(), static_cast<float>(y) + u.y());
-                                const Rgb l =
-                                    trace_path(geometry, ray, sampler, options.max_depth, counters);
+                            streams.emplace_back(options.sampler, options.seed,
+                                                 static_cast<std::uint32_t>(y * width + x));
+                        }
+                    }
+                    // Waves of whole samples of the tile, sample-major so that neighbouring
+                    // camera rays share a packet; each pixel still sums its samples in order.
+                    const int wave_samples = std::max(1, k_wave_paths / tile_pixels);
+                    for (int s0 = s_begin; s0 < s_end; s0 += wave_samples) {
+                        const int s1 = std::min(s0 + wave_samples, s_end);
+                        paths.clear();
+                        for (int s = s0; s < s1; ++s) {
+                            for (int p = 0; p < tile_pixels; ++p) {
+                                Path& path =
+                                    paths.emplace_back(streams[static_cast<std::size_t>(p)],
+                                                       static_cast<std::uint32_t>(s));
+                                const Vec2 u = path.sampler.next_2d();
+                                path.ray = camera.generate_ray(
+                                    static_cast<float>(x0 + p % tile_width) + u.x(),
+                                    static_cast<float>(y0 + p / tile_width) + u.y());
+                                path.previous_point = path.ray.origin;
+                            }
+                        }
+                        trace_wave(geometry, paths, options.max_depth, buffers, counters);
+                        for (int p = 0; p < tile_pixels; ++p) {
+                            const int x = x0 + p % tile_width, y = y0 + p / tile_width;
+                            double* sum = &sums[3 * (static_cast<std::size_t>(y) * width + x)];
+                            for (int s = s0; s < s1; ++s) {
+                                const Rgb& l =
+                                    paths[static_cast<std::size_t>((s - s0) * tile_pixels + p)]
+                                        .radiance;
                                 for (int c = 0; c < 3; ++c) sum[c] += l[c];
                             }
                         }

@@ -98,7 +98,11 @@ SceneGeometry::SceneGeometry(const mesh::Scene& scene)
 }
 
 std::optional<SurfaceHit> SceneGeometry::intersect(const radiosity::Ray& ray) const {
-    const radiosity::Hit h = m_rays.intersect(ray);
+    return surface_hit(ray, m_rays.intersect(ray));
+}
+
+std::optional<SurfaceHit> SceneGeometry::surface_hit(const radiosity::Ray& ray,
+                                                     const radiosity::Hit& h) const {
     if (!h.valid()) return std::nullopt;
     SurfaceHit s;
     s.hit = h;
@@ -160,8 +164,9 @@ std::optional<LightSample> SceneGeometry::sample_emitter(std::uint32_t index,
         const Vec3 d = ls.position - reference;
         const float dist2 = d.squaredNorm();
         if (!(dist2 > 0.0f)) return std::nullopt;
-        ls.distance = std::sqrt(dist2);
-        ls.direction = d / ls.distance;
+        const float inv_distance = 1.0f / std::sqrt(dist2);
+        ls.distance = dist2 * inv_distance;
+        ls.direction = d * inv_distance;
         const float cos_light = -ls.direction.dot(e.normal);
         if (cos_light <= 0.0f) return std::nullopt;  // the back side emits nothing
         ls.pdf = select * dist2 / (cos_light * e.area);
@@ -183,14 +188,13 @@ std::optional<LightSample> SceneGeometry::sample_emitter(std::uint32_t index,
     const float sin_theta = std::sqrt(sin2_theta);
     const float phi = 2.0f * k_pi * u.y();
     const Frame frame = Frame::from_normal(to_center / dc);
-    ls.direction =
-        frame.to_world(Vec3(sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta))
-            .normalized();
+    ls.direction = unit_vector(
+        frame.to_world(Vec3(sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta)));
     // Distance to the near intersection along the direction (pbrt-v3 Sphere::Sample).
     const float half_chord2 = std::max(0.0f, r2 - dc2 * sin2_theta);
     ls.distance = dc * cos_theta - std::sqrt(half_chord2);
     ls.position = reference + ls.distance * ls.direction;
-    ls.normal = (ls.position - e.center).normalized();
+    ls.normal = unit_vector(ls.position - e.center);
     ls.position = e.center + e.radius * ls.normal;
     ls.pdf = select / (2.0f * k_pi * one_minus_cos_max);
     return ls;

@@ -63,6 +63,10 @@ public:
 
     /// Closest surface along the ray, with its shading point.
     std::optional<SurfaceHit> intersect(const radiosity::Ray& ray) const;
+    /// The shading point of `hit`, which m_rays returned for `ray` (for batched queries through
+    /// rays()); empty when the ray hit nothing.
+    std::optional<SurfaceHit> surface_hit(const radiosity::Ray& ray,
+                                          const radiosity::Hit& hit) const;
     bool occluded(const radiosity::Ray& ray) const { return m_rays.occluded(ray); }
 
     std::span<const Emitter> emitters() const { return m_emitters; }
