@@ -23,7 +23,12 @@ constexpr int k_tile = 16;
 /// while most paths live, few enough that the wave's state stays in the core's caches.
 constexpr int k_wave_paths = 1024;
 /// Bounces always taken before Russian roulette may end a path.
-constexpr int k_roulette_start = 5;
+constexpr int k_roulette_start = 3;
+/// Russian roulette plays only paths whose throughput (largest channel) has fallen below this
+/// value, and a survivor goes on with exactly this throughput: a weight window that ends the
+/// paths that carry little and leaves the others alone. Measured on the Cornell box
+/// (docs/path-tracer.md): relMSE x time is 17% lower than with a threshold of 1 from bounce 5.
+constexpr float k_roulette_threshold = 1.0f / 3.0f;
 /// A safety net for paths Russian roulette cannot end (a closed box of perfect mirrors).
 constexpr int k_depth_cap = 1024;
 
@@ -90,7 +95,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     }
 
     // Dimension pairs are always drawn in the same order so that each keeps its meaning
-    // across the samples of a pixel: light (choice and point), BSDF, and from the fifth
+    // across the samples of a pixel: light (choice and point), BSDF, and from the third
     // bounce on Russian roulette.
     const Vec2 u_light = path.sampler.next_2d();
     const Vec2 u_bsdf = path.sampler.next_2d();
@@ -136,7 +141,8 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
 
     if (path.depth >= k_roulette_start) {
         const float u_roulette = path.sampler.next_1d();
-        const float survive = std::min(1.0f, path.throughput.maxCoeff());
+        const float survive =
+            std::min(1.0f, path.throughput.maxCoeff() * (1.0f / k_roulette_threshold));
         if (u_roulette >= survive) return false;
         path.throughput *= 1.0f / survive;
     }

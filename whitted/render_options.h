@@ -19,7 +19,7 @@ struct RenderOptions {
     int samples_per_pixel = 16;
     std::uint64_t seed = 0;
     /// Most scattering events per path: 0 shows emitters only, 1 adds direct light, and so on.
-    /// k_unlimited_depth: paths end by Russian roulette only (from the fifth bounce, on
+    /// k_unlimited_depth: paths end by Russian roulette only (from the third bounce, on
     /// throughput).
     int max_depth = k_unlimited_depth;
     /// Image size; 0 keeps the scene camera's.
