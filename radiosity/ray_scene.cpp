@@ -241,11 +241,46 @@ bool RayScene::occluded(const Ray& ray) const {
 }
 
 namespace {
-constexpr int k_packet = 16;
 
-void fill_packet(RTCRay16& p, int valid[k_packet], std::span<const Ray> rays, std::size_t base,
+// Embree's packet types and calls for the two widths RayScene offers.
+template <int K>
+struct Packet;
+template <>
+struct Packet<8> {
+    using Rays = RTCRay8;
+    using RayHits = RTCRayHit8;
+    static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHits* r) {
+        rtcIntersect8(valid, s, c, r);
+    }
+    static void occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Rays* r) {
+        rtcOccluded8(valid, s, c, r);
+    }
+};
+template <>
+struct Packet<16> {
+    using Rays = RTCRay16;
+    using RayHits = RTCRayHit16;
+    static void intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHits* r) {
+        rtcIntersect16(valid, s, c, r);
+    }
+    static void occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Rays* r) {
+        rtcOccluded16(valid, s, c, r);
+    }
+};
+
+RTCIntersectContext packet_context(bool coherent) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    return context;
+}
+
+// Lanes past `count` repeat ray `base` and are switched off in `valid`.
+template <int K, class Rays>
+void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, std::size_t base,
                  std::size_t count) {
-    for (int i = 0; i < k_packet; ++i) {
+    for (int i = 0; i < K; ++i) {
         const bool on = static_cast<std::size_t>(i) < count;
         valid[i] = on ? -1 : 0;
         const Ray& r = rays[base + (on ? i : 0)];
@@ -263,23 +298,21 @@ void fill_packet(RTCRay16& p, int valid[k_packet], std::span<const Ray> rays, st
         p.flags[i] = 0;
     }
 }
-}  // namespace
 
-void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent) const {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags =
-        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    for (std::size_t base = 0; base < rays.size(); base += k_packet) {
-        const std::size_t count = std::min<std::size_t>(k_packet, rays.size() - base);
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[k_packet];
-        fill_packet(rh.ray, valid, rays, base, count);
-        for (int i = 0; i < k_packet; ++i) {
+template <int K>
+void intersect_packets(RTCScene scene, std::span<const Ray> rays, std::span<Hit> hits,
+                       bool coherent) {
+    RTCIntersectContext context = packet_context(coherent);
+    for (std::size_t base = 0; base < rays.size(); base += K) {
+        const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
+        alignas(64) typename Packet<K>::RayHits rh;
+        alignas(64) int valid[K];
+        fill_packet<K>(rh.ray, valid, rays, base, count);
+        for (int i = 0; i < K; ++i) {
             rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect16(valid, m_impl->scene, &context, &rh);
+        Packet<K>::intersect(valid, scene, &context, &rh);
         for (std::size_t i = 0; i < count; ++i) {
             Hit& h = hits[base + i];
             h = Hit{};
@@ -294,19 +327,37 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool co
     }
 }
 
-void RayScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
-                        bool coherent) const {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags =
-        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    for (std::size_t base = 0; base < rays.size(); base += k_packet) {
-        const std::size_t count = std::min<std::size_t>(k_packet, rays.size() - base);
-        alignas(64) RTCRay16 r;
-        alignas(64) int valid[k_packet];
-        fill_packet(r, valid, rays, base, count);
-        rtcOccluded16(valid, m_impl->scene, &context, &r);
+template <int K>
+void occluded_packets(RTCScene scene, std::span<const Ray> rays, std::span<std::uint8_t> occluded,
+                      bool coherent) {
+    RTCIntersectContext context = packet_context(coherent);
+    for (std::size_t base = 0; base < rays.size(); base += K) {
+        const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
+        alignas(64) typename Packet<K>::Rays r;
+        alignas(64) int valid[K];
+        fill_packet<K>(r, valid, rays, base, count);
+        Packet<K>::occluded(valid, scene, &context, &r);
         for (std::size_t i = 0; i < count; ++i) occluded[base + i] = r.tfar[i] < 0.0f ? 1 : 0;
+    }
+}
+
+}  // namespace
+
+void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent,
+                         PacketWidth width) const {
+    if (width == PacketWidth::eight) {
+        intersect_packets<8>(m_impl->scene, rays, hits, coherent);
+    } else {
+        intersect_packets<16>(m_impl->scene, rays, hits, coherent);
+    }
+}
+
+void RayScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded, bool coherent,
+                        PacketWidth width) const {
+    if (width == PacketWidth::eight) {
+        occluded_packets<8>(m_impl->scene, rays, occluded, coherent);
+    } else {
+        occluded_packets<16>(m_impl->scene, rays, occluded, coherent);
     }
 }
 

@@ -64,11 +64,16 @@ public:
     /// True when something lies on the ray with t in [t_near, t_far].
     bool occluded(const Ray& ray) const;
 
-    /// Batched queries through Embree's packet interface (16 wide; `coherent` hints primary
-    /// rays). hits.size() and occluded.size() must equal rays.size().
-    void intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent = false) const;
+    /// Width of the Embree packets that batched queries use.
+    enum class PacketWidth { eight = 8, sixteen = 16 };
+
+    /// Batched queries through Embree's packet interface (`coherent` hints primary rays); the
+    /// answers equal the single-ray queries' up to rounding. hits.size() and occluded.size()
+    /// must equal rays.size().
+    void intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent = false,
+                   PacketWidth width = PacketWidth::sixteen) const;
     void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
-                  bool coherent = false) const;
+                  bool coherent = false, PacketWidth width = PacketWidth::sixteen) const;
 
 private:
     struct Impl;

@@ -1,7 +1,8 @@
 // Embree's raw speed through radiosity::RayScene on the Cornell box, with incoherent rays like
 // a path tracer's: closest-hit rays leave random surface points in cosine-distributed
 // directions, shadow rays join random surface points to random points on the lamp. Single-ray
-// (rtcIntersect1 / rtcOccluded1) and 16-wide packet queries, on one thread and on all cores.
+// (rtcIntersect1 / rtcOccluded1) and 8- and 16-wide packet queries, on one thread and on all
+// cores.
 #include <benchmark/benchmark.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -107,14 +108,15 @@ void BM_ClosestSingleRays(benchmark::State& state) {
     });
 }
 
-void BM_ClosestPackets16(benchmark::State& state) {
+template <radiosity::RayScene::PacketWidth width>
+void BM_ClosestPackets(benchmark::State& state) {
     const Fixture& f = fixture();
     run(state, state.range(0) != 0, [&](std::size_t begin, std::size_t end) {
         std::vector<radiosity::Hit> hits(k_chunk);
         for (std::size_t i = begin; i < end; i += k_chunk) {
             const std::size_t n = std::min(k_chunk, end - i);
             f.geometry.rays().intersect(std::span(f.bounce_rays).subspan(i, n),
-                                        std::span(hits).first(n));
+                                        std::span(hits).first(n), false, width);
         }
         benchmark::DoNotOptimize(hits.data());
     });
@@ -130,24 +132,50 @@ void BM_ShadowSingleRays(benchmark::State& state) {
     });
 }
 
-void BM_ShadowPackets16(benchmark::State& state) {
+template <radiosity::RayScene::PacketWidth width>
+void BM_ShadowPackets(benchmark::State& state) {
     const Fixture& f = fixture();
     run(state, state.range(0) != 0, [&](std::size_t begin, std::size_t end) {
         std::vector<std::uint8_t> blocked(k_chunk);
         for (std::size_t i = begin; i < end; i += k_chunk) {
             const std::size_t n = std::min(k_chunk, end - i);
             f.geometry.rays().occluded(std::span(f.shadow_rays).subspan(i, n),
-                                       std::span(blocked).first(n));
+                                       std::span(blocked).first(n), false, width);
         }
         benchmark::DoNotOptimize(blocked.data());
     });
 }
 
+constexpr auto k_eight = radiosity::RayScene::PacketWidth::eight;
+constexpr auto k_sixteen = radiosity::RayScene::PacketWidth::sixteen;
+
 // Argument: 0 runs on the calling thread only, 1 on all cores (TBB).
 BENCHMARK(BM_ClosestSingleRays)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ClosestPackets16)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ClosestPackets, k_eight)
+    ->Name("BM_ClosestPackets8")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ClosestPackets, k_sixteen)
+    ->Name("BM_ClosestPackets16")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ShadowSingleRays)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ShadowPackets16)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ShadowPackets, k_eight)
+    ->Name("BM_ShadowPackets8")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ShadowPackets, k_sixteen)
+    ->Name("BM_ShadowPackets16")
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
