@@ -71,16 +71,21 @@ TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
         const float x = -1.6f + 0.09f * static_cast<float>(i);
         rays.push_back(Ray{Point3(x, 0.3f, 10), Vec3(0.01f * static_cast<float>(i), 0, -1)});
     }
-    std::vector<Hit> hits(rays.size());
-    std::vector<std::uint8_t> blocked(rays.size());
-    f.scene.intersect(rays, hits);
-    f.scene.occluded(rays, blocked);
-    for (std::size_t i = 0; i < rays.size(); ++i) {
-        const Hit one = f.scene.intersect(rays[i]);
-        EXPECT_EQ(one.geom_id, hits[i].geom_id) << i;
-        EXPECT_EQ(one.valid(), blocked[i] != 0) << i;
-        if (one.valid()) {
-            EXPECT_NEAR(one.t, hits[i].t, 1e-4f) << i;
+    // 37 rays: two full 16-wide packets and a partial one, four full 8-wide and a partial one.
+    for (const auto width : {RayScene::PacketWidth::eight, RayScene::PacketWidth::sixteen}) {
+        std::vector<Hit> hits(rays.size());
+        std::vector<std::uint8_t> blocked(rays.size());
+        f.scene.intersect(rays, hits, false, width);
+        f.scene.occluded(rays, blocked, false, width);
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const Hit one = f.scene.intersect(rays[i]);
+            EXPECT_EQ(one.geom_id, hits[i].geom_id) << i;
+            EXPECT_EQ(one.prim_id, hits[i].prim_id) << i;
+            EXPECT_EQ(one.valid(), blocked[i] != 0) << i;
+            if (one.valid()) {
+                EXPECT_NEAR(one.t, hits[i].t, 1e-4f) << i;
+                EXPECT_NEAR((one.normal - hits[i].normal).norm(), 0.0f, 1e-6f) << i;
+            }
         }
     }
 }
