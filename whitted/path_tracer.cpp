@@ -225,7 +225,9 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     const int spp = options.samples_per_pixel;
     // Samples are taken in passes so that progress can be reported between them from this
     // thread; each pixel still sums its samples in index order.
-    const int passes = std::min(spp, 64);
+    // A pass has at least a full wave's worth of samples per tile where spp allows.
+    constexpr int k_wave_samples = k_wave_paths / (k_tile * k_tile);
+    const int passes = std::clamp(spp / k_wave_samples, 1, 64);
     std::vector<double> sums(static_cast<std::size_t>(width) * height * 3, 0.0);
     std::vector<RayCounters> tile_counters(static_cast<std::size_t>(tile_count));
     const std::uint64_t total = static_cast<std::uint64_t>(width) * height * spp;

@@ -43,15 +43,19 @@ void BM_PathTraceIndependent(benchmark::State& state) {
     run(state, whitted::SamplerKind::independent);
 }
 
+// At least 2 s each: one 16-spp render takes under a second, and a single iteration also pays
+// for starting TBB's threads.
 BENCHMARK(BM_PathTraceSobol)
     ->Args({16, 0})
     ->Args({16, 1})
     ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
     ->UseRealTime();
 BENCHMARK(BM_PathTraceIndependent)
     ->Args({16, 0})
     ->Args({16, 1})
     ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
     ->UseRealTime();
 
 }  // namespace
