@@ -20,7 +20,7 @@ namespace {
 
 constexpr int k_tile = 16;
 /// Paths traced together in one wave (trace_wave): enough to fill Embree's 16-wide packets
-/// while most paths live, few enough that the wave's state stays in the core's caches.
+/// while most paths live. 256, 2048 and 4096 were slower (docs/path-tracer.md).
 constexpr int k_wave_paths = 1024;
 /// Bounces always taken before Russian roulette may end a path.
 constexpr int k_roulette_start = 3;
@@ -151,8 +151,8 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
 
 /// Traces every path of a wave to its end, one bounce of all live paths at a time: their rays
 /// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
-/// where one path's chain of dependent operations would stall it. Each path computes exactly
-/// what it would alone, so the order of paths changes nothing.
+/// where one path's chain of dependent operations would stall it. Each path draws the same
+/// numbers and makes the same choices as it would alone, so the order of paths changes nothing.
 void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth,
                 WaveBuffers& buffers, RayCounters& counters) {
     std::vector<std::uint32_t>& active = buffers.active;
