@@ -37,7 +37,7 @@ Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds&
 
 /// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
 /// sampler, the scramble seeds of its Sobol' dimension pairs, hashed on first use. All samples
-/// of a pixel share one (hashing the seeds per sample cost a tenth of the render). Not for
+/// of a pixel share one (hashing the seeds per sample took 6% of the render time). Not for
 /// sharing between threads: pair_seeds fills the table as it goes.
 class PixelStream {
 public:
