@@ -20,6 +20,15 @@ inline std::filesystem::path write_file(const std::string& name, const std::stri
     return path;
 }
 
+/// `message` with every occurrence of the scratch folder's path (and its slash) taken out, so
+/// that expectations can name files as the test wrote them.
+inline std::string without_dir(const std::string& message) {
+    const std::string dir = scratch_dir().string() + "/";
+    std::string out = message;
+    for (std::size_t at; (at = out.find(dir)) != std::string::npos;) out.erase(at, dir.size());
+    return out;
+}
+
 /// The message of the InputError that `f` throws, checked to be one line; "" and a test
 /// failure if it throws none.
 inline std::string input_error(const std::function<void()>& f) {

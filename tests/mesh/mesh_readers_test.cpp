@@ -20,14 +20,10 @@ namespace radbake::mesh {
 namespace {
 
 using radbake_test::input_error;
+using radbake_test::without_dir;
 using radbake_test::write_file;
 
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
-
-std::string without_dir(const std::string& message) {
-    const std::string dir = radbake_test::scratch_dir().string() + "/";
-    return message.rfind(dir, 0) == 0 ? message.substr(dir.size()) : message;
-}
 
 std::string off_error(const std::string& text) {
     const auto path = write_file("bad.off", text);

@@ -21,16 +21,10 @@ namespace radbake::mesh {
 namespace {
 
 using radbake_test::input_error;
+using radbake_test::without_dir;
 using radbake_test::write_file;
 
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
-
-std::string without_dir(const std::string& message) {
-    const std::string dir = radbake_test::scratch_dir().string() + "/";
-    std::string out = message;
-    for (std::size_t at; (at = out.find(dir)) != std::string::npos;) out.erase(at, dir.size());
-    return out;
-}
 
 // Fixture models next to the generated scene files: a triangle and a unit square, front +z.
 void write_models() {
