@@ -33,3 +33,8 @@ inline bool has_display() {
 }
 
 }  // namespace radbake_test
+
+/// Skips the running test when there is no X display (the viewer's tests need one).
+#define REQUIRE_DISPLAY()             \
+    if (!radbake_test::has_display()) \
+    GTEST_SKIP() << "needs an X display (the suite runs under xvfb-run -a)"

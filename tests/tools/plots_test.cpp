@@ -18,7 +18,6 @@ using radbake::tools::PlotSeries;
 
 namespace {
 
-using radbake_test::has_display;
 constexpr auto scratch = radbake_test::scratch_file;
 
 // Pixels within `tolerance` (per channel) of `rgb`.
@@ -56,7 +55,7 @@ std::vector<PlotSeries> residual_series() {
 }  // namespace
 
 TEST(Plots, LogPlotIsWrittenAndNotBlank) {
-    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    REQUIRE_DISPLAY();
     PlotOptions options;
     options.title = "Solver residual";
     options.x_label = "iteration";
@@ -79,7 +78,7 @@ TEST(Plots, LogPlotIsWrittenAndNotBlank) {
 }
 
 TEST(Plots, MarkersOnlyAndLogXDropNonPositivePoints) {
-    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    REQUIRE_DISPLAY();
     PlotSeries line{"path tracer", {0.0, 1.0, 2.0, 4.0, 8.0}, {1.0, 0.5, 0.25, 0.12, 0.06}};
     PlotSeries point{"whitted", {3.0}, {0.02}, true};
     PlotOptions options;
@@ -100,7 +99,7 @@ TEST(Plots, MarkersOnlyAndLogXDropNonPositivePoints) {
 }
 
 TEST(Plots, OptionsPaletteReplacesTheDefault) {
-    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    REQUIRE_DISPLAY();
     const auto series = residual_series();
     PlotOptions options;
     options.log_y = true;
@@ -115,7 +114,7 @@ TEST(Plots, OptionsPaletteReplacesTheDefault) {
 }
 
 TEST(Plots, ResidualPlotAgainstIterationAndTimeInChannelColours) {
-    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    REQUIRE_DISPLAY();
     std::vector<radbake::radiosity::ResidualSample> history;
     for (int i = 0; i < 12; ++i) {
         const double r = std::pow(0.5, i);
@@ -146,7 +145,7 @@ TEST(Plots, MismatchedSeriesIsInputError) {
 }
 
 TEST(Plots, MissingFolderIsInputError) {
-    if (!has_display()) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    REQUIRE_DISPLAY();
     const fs::path png = scratch("no-such-folder") / "plot.png";
     EXPECT_THROW(radbake::tools::write_plot(residual_series(), {}, png), radbake::InputError);
 }

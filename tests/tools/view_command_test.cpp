@@ -25,11 +25,7 @@ using radbake::test::Rgb8Image;
 
 namespace {
 
-using radbake_test::has_display;
 constexpr auto scratch = radbake_test::scratch_file;
-
-#define REQUIRE_DISPLAY() \
-    if (!has_display()) GTEST_SKIP() << "needs an X display (the suite runs under xvfb-run -a)"
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 

@@ -28,11 +28,7 @@ using radbake::tools::ViewOptions;
 
 namespace {
 
-using radbake_test::has_display;
 constexpr auto scratch = radbake_test::scratch_file;
-
-#define REQUIRE_DISPLAY() \
-    if (!has_display()) GTEST_SKIP() << "needs an X display (the suite runs under xvfb-run -a)"
 
 const fs::path& cornell_vtp() {
     static const fs::path path = [] {
