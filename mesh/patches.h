@@ -40,12 +40,20 @@ struct RepairReport {
 
 /// Patch::source_face of a patch whose input triangle is not known (after remeshing).
 inline constexpr std::uint32_t k_unknown_source_face = 0xffffffffu;
+/// PatchMesh::midpoint_of of a position that is not an edge midpoint.
+inline constexpr std::uint32_t k_not_a_midpoint = 0xffffffffu;
 
 struct PatchMesh {
     std::vector<Point3> positions;
     std::vector<Patch> patches;
     RepairReport repair;
     float max_edge = 0.0f;  ///< the longest-edge bound the patches were cut to, scene units
+    /// Adaptive (hierarchical) meshes only, else empty. Per position: the two positions of the
+    /// edge it bisects, or {k_not_a_midpoint, k_not_a_midpoint}; per patch: its bisection depth
+    /// below its input face, and that face's index. T-vertices are found from these.
+    std::vector<std::array<std::uint32_t, 2>> midpoint_of;
+    std::vector<std::uint8_t> level;
+    std::vector<std::uint32_t> input_face;
 
     double total_area() const;
 };

@@ -21,7 +21,99 @@ ProgressFn renamed(const ProgressFn& progress, std::string_view phase) {
     };
 }
 
+/// Diagonal of the bounding box of every mesh and sphere of the scene, scene units.
+float scene_diagonal(const mesh::Scene& scene) {
+    Point3 lo = Point3::Constant(k_infinity), hi = Point3::Constant(-k_infinity);
+    for (const mesh::TriangleMesh& m : scene.meshes) {
+        for (const Point3& p : m.positions) {
+            lo = lo.cwiseMin(p);
+            hi = hi.cwiseMax(p);
+        }
+    }
+    for (const mesh::Sphere& s : scene.spheres) {
+        lo = lo.cwiseMin(s.center - Point3::Constant(s.radius));
+        hi = hi.cwiseMax(s.center + Point3::Constant(s.radius));
+    }
+    return (hi - lo).allFinite() ? (hi - lo).norm() : 0.0f;
+}
+
+/// The flat method: patches of the requested size, the full matrix, one solve.
+RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options,
+                            const ProgressFn& progress, Bake& bake) {
+    BakeStats& stats = bake.stats;
+    auto phase = std::chrono::steady_clock::now();
+    bake.patches = mesh::make_patches(scene, options.patches, renamed(progress, "patching"));
+    stats.seconds.patching = seconds_since(phase);
+    if (bake.patches.patches.empty()) {
+        throw InputError(scene.source.string() + ": no diffuse surface to bake");
+    }
+    phase = std::chrono::steady_clock::now();
+    const FormFactors form_factors = compute_form_factors(scene, bake.patches, options.form_factors,
+                                                          renamed(progress, "form factors"));
+    stats.seconds.form_factors = seconds_since(phase);
+    stats.form_factors = form_factors.stats();
+
+    phase = std::chrono::steady_clock::now();
+    RadiositySolution solution =
+        solve(bake.patches, form_factors, options.solver, renamed(progress, "solve"));
+    stats.seconds.solve = seconds_since(phase);
+    // The solver counts against its iteration cap; close the phase at what it took.
+    if (progress) {
+        const auto sweeps = static_cast<std::uint64_t>(std::max(solution.iterations, 1));
+        progress("solve", sweeps, sweeps);
+    }
+    return solution;
+}
+
+/// The hierarchical method: the input faces are the roots; elements, clusters and links are
+/// refined as the solution needs. Faces longer than 16 minimum element sizes are first cut
+/// conformingly (mesh::make_patches), which tessellates diffuse spheres and keeps the element
+/// trees shallow.
+RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions& options,
+                                    const ProgressFn& progress, Bake& bake) {
+    BakeStats& stats = bake.stats;
+    auto phase = std::chrono::steady_clock::now();
+    HierarchicalOptions h = options.hierarchical;
+    if (!(h.min_edge >= 0) || !std::isfinite(h.min_edge)) {
+        throw InputError("min_edge must be a length >= 0, got " + std::to_string(h.min_edge));
+    }
+    if (h.min_edge == 0) h.min_edge = scene_diagonal(scene) / 200.0f;
+    mesh::PatchOptions roots;
+    roots.max_edge = 16.0f * h.min_edge;
+    const mesh::PatchMesh faces = mesh::make_patches(scene, roots, renamed(progress, "patching"));
+    stats.seconds.patching = seconds_since(phase);
+    if (faces.patches.empty()) {
+        throw InputError(scene.source.string() + ": no diffuse surface to bake");
+    }
+    phase = std::chrono::steady_clock::now();
+    HierarchicalSolution s = solve_hierarchical(scene, faces, h, options.solver, progress);
+    stats.seconds.refine = s.stats.refine_seconds;
+    stats.seconds.solve = s.stats.solve_seconds;
+    stats.seconds.form_factors =
+        seconds_since(phase) - s.stats.refine_seconds - s.stats.solve_seconds;
+    stats.hierarchy = std::move(s.stats);
+    bake.patches = std::move(s.patches);
+    return std::move(s.solution);
+}
+
 }  // namespace
+
+BakeMethod parse_bake_method(std::string_view name) {
+    if (name == "flat") return BakeMethod::flat;
+    if (name == "hierarchical") return BakeMethod::hierarchical;
+    throw InputError("unknown bake method \"" + std::string(name) +
+                     "\" (want flat or hierarchical)");
+}
+
+std::string_view bake_method_name(BakeMethod method) {
+    switch (method) {
+        case BakeMethod::flat:
+            return "flat";
+        case BakeMethod::hierarchical:
+            return "hierarchical";
+    }
+    return "flat";
+}
 
 Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress) {
     using clock = std::chrono::steady_clock;
@@ -37,29 +129,12 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
     BakeStats& stats = bake.stats;
     stats.options = options;
 
+    stats.method = options.method;
+    RadiositySolution solution = stats.method == BakeMethod::flat
+                                     ? bake_flat(scene, options, progress, bake)
+                                     : bake_hierarchical(scene, options, progress, bake);
+
     auto phase = clock::now();
-    bake.patches = mesh::make_patches(scene, options.patches, renamed(progress, "patching"));
-    stats.seconds.patching = seconds_since(phase);
-    if (bake.patches.patches.empty()) {
-        throw InputError(scene.source.string() + ": no diffuse surface to bake");
-    }
-
-    phase = clock::now();
-    const FormFactors form_factors = compute_form_factors(scene, bake.patches, options.form_factors,
-                                                          renamed(progress, "form factors"));
-    stats.seconds.form_factors = seconds_since(phase);
-
-    phase = clock::now();
-    RadiositySolution solution =
-        solve(bake.patches, form_factors, options.solver, renamed(progress, "solve"));
-    stats.seconds.solve = seconds_since(phase);
-    // The solver counts against its iteration cap; close the phase at what it took.
-    if (progress) {
-        const auto sweeps = static_cast<std::uint64_t>(std::max(solution.iterations, 1));
-        progress("solve", sweeps, sweeps);
-    }
-
-    phase = clock::now();
     const std::size_t unknowns = 2 * bake.patches.patches.size();
     bake.indirect.resize(unknowns);
     for (std::size_t u = 0; u < unknowns; ++u) {
@@ -80,7 +155,6 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
     stats.max_edge = bake.patches.max_edge;
     stats.diffuse_area = bake.patches.total_area();
     stats.repair = bake.patches.repair;
-    stats.form_factors = form_factors.stats();
     stats.iterations = solution.iterations;
     stats.final_residual = solution.final_residual;
     stats.converged = solution.converged;

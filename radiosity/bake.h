@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mesh/math.h"
@@ -12,14 +13,22 @@
 #include "mesh/progress.h"
 #include "mesh/scene.h"
 #include "radiosity/form_factors.h"
+#include "radiosity/hierarchical.h"
 #include "radiosity/solvers.h"
 #include "radiosity/vertex_radiance.h"
 
 namespace radbake::radiosity {
 
+/// flat: fixed patches and one gathered matrix row per patch side (form_factors.h);
+/// hierarchical: adaptive elements, clusters and links (hierarchical.h), experimental: mirrors
+/// and glass only occlude, and docs/radiosity.md gives its measured accuracy.
+enum class BakeMethod { flat, hierarchical };
+
 struct BakeOptions {
-    mesh::PatchOptions patches;
-    FormFactorOptions form_factors;
+    BakeMethod method = BakeMethod::flat;
+    mesh::PatchOptions patches;      ///< flat method
+    FormFactorOptions form_factors;  ///< flat method
+    HierarchicalOptions hierarchical;
     SolverOptions solver;
     float crease_angle_degrees = 30;  ///< shading vertices split where normals differ by more
 };
@@ -27,6 +36,7 @@ struct BakeOptions {
 /// Wall time of each phase of run_bake, seconds.
 struct PhaseSeconds {
     double patching = 0;
+    double refine = 0;  ///< hierarchical: link refinement (its rays included)
     double form_factors = 0;
     double solve = 0;
     double vertex_radiance = 0;
@@ -35,6 +45,8 @@ struct PhaseSeconds {
 
 struct BakeStats {
     BakeOptions options;  ///< as used (form-factor defaults resolved in form_factors)
+    BakeMethod method = BakeMethod::flat;  ///< the method that ran
+    HierarchyStats hierarchy;              ///< hierarchical method only
     std::size_t patches = 0;
     std::size_t unknowns = 0;  ///< 2 per patch
     std::size_t shading_vertices = 0;
@@ -65,6 +77,10 @@ struct Bake {
 /// "solve". Throws InputError on bad options or when the scene has no diffuse surface.
 Bake run_bake(const mesh::Scene& scene, const BakeOptions& options,
               const ProgressFn& progress = {});
+
+/// "flat", "hierarchical"; InputError on other names.
+BakeMethod parse_bake_method(std::string_view name);
+std::string_view bake_method_name(BakeMethod method);
 
 /// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
 /// bake.json and bake.bin, each complete or not at all (write_atomically).

@@ -40,6 +40,20 @@ void add_rgb_array(vtkDataSetAttributes* data, const char* name, std::size_t n, 
     data->AddArray(array);
 }
 
+/// Hierarchical bakes: each patch's bisection depth below its input face, and that face.
+void add_hierarchy_arrays(const mesh::PatchMesh& mesh, vtkDataSetAttributes* cells) {
+    if (mesh.level.size() != mesh.patches.size()) return;
+    vtkNew<vtkIntArray> level, input_face;
+    level->SetName("level");
+    input_face->SetName("input_face");
+    for (std::size_t p = 0; p < mesh.patches.size(); ++p) {
+        level->InsertNextValue(mesh.level[p]);
+        input_face->InsertNextValue(static_cast<int>(mesh.input_face[p]));
+    }
+    cells->AddArray(level);
+    cells->AddArray(input_face);
+}
+
 nlohmann::ordered_json rgb_json(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
 
 std::string hex(std::uint64_t v) {
@@ -105,6 +119,7 @@ void write_vtp(const Bake& bake, const std::filesystem::path& file) {
     cells->AddArray(area);
     cells->AddArray(patch_id);
     cells->AddArray(material);
+    add_hierarchy_arrays(mesh, cells);
 
     vtkPointData* point_data = poly->GetPointData();
     add_rgb_array(point_data, "radiance", v.positions.size(),
@@ -169,6 +184,45 @@ void write_ply(const Bake& bake, const std::filesystem::path& file) {
     });
 }
 
+/// What the hierarchical method did, for bake.json.
+nlohmann::ordered_json hierarchy_json(const HierarchyStats& h) {
+    using json = nlohmann::ordered_json;
+    json rounds = json::array();
+    for (const RefinementRound& r : h.rounds) {
+        rounds.push_back({{"links", r.links},
+                          {"elements", r.elements},
+                          {"leaves", r.leaves},
+                          {"links_evaluated", r.links_evaluated},
+                          {"sweeps", r.sweeps},
+                          {"residual", r.residual},
+                          {"seconds", r.seconds}});
+    }
+    return {
+        {"error", h.error},
+        {"min_edge", h.min_edge},
+        {"link_samples", h.link_samples},
+        {"cluster_samples", h.cluster_samples},
+        {"input_faces", h.input_faces},
+        {"elements", h.elements},
+        {"leaves", h.leaves},
+        {"clusters", h.clusters},
+        {"planar_clusters", h.planar_clusters},
+        {"volume_clusters", h.volume_clusters},
+        {"links",
+         {{"total", h.links.total()},
+          {"cluster_cluster", h.links.cluster_cluster},
+          {"cluster_element", h.links.cluster_element},
+          {"element_element", h.links.element_element}}},
+        {"max_level", h.max_level},
+        {"leaves_per_level", h.leaves_per_level},
+        {"rays", {{"links", h.link_rays}, {"escape", h.escape_rays}}},
+        {"bytes", {{"links", h.link_bytes}, {"nodes", h.node_bytes}}},
+        {"bytes_per_link", h.bytes_per_link},
+        {"rounds", rounds},
+        {"seconds",
+         {{"refine", h.refine_seconds}, {"solve", h.solve_seconds}, {"escape", h.escape_seconds}}}};
+}
+
 void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
     using json = nlohmann::ordered_json;
     const BakeStats& s = bake.stats;
@@ -178,6 +232,7 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
     j["format"] = "radbake bake report";
     j["version"] = 1;
     j["scene"] = {{"path", bake.scene_source.string()}, {"hash", hex(bake.scene_hash)}};
+    j["method"] = std::string(bake_method_name(s.method));
     j["options"] = {{"patches",
                      {{"max_edge", o.patches.max_edge},
                       {"target_count", o.patches.target_count},
@@ -237,6 +292,7 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
                    {"escaped", rgb_json(s.energy.escaped)},
                    {"escaped_rays", rgb_json(s.energy.escaped_rays)},
                    {"relative_imbalance", rgb_json(imbalance)}};
+    if (s.method == BakeMethod::hierarchical) j["hierarchy"] = hierarchy_json(s.hierarchy);
     j["seconds"] = {{"patching", s.seconds.patching},
                     {"form_factors", s.seconds.form_factors},
                     {"solve", s.seconds.solve},

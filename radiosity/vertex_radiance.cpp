@@ -5,6 +5,7 @@
 #include <numbers>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 
 #include "mesh/errors.h"
 
@@ -37,11 +38,117 @@ private:
     std::vector<std::uint32_t> m_parent;
 };
 
-struct EdgeUse {
-    std::uint64_t key;  ///< (smaller vertex << 32) | larger vertex
+/// One corner's use of an edge leaving it: (vertex, canonical far end), so that two patches
+/// meet at a vertex when they leave it along the same line, even when one side of that line is
+/// split more finely (a T-junction of an adaptive mesh).
+struct DirectedUse {
+    std::uint64_t key;  ///< (vertex << 32) | canonical far end
     std::uint32_t patch;
-    std::uint8_t corner_a, corner_b;  ///< corners of the patch at the smaller / larger vertex
+    std::uint8_t corner;
 };
+
+/// The far end of the coarsest edge from `v` through `w`: while w is the midpoint of an edge
+/// (v, x), w becomes x. Plain meshes (no midpoints) return w.
+std::uint32_t canonical_end(const mesh::PatchMesh& mesh, std::uint32_t v, std::uint32_t w) {
+    if (mesh.midpoint_of.empty()) return w;
+    for (;;) {
+        const auto& e = mesh.midpoint_of[w];
+        if (e[0] == v) {
+            w = e[1];
+        } else if (e[1] == v) {
+            w = e[0];
+        } else {
+            return w;
+        }
+    }
+}
+
+/// Finds the T-vertices of an adaptive mesh: midpoints that lie on an edge of a coarser patch
+/// (the patch on the other side of the edge was not split). Smooth shading stays continuous
+/// there only if the value at the T-vertex is the coarse edge's linear interpolation, so each
+/// shading vertex at a T-vertex that is joined to the coarse patch (same material, no crease)
+/// is anchored to the shading vertices of that patch's edge ends.
+void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRadiance& out) {
+    struct EdgeOwner {
+        std::uint64_t key;
+        std::uint32_t patch;
+        std::uint8_t corner_lo, corner_hi;
+    };
+    auto key_of = [](std::uint32_t a, std::uint32_t b) {
+        return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+    };
+    const std::size_t n = mesh.patches.size();
+    std::vector<EdgeOwner> edges;
+    edges.reserve(3 * n);
+    std::vector<std::uint32_t> first(mesh.positions.size() + 1, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+        const auto& v = mesh.patches[p].vertices;
+        for (std::uint8_t c = 0; c < 3; ++c) {
+            const std::uint8_t d = (c + 1) % 3;
+            const bool ordered = v[c] < v[d];
+            edges.push_back({key_of(v[c], v[d]), static_cast<std::uint32_t>(p), ordered ? c : d,
+                             ordered ? d : c});
+            ++first[v[c] + 1];
+        }
+    }
+    std::sort(edges.begin(), edges.end(),
+              [](const EdgeOwner& a, const EdgeOwner& b) { return a.key < b.key; });
+    // Patches around each vertex (compressed rows), for the corners at a T-vertex.
+    for (std::size_t i = 1; i < first.size(); ++i) first[i] += first[i - 1];
+    std::vector<std::uint32_t> around(first.back());
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t p = 0; p < n; ++p) {
+        for (const std::uint32_t v : mesh.patches[p].vertices)
+            around[fill[v]++] = static_cast<std::uint32_t>(p);
+    }
+
+    // A covered edge lies along an edge of a coarse patch: the patch, its corners at the coarse
+    // edge's two ends, and the parameters of this edge's ends along it (0 to 1).
+    struct Cover {
+        std::uint32_t patch;
+        std::uint8_t corner0, corner1;
+        float t_lo, t_hi;  ///< at the smaller and the larger vertex of the edge
+    };
+    std::unordered_map<std::uint64_t, Cover> covered;
+    for (std::uint32_t m = 0; m < mesh.midpoint_of.size(); ++m) {
+        const std::uint32_t p = mesh.midpoint_of[m][0], q = mesh.midpoint_of[m][1];
+        if (p == mesh::k_not_a_midpoint) continue;
+        const std::uint64_t key = key_of(p, q);
+        Cover c;
+        const auto range =
+            std::equal_range(edges.begin(), edges.end(), EdgeOwner{key, 0, 0, 0},
+                             [](const EdgeOwner& a, const EdgeOwner& b) { return a.key < b.key; });
+        if (range.second - range.first == 1) {
+            c = {range.first->patch, range.first->corner_lo, range.first->corner_hi, 0.0f, 1.0f};
+        } else if (const auto it = covered.find(key); it != covered.end()) {
+            c = it->second;
+        } else {
+            continue;
+        }
+        const float t = 0.5f * (c.t_lo + c.t_hi);
+        const std::uint32_t lo = std::min(p, q), hi = std::max(p, q);
+        covered[key_of(lo, m)] = m > lo ? Cover{c.patch, c.corner0, c.corner1, c.t_lo, t}
+                                        : Cover{c.patch, c.corner0, c.corner1, t, c.t_lo};
+        covered[key_of(m, hi)] = m < hi ? Cover{c.patch, c.corner0, c.corner1, t, c.t_hi}
+                                        : Cover{c.patch, c.corner0, c.corner1, c.t_hi, t};
+        const mesh::Patch& coarse = mesh.patches[c.patch];
+        const std::uint32_t end0 = out.corners[c.patch][c.corner0];
+        const std::uint32_t end1 = out.corners[c.patch][c.corner1];
+        for (std::uint32_t k = first[m]; k < first[m + 1]; ++k) {
+            const std::uint32_t f = around[k];
+            const mesh::Patch& fine = mesh.patches[f];
+            if (fine.material != coarse.material ||
+                double(fine.normal.dot(coarse.normal)) < cos_crease - 1e-6)
+                continue;
+            for (int corner = 0; corner < 3; ++corner) {
+                if (fine.vertices[corner] != m) continue;
+                const std::uint32_t sv = out.corners[f][corner];
+                if (out.anchors.empty() || out.anchors.back().vertex != sv)
+                    out.anchors.push_back({sv, end0, end1, t});
+            }
+        }
+    }
+}
 
 }  // namespace
 
@@ -53,37 +160,37 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
     const std::size_t n = mesh.patches.size();
     const double cos_crease = std::cos(double(crease_angle_degrees) * std::numbers::pi / 180.0);
 
-    std::vector<EdgeUse> uses;
-    uses.reserve(3 * n);
+    std::vector<DirectedUse> uses;
+    uses.reserve(6 * n);
     for (std::size_t p = 0; p < n; ++p) {
         const auto& v = mesh.patches[p].vertices;
         for (std::uint8_t c = 0; c < 3; ++c) {
-            const std::uint8_t d = (c + 1) % 3;
-            const bool ordered = v[c] < v[d];
-            const std::uint64_t lo = ordered ? v[c] : v[d], hi = ordered ? v[d] : v[c];
-            uses.push_back(
-                {(lo << 32) | hi, static_cast<std::uint32_t>(p), ordered ? c : d, ordered ? d : c});
+            for (const std::uint32_t w : {v[(c + 1) % 3], v[(c + 2) % 3]}) {
+                const std::uint64_t far = canonical_end(mesh, v[c], w);
+                uses.push_back(
+                    {(std::uint64_t(v[c]) << 32) | far, static_cast<std::uint32_t>(p), c});
+            }
         }
     }
-    std::sort(uses.begin(), uses.end(), [](const EdgeUse& a, const EdgeUse& b) {
+    std::sort(uses.begin(), uses.end(), [](const DirectedUse& a, const DirectedUse& b) {
         return a.key != b.key ? a.key < b.key : a.patch < b.patch;
     });
 
-    // Join the corners of two patches across each edge they share, unless material or crease
-    // separates them. An edge used by more than two patches (non-manifold) joins nothing.
+    // Join the corners of two patches that leave a vertex along the same edge, unless material
+    // or crease separates them. An edge used by more than two patches (non-manifold) joins
+    // nothing.
     Corners corners(3 * n);
     for (std::size_t i = 0; i < uses.size();) {
         std::size_t j = i;
         while (j < uses.size() && uses[j].key == uses[i].key) ++j;
         if (j - i == 2) {
-            const EdgeUse& a = uses[i];
-            const EdgeUse& b = uses[i + 1];
+            const DirectedUse& a = uses[i];
+            const DirectedUse& b = uses[i + 1];
             const mesh::Patch& pa = mesh.patches[a.patch];
             const mesh::Patch& pb = mesh.patches[b.patch];
             const double cos_angle = double(pa.normal.dot(pb.normal));
             if (pa.material == pb.material && cos_angle >= cos_crease - 1e-6) {
-                corners.join(3 * a.patch + a.corner_a, 3 * b.patch + b.corner_a);
-                corners.join(3 * a.patch + a.corner_b, 3 * b.patch + b.corner_b);
+                corners.join(3 * a.patch + a.corner, 3 * b.patch + b.corner);
             }
         }
         i = j;
@@ -104,6 +211,7 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
             out.corners[p][c] = vertex_of_root[root];
         }
     }
+    if (!mesh.midpoint_of.empty()) anchor_t_vertices(mesh, cos_crease, out);
     return out;
 }
 
@@ -139,6 +247,14 @@ void average_to_vertices(const mesh::PatchMesh& mesh, std::span<const Rgb> radio
         out.radiance_back[v] = (sum[4 * v + 1] * scale).cast<float>();
         out.indirect_front[v] = (sum[4 * v + 2] * scale).cast<float>();
         out.indirect_back[v] = (sum[4 * v + 3] * scale).cast<float>();
+    }
+    // T-vertices take the coarse edge's value, coarse before fine (anchors are in that order).
+    for (const TAnchor& a : out.anchors) {
+        for (auto* values :
+             {&out.radiance_front, &out.radiance_back, &out.indirect_front, &out.indirect_back}) {
+            auto& x = *values;
+            x[a.vertex] = (1.0f - a.t) * x[a.end0] + a.t * x[a.end1];
+        }
     }
 }
 

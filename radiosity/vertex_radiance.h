@@ -10,6 +10,13 @@
 
 namespace radbake::radiosity {
 
+/// A shading vertex at a T-vertex of an adaptive mesh: its values are those of the coarse edge
+/// it lies on, (1 - t) value(end0) + t value(end1).
+struct TAnchor {
+    std::uint32_t vertex, end0, end1;
+    float t;
+};
+
 /// Smooth shading data. A patch-mesh vertex becomes one shading vertex per group of its patches
 /// that are joined across edges of the same material with a dihedral angle up to the crease
 /// angle; so shading is continuous inside such a group and splits at material boundaries and
@@ -22,6 +29,9 @@ struct VertexRadiance {
     std::vector<Rgb> indirect_front, indirect_back;  ///< the same for the indirect part only
     /// Per shading vertex: the patch-mesh vertex it splits (PatchMesh::positions index).
     std::vector<std::uint32_t> source_vertex;
+    /// T-vertices (adaptive meshes only), coarse before fine; not stored in bake files, whose
+    /// vertex values already include them.
+    std::vector<TAnchor> anchors;
 };
 
 /// Groups the corners of `patches` into shading vertices (see VertexRadiance).

@@ -32,10 +32,51 @@ struct BakeCommandOptions {
     std::uint64_t seed = 1;
     std::string specular_paths = "on";
     std::filesystem::path plot;
+    std::string method = "flat";
+    std::optional<double> error;
+    std::optional<double> min_patch_size;
+    std::optional<long long> link_samples;
 };
 
-radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o) {
+radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_options_given) {
+    if (o.method == "hierarchical" && flat_options_given) {
+        throw InputError(
+            "--patches, --patch-size, --remesh, --rays-per-patch, --solver and --specular-paths "
+            "belong to --method flat");
+    }
     radiosity::BakeOptions options;
+    try {
+        options.method = radiosity::parse_bake_method(o.method);
+    } catch (const InputError& e) {
+        throw InputError(std::string("--method: ") + e.what());
+    }
+    const bool hierarchical_options =
+        o.error.has_value() || o.min_patch_size.has_value() || o.link_samples.has_value();
+    if (hierarchical_options && options.method == radiosity::BakeMethod::flat) {
+        throw InputError(
+            "--error, --min-patch-size and --link-samples belong to --method hierarchical");
+    }
+    if (o.error) {
+        if (!(*o.error > 0) || !std::isfinite(*o.error)) {
+            throw InputError("--error must be a positive number, got " + std::to_string(*o.error));
+        }
+        options.hierarchical.error = static_cast<float>(*o.error);
+    }
+    if (o.min_patch_size) {
+        if (!(*o.min_patch_size > 0) || !std::isfinite(*o.min_patch_size)) {
+            throw InputError("--min-patch-size must be a positive length in scene units, got " +
+                             std::to_string(*o.min_patch_size));
+        }
+        options.hierarchical.min_edge = static_cast<float>(*o.min_patch_size);
+    }
+    if (o.link_samples) {
+        if (*o.link_samples < 1 || *o.link_samples > 4096) {
+            throw InputError("--link-samples must be in [1, 4096], got " +
+                             std::to_string(*o.link_samples));
+        }
+        options.hierarchical.link_samples = static_cast<int>(*o.link_samples);
+    }
+    options.hierarchical.seed = o.seed;
     if (o.patch_size) {
         if (!(*o.patch_size > 0) || !std::isfinite(*o.patch_size)) {
             throw InputError("--patch-size must be a positive length in scene units, got " +
@@ -80,8 +121,35 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o) {
     return options;
 }
 
-void run(const BakeCommandOptions& o, const CommonOptions& common) {
-    const radiosity::BakeOptions options = to_bake_options(o);
+void print_summary(const radiosity::BakeStats& s, const BakeCommandOptions& o) {
+    if (s.method == radiosity::BakeMethod::hierarchical) {
+        const radiosity::HierarchyStats& h = s.hierarchy;
+        std::printf(
+            "baked %zu leaves of %zu input faces (hierarchical, error %.3g, min edge %.4g) of %s: "
+            "%zu links (%.1f MB), %zu clusters, %d rounds, %.3g M rays, %d sweeps to residual "
+            "%.2g; patching %.2f s, refine %.2f s, solve %.2f s, total %.2f s -> %s\n",
+            h.leaves, h.input_faces, double(h.error), double(h.min_edge), o.scene.string().c_str(),
+            h.links.total(), double(h.link_bytes) / (1024.0 * 1024.0), h.clusters,
+            int(h.rounds.size()), double(h.link_rays + h.escape_rays) / 1e6, s.iterations,
+            s.final_residual, s.seconds.patching, s.seconds.refine, s.seconds.solve,
+            s.seconds.total, o.out.string().c_str());
+        return;
+    }
+    std::printf(
+        "baked %zu patches (edge <= %.4g) of %s: %.3g M rays, %llu nonzeros (%.1f MB), %s "
+        "%d iterations to residual %.2g; patching %.2f s, form factors %.2f s, solve %.2f s, "
+        "total %.2f s -> %s\n",
+        s.patches, double(s.max_edge), o.scene.string().c_str(),
+        double(s.form_factors.rays_cast) / 1e6,
+        static_cast<unsigned long long>(s.form_factors.nonzeros),
+        double(s.form_factors.bytes) / (1024.0 * 1024.0),
+        std::string(radiosity::solver_method_name(s.options.solver.method)).c_str(), s.iterations,
+        s.final_residual, s.seconds.patching, s.seconds.form_factors, s.seconds.solve,
+        s.seconds.total, o.out.string().c_str());
+}
+
+void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_options_given) {
+    const radiosity::BakeOptions options = to_bake_options(o, flat_options_given);
     std::unique_ptr<tbb::global_control> threads;
     if (common.threads > 0) {
         threads = std::make_unique<tbb::global_control>(
@@ -105,7 +173,8 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
 
     // One bar per phase, each counting its own unit; a phase's line ends when it is done.
     ProgressBar patching(common.quiet, "objects"), gathering(common.quiet, "rows"),
-        solving(common.quiet, "sweeps");
+        solving(common.quiet, "sweeps"), refining(common.quiet, "links"),
+        sweeping(common.quiet, "sweeps");
     struct Phase {
         ProgressBar* bar;
         ProgressFn draw;
@@ -113,7 +182,9 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
     const std::map<std::string, Phase, std::less<>> phases = {
         {"patching", {&patching, patching.callback()}},
         {"form factors", {&gathering, gathering.callback()}},
-        {"solve", {&solving, solving.callback()}}};
+        {"solve", {&solving, solving.callback()}},
+        {"refine", {&refining, refining.callback()}},
+        {"gather", {&sweeping, sweeping.callback()}}};
     const ProgressFn progress = [&](std::string_view phase, std::uint64_t done,
                                     std::uint64_t total) {
         const auto it = phases.find(phase);
@@ -122,9 +193,7 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
         if (done >= total) it->second.bar->finish();
     };
     const radiosity::Bake bake = radiosity::run_bake(scene, options, progress);
-    patching.finish();
-    gathering.finish();
-    solving.finish();
+    for (ProgressBar* bar : {&patching, &gathering, &solving, &refining, &sweeping}) bar->finish();
 
     radiosity::write_bake(bake, o.out);
     if (!o.plot.empty())
@@ -132,20 +201,7 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
                             radiosity::solver_method_name(bake.stats.options.solver.method),
                             o.plot);
 
-    if (!common.quiet) {
-        const radiosity::BakeStats& s = bake.stats;
-        std::printf(
-            "baked %zu patches (edge <= %.4g) of %s: %.3g M rays, %llu nonzeros (%.1f MB), %s "
-            "%d iterations to residual %.2g; patching %.2f s, form factors %.2f s, solve %.2f s, "
-            "total %.2f s -> %s\n",
-            s.patches, double(s.max_edge), o.scene.string().c_str(),
-            double(s.form_factors.rays_cast) / 1e6,
-            static_cast<unsigned long long>(s.form_factors.nonzeros),
-            double(s.form_factors.bytes) / (1024.0 * 1024.0),
-            std::string(radiosity::solver_method_name(s.options.solver.method)).c_str(),
-            s.iterations, s.final_residual, s.seconds.patching, s.seconds.form_factors,
-            s.seconds.solve, s.seconds.total, o.out.string().c_str());
-    }
+    if (!common.quiet) print_summary(bake.stats, o);
 }
 
 }  // namespace
@@ -159,6 +215,17 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("scene", options->scene, "Scene file (.json) or model (.obj, .ply, .off)")
         ->required();
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
+    cmd->add_option("--method", options->method,
+                    "flat (default: fixed patches, one matrix row per patch side) or hierarchical "
+                    "(experimental: adaptive elements and links; mirrors and glass only occlude)");
+    cmd->add_option("--error", options->error,
+                    "Hierarchical: refine links whose estimated error exceeds this times the "
+                    "scene's average radiosity (default 0.1)");
+    cmd->add_option("--min-patch-size", options->min_patch_size,
+                    "Hierarchical: elements are not split below this edge, scene units "
+                    "(default: scene diagonal / 200)");
+    cmd->add_option("--link-samples", options->link_samples,
+                    "Hierarchical: shadow rays per link between elements (default 16)");
     auto* size =
         cmd->add_option("--patch-size", options->patch_size, "Longest patch edge, in scene units");
     auto* count = cmd->add_option("--patches", options->patches,
@@ -180,7 +247,13 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
         "--plot", options->plot,
         "Write the solver's residual per iteration to this PNG, and per second of solver time "
         "to <name>-time.png beside it (needs a display)");
-    cmd->callback([options, &common] { run(*options, common); });
+    cmd->callback([options, &common, cmd] {
+        bool flat = false;
+        for (const char* name : {"--patch-size", "--patches", "--remesh", "--rays-per-patch",
+                                 "--solver", "--specular-paths"})
+            flat = flat || cmd->count(name) > 0;
+        run(*options, common, flat);
+    });
 }
 
 }  // namespace radbake::tools

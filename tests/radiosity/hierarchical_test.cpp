@@ -1,0 +1,307 @@
+#include "radiosity/hierarchical.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+
+#include "mesh/errors.h"
+#include "radiosity/form_factors.h"
+#include "radiosity/links.h"
+#include "radiosity/vertex_radiance.h"
+#include "tests/radiosity/form_factors_test_scenes.h"
+
+namespace radbake::radiosity {
+namespace {
+
+using testing::PatchBuilder;
+
+HierarchicalSolution hierarchical(const PatchBuilder& b, float error = 0.1f, float min_edge = 0) {
+    HierarchicalOptions o;
+    o.error = error;
+    o.min_edge = min_edge;
+    SolverOptions s;
+    s.tolerance = 1e-6;
+    return solve_hierarchical(mesh::Scene{}, b.mesh, o, s);
+}
+
+// A closed box: every leaf's links and its ancestors' cover its whole hemisphere, so with every
+// face emitting E the irradiance averaged over the box's area is E (the area-weighted row sum
+// of F is 1; each leaf's own sum carries the error the oracle allows it).
+TEST(Hierarchical, ClosedBoxLinksCoverTheHemisphereOnAverage) {
+    PatchBuilder b;
+    const Rgb rho(0.3f, 0.5f, 0.8f), e(1.0f, 2.0f, 0.5f);
+    b.box_inward({0, 0, 0}, {1, 1.5f, 0.8f}, 1, rho, e);
+    const HierarchicalSolution h = hierarchical(b);
+    double covered = 0, area = 0;
+    for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
+        const float a = h.patches.patches[i].area;
+        covered += a * h.solution.direct[2 * i][1] / (rho[1] * e[1]);
+        area += a;
+        EXPECT_EQ(h.solution.radiosity[2 * i + 1][0], 0.0f);  // outside: no light, no emission
+    }
+    EXPECT_NEAR(covered / area, 1.0, 0.01);
+    EXPECT_GT(h.stats.leaves, b.mesh.patches.size());  // it did refine
+}
+
+// DESIGN.md: inside a closed sphere of area A and uniform rho, a source of power Phi gives the
+// indirect irradiance rho Phi / (A (1 - rho)) at every point of the wall.
+TEST(Hierarchical, IntegratingSphereIndirectIrradianceIsUniform) {
+    PatchBuilder b;
+    const Rgb rho(0.6f, 0.4f, 0.75f);
+    b.sphere_inward({0, 0, 0}, 1.0f, 4, rho);
+    b.mesh.patches[17].emittance = Rgb(50, 40, 30);
+    const double area = b.area_of(0, b.mesh.patches.size());
+    const Rgb phi = b.mesh.patches[17].emittance * b.mesh.patches[17].area;
+    const HierarchicalSolution h = hierarchical(b);
+    double worst = 0;
+    for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
+        const Rgb e = h.patches.patches[i].emittance;
+        for (int c = 0; c < 3; ++c) {
+            const double expected = rho[c] * phi[c] / (area * (1.0 - rho[c]));
+            const double indirect =
+                h.solution.radiosity[2 * i][c] - e[c] - h.solution.direct[2 * i][c];
+            worst = std::max(worst, std::fabs(indirect / rho[c] / expected - 1.0));
+        }
+    }
+    EXPECT_LT(worst, 0.03);
+    RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
+
+namespace radbake::radiosity {
+namespace {
+
+/// F from face A (patches [0, 2)) to face B ([2, 4)) summed over the links of element pairs.
+double element_form_factor(const PatchBuilder& b, int samples) {
+    Hierarchy h(b.mesh);
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    for (const auto& p : b.mesh.patches) tris.push_back(p.vertices);
+    const std::array<TriangleSet, 1> sets{TriangleSet{b.mesh.positions, tris}};
+    const RayScene rays(sets, {});
+    const LinkEstimator estimator(h, rays, 1);
+    std::uint64_t cast = 0;
+    double f = 0, area = 0;
+    for (std::uint32_t i = 0; i < 2; ++i) {
+        area += b.mesh.patches[i].area;
+        for (std::uint32_t j = 2; j < 4; ++j) {
+            const std::uint32_t a = h.face_node(i);
+            for (const Link& l : estimator.evaluate(a, h.face_node(j), samples, cast)) {
+                const double f_ij =
+                    l.a == a ? l.f_ab : l.f_ab * h.side_area(l.a) / h.side_area(l.b);
+                f += b.mesh.patches[i].area * f_ij;
+            }
+        }
+    }
+    EXPECT_EQ(cast, std::uint64_t(4 * samples));
+    return f / area;
+}
+
+// DESIGN.md's closed forms, by the link estimator on two triangles per square.
+TEST(LinkEstimator, UnitSquaresMatchTheirClosedForms) {
+    PatchBuilder perpendicular;
+    perpendicular.quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, 1, Rgb::Constant(0.5f));
+    perpendicular.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 1, Rgb::Constant(0.5f));
+    EXPECT_NEAR(element_form_factor(perpendicular, 256), 0.20004, 0.004);
+    PatchBuilder parallel;
+    parallel.quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, 1, Rgb::Constant(0.5f));
+    parallel.quad({0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}, 1, Rgb::Constant(0.5f));
+    EXPECT_NEAR(element_form_factor(parallel, 256), 0.19982, 0.004);
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
+
+namespace radbake::radiosity {
+namespace {
+
+// The mean irradiance of a unit square from an emitting unit square, one unit above it or
+// standing on its edge, is E F with F = 0.19982 and 0.20004 (DESIGN.md), however the hierarchy
+// splits the two; at coarse settings too, where links are kept on their own samples' spread.
+TEST(Hierarchical, SquaresExchangeTheirClosedForms) {
+    for (const bool perpendicular : {false, true})
+        for (const int n : {1, 4}) {
+            PatchBuilder b;
+            const Rgb e(10, 10, 10);
+            b.quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, n, Rgb::Constant(0.5f));  // +y
+            if (perpendicular) {
+                b.quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, n, Rgb::Constant(0.5f),
+                       e);  // +z
+            } else {
+                b.quad({0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}, n, Rgb::Constant(0.5f),
+                       e);  // -y
+            }
+            const double exact = perpendicular ? 0.20004 : 0.19982;
+            for (const float error : {1.0f, 0.1f, 0.01f}) {
+                const HierarchicalSolution h = hierarchical(b, error);
+                double sum = 0, area = 0;
+                for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
+                    if (h.patches.patches[i].emittance[0] > 0) continue;
+                    sum += h.patches.patches[i].area * h.solution.direct[2 * i][0] / 0.5;
+                    area += h.patches.patches[i].area;
+                }
+                EXPECT_NEAR(sum / area / 10.0, exact, 0.004)
+                    << "n " << n << " error " << error << " perpendicular " << perpendicular;
+            }
+        }
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
+
+namespace radbake::radiosity {
+namespace {
+
+// A small emitter one unit above the centre of a 2 x 2 floor: the floor receives
+// F(emitter -> floor) = 4 * (1 / 2 pi) * 2 (1 / sqrt 2) atan(1 / sqrt 2) = 0.5541 of its power
+// (the point-to-rectangle form factor; the emitter is small enough to be a point here).
+TEST(Hierarchical, SmallEmitterOverAFloorSendsItsClosedForm) {
+    const double expected =
+        4.0 / (2.0 * 3.14159265358979) * std::sqrt(2.0) * std::atan(1.0 / std::sqrt(2.0));
+    for (const float error : {1.0f, 0.1f, 0.01f}) {
+        PatchBuilder b;
+        const Rgb e(10, 10, 10);
+        b.quad({-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, 1, Rgb::Constant(0.5f));  // +y
+        const float h = 0.02f;
+        b.quad({-h, 1, -h}, {h, 1, -h}, {h, 1, h}, {-h, 1, h}, 1, Rgb::Constant(0.5f), e);  // -y
+        const HierarchicalSolution s = hierarchical(b, error);
+        double power = 0, emitted = 0;
+        for (std::size_t i = 0; i < s.patches.patches.size(); ++i) {
+            const mesh::Patch& p = s.patches.patches[i];
+            if (p.emittance[0] > 0) {
+                emitted += p.area * p.emittance[0];
+            } else {
+                power += p.area * s.solution.direct[2 * i][0] / 0.5;
+            }
+        }
+        EXPECT_NEAR(power / emitted, expected, 0.01) << "error " << error;
+    }
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
+
+namespace radbake::radiosity {
+namespace {
+
+/// An open room with a lamp and a block: refinement leaves elements of many sizes side by side.
+PatchBuilder lit_room() {
+    PatchBuilder b;
+    const Rgb white(0.8f, 0.7f, 0.65f), red(0.6f, 0.05f, 0.05f);
+    b.quad({0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0}, 1, white);  // floor, +y
+    b.quad({0, 0, 2}, {0, 2, 2}, {2, 2, 2}, {2, 0, 2}, 1, white);  // back, -z
+    b.quad({0, 0, 0}, {0, 2, 0}, {0, 2, 2}, {0, 0, 2}, 1, red);    // x = 0, +x
+    b.quad({0.7f, 1.9f, 0.7f}, {1.3f, 1.9f, 0.7f}, {1.3f, 1.9f, 1.3f}, {0.7f, 1.9f, 1.3f}, 1,
+           Rgb::Constant(0.7f), Rgb(12, 10, 8));
+    b.quad({0.5f, 0.5f, 0.9f}, {0.5f, 0.5f, 1.5f}, {1.0f, 0.5f, 1.5f}, {1.0f, 0.5f, 0.9f}, 1,
+           white);  // a floating shelf, +y, casting a shadow
+    return b;
+}
+
+// The same bytes for one and two threads: links are evaluated in parallel but refined and
+// gathered in a fixed order.
+TEST(Hierarchical, SameResultForOneAndTwoThreads) {
+    const PatchBuilder b = lit_room();
+    std::vector<Rgb> first;
+    for (const int threads : {1, 2}) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        const HierarchicalSolution h = hierarchical(b, 0.05f);
+        if (first.empty()) {
+            first = h.solution.radiosity;
+            continue;
+        }
+        ASSERT_EQ(h.solution.radiosity.size(), first.size());
+        EXPECT_EQ(
+            std::memcmp(h.solution.radiosity.data(), first.data(), first.size() * sizeof(Rgb)), 0);
+    }
+}
+
+/// Barycentrics (b1, b2) of point p in patch t (p = (1-b1-b2) v0 + b1 v1 + b2 v2).
+std::pair<float, float> barycentrics(const mesh::PatchMesh& m, std::size_t t, const Point3& p) {
+    const auto& v = m.patches[t].vertices;
+    const Vec3 e1 = m.positions[v[1]] - m.positions[v[0]],
+               e2 = m.positions[v[2]] - m.positions[v[0]];
+    const Vec3 d = p - m.positions[v[0]];
+    const float a = e1.dot(e1), bb = e1.dot(e2), c = e2.dot(e2), r1 = d.dot(e1), r2 = d.dot(e2);
+    const float det = a * c - bb * bb;
+    return {(c * r1 - bb * r2) / det, (a * r2 - bb * r1) / det};
+}
+
+/// The same mesh with bit-identical points merged, so that neighbouring faces share vertices
+/// (PatchBuilder gives every triangle its own three).
+PatchBuilder welded(PatchBuilder b) {
+    std::map<std::array<float, 3>, std::uint32_t> index;
+    std::vector<Point3> positions;
+    std::vector<std::uint32_t> remap(b.mesh.positions.size());
+    for (std::size_t i = 0; i < b.mesh.positions.size(); ++i) {
+        const Point3& p = b.mesh.positions[i];
+        const auto [it, inserted] =
+            index.try_emplace({p.x(), p.y(), p.z()}, static_cast<std::uint32_t>(positions.size()));
+        if (inserted) positions.push_back(p);
+        remap[i] = it->second;
+    }
+    for (mesh::Patch& patch : b.mesh.patches) {
+        for (std::uint32_t& v : patch.vertices) v = remap[v];
+    }
+    b.mesh.positions = std::move(positions);
+    return b;
+}
+
+// Adaptive leaves meet at T-vertices. Wherever an edge of one leaf lies along an edge of its
+// neighbour, smooth shading interpolated from either side gives the same radiance: no cracks.
+TEST(Hierarchical, SmoothShadingIsContinuousAcrossTVertices) {
+    const PatchBuilder b = welded(lit_room());
+    const HierarchicalSolution h = hierarchical(b, 0.3f);
+    const mesh::PatchMesh& m = h.patches;
+    std::vector<Rgb> indirect(h.solution.radiosity.size(), Rgb::Zero());
+    const VertexRadiance v = compute_vertex_radiance(m, h.solution.radiosity, indirect, 30.0f);
+    ASSERT_FALSE(v.anchors.empty());  // the mesh has T-vertices
+    std::size_t shared = 0;
+    double worst = 0;
+    for (std::size_t i = 0; i < m.patches.size(); ++i) {
+        for (std::size_t j = 0; j < m.patches.size(); ++j) {
+            if (i == j || m.patches[i].material != m.patches[j].material ||
+                m.patches[i].normal.dot(m.patches[j].normal) < 0.99f)
+                continue;
+            for (int ei = 0; ei < 3; ++ei) {
+                const Point3 p = m.positions[m.patches[i].vertices[ei]];
+                const Point3 q = m.positions[m.patches[i].vertices[(ei + 1) % 3]];
+                for (int ej = 0; ej < 3; ++ej) {
+                    // Edge (r, s) of patch j inside edge (p, q) of patch i, not the same edge.
+                    const Point3 r = m.positions[m.patches[j].vertices[ej]];
+                    const Point3 s = m.positions[m.patches[j].vertices[(ej + 1) % 3]];
+                    const Vec3 pq = q - p;
+                    const float len2 = pq.squaredNorm();
+                    auto on = [&](const Point3& x) {
+                        const float t = (x - p).dot(pq) / len2;
+                        return t > -1e-5f && t < 1 + 1e-5f &&
+                               (x - p - t * pq).squaredNorm() < 1e-10f * len2;
+                    };
+                    if (!on(r) || !on(s) || (r - s).squaredNorm() > 0.999f * len2) continue;
+                    ++shared;
+                    for (const float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+                        const Point3 x = r + t * (s - r);
+                        const auto [a1, a2] = barycentrics(m, i, x);
+                        const auto [c1, c2] = barycentrics(m, j, x);
+                        for (int side = 0; side < 2; ++side) {
+                            const Rgb li = interpolate_radiance(v, i, side, a1, a2);
+                            const Rgb lj = interpolate_radiance(v, j, side, c1, c2);
+                            worst = std::max(worst, double((li - lj).abs().maxCoeff() /
+                                                           std::max(1e-3f, li.maxCoeff())));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(shared, 0u);
+    EXPECT_LT(worst, 1e-4) << shared << " edges along coarser edges";
+    RecordProperty("t_junction_edges", std::to_string(shared));
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
