@@ -1,8 +1,11 @@
 #include "mesh/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <string>
 #include <system_error>
 
@@ -10,14 +13,22 @@
 
 namespace radbake {
 
-void write_atomically(const std::filesystem::path& target,
-                      const std::function<void(const std::filesystem::path& temporary)>& write) {
-    namespace fs = std::filesystem;
+namespace fs = std::filesystem;
+
+void write_atomically(const fs::path& target,
+                      const std::function<void(const fs::path& temporary)>& write) {
     static std::atomic<unsigned> counter{0};
     const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) {
         throw InputError(target.string() + ": output folder " + folder.string() +
                          " does not exist");
+    }
+    std::error_code ec;
+    const fs::file_status status = fs::status(target, ec);
+    if (!ec && fs::exists(status) && !fs::is_regular_file(status)) {
+        throw InputError(target.string() + ": exists and is " +
+                         (fs::is_directory(status) ? "a folder" : "not a regular file") +
+                         "; not replacing it");
     }
     // Keep the extension last: some writers (VTK, OpenEXR) choose behaviour by it.
     std::string name = ".";
@@ -32,12 +43,32 @@ void write_atomically(const std::filesystem::path& target,
         fs::remove(temporary, ignored);
         throw;
     }
-    std::error_code ec;
     fs::rename(temporary, target, ec);
     if (ec) {
-        fs::remove(temporary, ec);
+        std::error_code ignored;
+        fs::remove(temporary, ignored);
         throw InputError(target.string() + ": cannot write (" + ec.message() + ")");
     }
+}
+
+void write_file_bytes(const fs::path& file, std::string_view bytes, const fs::path& name) {
+    const auto fail = [&](int error) {
+        throw InputError(name.string() + ": cannot write (" + std::strerror(error) + ")");
+    };
+    const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) fail(errno);
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            const int error = n < 0 ? errno : ENOSPC;
+            ::close(fd);
+            fail(error);
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    if (::close(fd) != 0) fail(errno);
 }
 
 }  // namespace radbake

@@ -2,19 +2,15 @@
 
 #include <cstring>
 
+#include "mesh/fnv1a.h"
+
 namespace radbake::mesh {
 namespace {
 
 // FNV-1a, 64 bit: stable across runs and machines, enough to tell scenes apart.
 struct Hasher {
-    std::uint64_t h = 1469598103934665603ull;
-    void bytes(const void* data, std::size_t n) {
-        const auto* p = static_cast<const unsigned char*>(data);
-        for (std::size_t i = 0; i < n; ++i) {
-            h ^= p[i];
-            h *= 1099511628211ull;
-        }
-    }
+    Fnv1a64 fnv;
+    void bytes(const void* data, std::size_t n) { fnv.bytes(data, n); }
     template <class T>
     void value(const T& v) {
         bytes(&v, sizeof v);
@@ -51,7 +47,7 @@ std::uint64_t Scene::content_hash() const {
         hash.value(s.radius);
         hash.value(s.material);
     }
-    return hash.h;
+    return hash.fnv.value;
 }
 
 std::size_t Scene::triangle_count() const {

@@ -1,25 +1,18 @@
 #include "radiosity/bake_file.h"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <string_view>
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/fnv1a.h"
 
 namespace radbake::radiosity {
 namespace {
-
-// FNV-1a over every byte before the checksum field.
-std::uint64_t fnv1a(const std::uint8_t* data, std::size_t n) {
-    std::uint64_t h = 1469598103934665603ull;
-    for (std::size_t i = 0; i < n; ++i) {
-        h ^= data[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
 
 /// Appends values in little-endian byte order whatever the host's.
 class Writer {
@@ -79,12 +72,22 @@ public:
         std::memcpy(&v, &bits, 4);
         return v;
     }
-    Eigen::Vector3f vec3() {
-        const float x = f32(), y = f32(), z = f32();
+    /// A number that must be finite: a NaN or infinity would reach every pixel that reads it.
+    float finite(const char* what) {
+        const std::size_t at = m_pos;
+        const float v = f32();
+        if (!std::isfinite(v)) {
+            throw InputError(m_file + ": corrupt bake file (" + what + " at byte " +
+                             std::to_string(at) + " is not finite)");
+        }
+        return v;
+    }
+    Eigen::Vector3f vec3(const char* what) {
+        const float x = finite(what), y = finite(what), z = finite(what);
         return {x, y, z};
     }
-    Rgb rgb() {
-        const float r = f32(), g = f32(), b = f32();
+    Rgb rgb(const char* what) {
+        const float r = finite(what), g = finite(what), b = finite(what);
         return {r, g, b};
     }
     /// A count whose elements take at least `bytes_each` bytes: checked against what is left.
@@ -155,15 +158,13 @@ void write_bake_file(const Bake& bake, const std::filesystem::path& file) {
     for (const auto& c : v.corners) {
         for (const std::uint32_t i : c) w.u32(i);
     }
-    w.u64(fnv1a(w.data().data(), w.data().size()));
+    w.u64(fnv1a64(w.data().data(), w.data().size()));
 
     const std::vector<std::uint8_t>& bytes = w.data();
     write_atomically(file, [&](const std::filesystem::path& temporary) {
-        std::ofstream out(temporary, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(bytes.data()),
-                  static_cast<std::streamsize>(bytes.size()));
-        out.close();
-        if (!out) throw InputError(file.string() + ": cannot write");
+        write_file_bytes(
+            temporary, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+            file);
     });
 }
 
@@ -182,11 +183,12 @@ Bake read_bake_file(const std::filesystem::path& file) {
     const std::uint32_t version = r.u32();
     if (version != k_bake_version) {
         throw InputError(name + ": bake file version " + std::to_string(version) +
-                         ", this radbake reads version " + std::to_string(k_bake_version));
+                         ", this radbake reads version " + std::to_string(k_bake_version) +
+                         " (bake again)");
     }
     std::uint64_t stored = 0;
     for (int i = 0; i < 8; ++i) stored |= std::uint64_t(bytes[bytes.size() - 8 + i]) << (8 * i);
-    if (stored != fnv1a(bytes.data(), bytes.size() - 8)) {
+    if (stored != fnv1a64(bytes.data(), bytes.size() - 8)) {
         throw InputError(name + ": corrupt bake file (checksum mismatch)");
     }
     r.u32();  // flags
@@ -194,14 +196,14 @@ Bake read_bake_file(const std::filesystem::path& file) {
     Bake bake;
     bake.scene_hash = r.u64();
     mesh::PatchMesh& mesh = bake.patches;
-    mesh.max_edge = r.f32();
+    mesh.max_edge = r.finite("patch size");
     mesh.repair.degenerate_faces_removed = r.u64();
     mesh.repair.duplicate_vertices_merged = r.u64();
     mesh.repair.self_intersections = r.u64();
     mesh.repair.remeshed_objects = r.u64();
 
     mesh.positions.resize(r.count(12, "vertex"));
-    for (Point3& p : mesh.positions) p = r.vec3();
+    for (Point3& p : mesh.positions) p = r.vec3("vertex position");
     mesh.patches.resize(r.count(k_patch_bytes, "patch"));
     for (mesh::Patch& p : mesh.patches) {
         for (std::uint32_t& i : p.vertices) {
@@ -213,17 +215,17 @@ Bake read_bake_file(const std::filesystem::path& file) {
         p.object = r.u32();
         p.source_face = r.u32();
         p.material = r.u32();
-        p.area = r.f32();
-        p.centroid = r.vec3();
-        p.normal = r.vec3();
-        p.reflectance = r.rgb();
-        p.emittance = r.rgb();
+        p.area = r.finite("patch area");
+        p.centroid = r.vec3("patch centroid");
+        p.normal = r.vec3("patch normal");
+        p.reflectance = r.rgb("reflectance");
+        p.emittance = r.rgb("emittance");
     }
     const std::size_t unknowns = 2 * mesh.patches.size();
     bake.radiosity.resize(r.count(12, "radiosity"));
-    for (Rgb& b : bake.radiosity) b = r.rgb();
+    for (Rgb& b : bake.radiosity) b = r.rgb("radiosity");
     bake.indirect.resize(r.count(12, "indirect"));
-    for (Rgb& b : bake.indirect) b = r.rgb();
+    for (Rgb& b : bake.indirect) b = r.rgb("indirect radiosity");
     if (bake.radiosity.size() != unknowns || bake.indirect.size() != unknowns) {
         throw InputError(name + ": corrupt bake file (radiosity values do not match " +
                          std::to_string(mesh.patches.size()) + " patches)");
@@ -238,12 +240,12 @@ Bake read_bake_file(const std::filesystem::path& file) {
     v.indirect_front.resize(m);
     v.indirect_back.resize(m);
     for (std::size_t i = 0; i < m; ++i) {
-        v.positions[i] = r.vec3();
+        v.positions[i] = r.vec3("shading vertex position");
         v.source_vertex[i] = r.u32();
-        v.radiance_front[i] = r.rgb();
-        v.radiance_back[i] = r.rgb();
-        v.indirect_front[i] = r.rgb();
-        v.indirect_back[i] = r.rgb();
+        v.radiance_front[i] = r.rgb("radiance");
+        v.radiance_back[i] = r.rgb("radiance");
+        v.indirect_front[i] = r.rgb("indirect radiance");
+        v.indirect_back[i] = r.rgb("indirect radiance");
     }
     v.corners.resize(r.count(12, "corner"));
     if (v.corners.size() != mesh.patches.size()) {

@@ -2,6 +2,7 @@
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkErrorCode.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkIntArray.h>
@@ -125,7 +126,20 @@ void write_vtp(const Bake& bake, const std::filesystem::path& file) {
         writer->SetInputData(poly);
         writer->SetDataModeToBinary();
         writer->SetCompressorTypeToZLib();
-        if (writer->Write() != 1) throw InputError(file.string() + ": cannot write VTK file");
+        // VTK prints its errors itself (several lines on stderr); the error code says it all.
+        const bool warnings = vtkObject::GetGlobalWarningDisplay();
+        vtkObject::GlobalWarningDisplayOff();
+        const int written = writer->Write();
+        vtkObject::SetGlobalWarningDisplay(warnings);
+        const unsigned long code = writer->GetErrorCode();
+        if (written != 1 || code != vtkErrorCode::NoError) {
+            const char* why = vtkErrorCode::GetStringFromErrorCode(code);
+            throw InputError(file.string() + ": cannot write VTK file (" +
+                             (code == vtkErrorCode::OutOfDiskSpaceError
+                                  ? std::string("no space left on device")
+                                  : std::string(why ? why : "unknown error")) +
+                             ")");
+        }
     });
 }
 
@@ -162,10 +176,7 @@ void write_ply(const Bake& bake, const std::filesystem::path& file) {
         for (const std::uint32_t i : c) put_u32(i);
     }
     write_atomically(file, [&](const std::filesystem::path& temporary) {
-        std::ofstream stream(temporary, std::ios::binary);
-        stream.write(out.data(), static_cast<std::streamsize>(out.size()));
-        stream.close();
-        if (!stream) throw InputError(file.string() + ": cannot write");
+        write_file_bytes(temporary, out, file);
     });
 }
 
@@ -244,10 +255,7 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
                     {"total", s.seconds.total}};
     const std::string text = j.dump(2) + "\n";
     write_atomically(file, [&](const std::filesystem::path& temporary) {
-        std::ofstream stream(temporary, std::ios::binary);
-        stream << text;
-        stream.close();
-        if (!stream) throw InputError(file.string() + ": cannot write");
+        write_file_bytes(temporary, text, file);
     });
 }
 

@@ -98,6 +98,18 @@ Image read_exr(const std::filesystem::path& path) {
     }
 }
 
+void check_finite(const Image& image, const std::filesystem::path& file) {
+    for (std::size_t p = 0; p < image.pixels.size(); ++p) {
+        const Rgb& v = image.pixels[p];
+        if (v.allFinite()) continue;
+        const std::size_t x = p % static_cast<std::size_t>(image.width);
+        const std::size_t y = p / static_cast<std::size_t>(image.width);
+        throw InputError(file.string() + ": pixel (" + std::to_string(x) + ", " +
+                         std::to_string(y) + ") is " + (v.hasNaN() ? "NaN" : "infinite") +
+                         " (images must hold finite radiance)");
+    }
+}
+
 Picture to_srgb(const Image& image, float exposure_ev) {
     Picture picture;
     picture.width = image.width;
@@ -120,11 +132,19 @@ void write_png(const Picture& picture, const std::filesystem::path& path) {
         picture.rgb.size() != static_cast<std::size_t>(picture.width) * picture.height * 3) {
         throw std::invalid_argument("write_png: picture size does not match its pixels");
     }
+    // stbi_write_png ignores the results of fwrite and fclose, so a full disk would leave a
+    // truncated PNG: encode into memory and write the bytes here, checking every step.
+    std::string bytes;
+    const auto append = [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                                   static_cast<std::size_t>(size));
+    };
+    if (!stbi_write_png_to_func(append, &bytes, picture.width, picture.height, 3,
+                                picture.rgb.data(), picture.width * 3)) {
+        throw InputError(path.string() + ": cannot encode PNG");
+    }
     write_atomically(path, [&](const std::filesystem::path& temporary) {
-        if (!stbi_write_png(temporary.c_str(), picture.width, picture.height, 3, picture.rgb.data(),
-                            picture.width * 3)) {
-            throw InputError(path.string() + ": cannot write PNG");
-        }
+        write_file_bytes(temporary, bytes, path);
     });
 }
 

@@ -31,8 +31,12 @@ struct Picture {
 void write_exr(const Image& image, const std::filesystem::path& path);
 /// Reads an RGB(A) OpenEXR (any pixel type). Throws InputError naming the file on failure.
 Image read_exr(const std::filesystem::path& path);
+/// Throws InputError "file: pixel (x, y) is NaN" (or infinite) at the first such pixel.
+void check_finite(const Image& image, const std::filesystem::path& file);
 /// Tone maps radiance * 2^exposure_ev, clamps to [0, 1], sRGB-encodes, writes PNG atomically.
 Picture to_srgb(const Image& image, float exposure_ev);
+/// Writes `picture` as PNG atomically; a failed write (full disk, unwritable folder) throws
+/// InputError with the system's reason and leaves no file behind.
 void write_png(const Picture& picture, const std::filesystem::path& path);
 
 }  // namespace radbake::whitted

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 
 #include "mesh/errors.h"
@@ -18,6 +19,12 @@ inline std::filesystem::path write_file(const std::string& name, const std::stri
     const std::filesystem::path path = scratch_dir() / name;
     std::ofstream(path, std::ios::binary) << bytes;
     return path;
+}
+
+/// The bytes of the file at `path` ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 /// `message` with every occurrence of the scratch folder's path (and its slash) taken out, so
