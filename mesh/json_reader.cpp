@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -10,6 +11,7 @@
 
 #include "mesh/errors.h"
 #include "mesh/line_reader.h"
+#include "mesh/scene.h"
 
 namespace radbake::mesh {
 namespace {
@@ -118,9 +120,39 @@ private:
     std::vector<Frame> m_frames;
 };
 
+// The byte offset of the first '[' or '{' that opens level k_max_json_depth + 1, or npos.
+// Scanned before parsing, outside strings, so that no later recursion (nlohmann's copies, the
+// scene loader's groups) can run out of stack on a hostile file.
+std::size_t too_deep_at(const std::string& text) {
+    std::size_t depth = 0;
+    bool in_string = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (c == '\\') {
+                ++i;
+            } else if (c == '"') {
+                in_string = false;
+            }
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > k_max_json_depth) return i;
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        }
+    }
+    return std::string::npos;
+}
+
 }  // namespace
 
 Json parse_json(const std::string& text, const std::string& file) {
+    if (const std::size_t at = too_deep_at(text); at != std::string::npos) {
+        throw InputError(text_position(file, text, at) +
+                         ": arrays and objects nested deeper than " +
+                         std::to_string(k_max_json_depth) + " levels");
+    }
     try {
         return Json::parse(text, DuplicateKeyCheck(file));
     } catch (const Json::parse_error& e) {
@@ -193,6 +225,21 @@ Eigen::Vector3d JsonChecker::vec3(const Json& j, const std::string& key) const {
     }
     Eigen::Vector3d v;
     for (int a = 0; a < 3; ++a) v[a] = number(j[a], index(key, static_cast<std::size_t>(a)));
+    return v;
+}
+
+Eigen::Vector3d JsonChecker::point(const Json& j, const std::string& key) const {
+    const Eigen::Vector3d v = vec3(j, key);
+    for (int a = 0; a < 3; ++a) {
+        if (std::abs(v[a]) > k_max_coordinate) {
+            char value[32];
+            std::snprintf(value, sizeof value, "%g", v[a]);
+            fail(index(key, static_cast<std::size_t>(a)),
+                 std::string("coordinate ") + value +
+                     " is beyond +-1e15, the largest radbake accepts (single-precision ray "
+                     "tracing)");
+        }
+    }
     return v;
 }
 

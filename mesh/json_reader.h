@@ -16,7 +16,13 @@ namespace radbake::mesh {
 /// ordered_json keeps the file's key order (materials are indexed in the order they are written).
 using Json = nlohmann::ordered_json;
 
+/// Deepest nesting of arrays and objects a scene file may have: 256 levels is 127 nested groups
+/// (each an object holding an array), far more than a scene graph needs, and little enough stack
+/// for the scene loader's recursion even in a sanitized build.
+inline constexpr std::size_t k_max_json_depth = 256;
+
 /// Reads and parses a JSON file. Throws InputError "file: cannot open ...",
+/// "file:line:column: arrays and objects nested deeper than 256 levels",
 /// "file:line:column: <nlohmann's reason>" for syntax errors and numbers beyond double range,
 /// and "file: key.path: duplicate key" for a key given twice in one object.
 Json read_json_file(const std::filesystem::path& path);
@@ -41,6 +47,8 @@ public:
     int positive_int(const Json& j, const std::string& key) const;
     /// [x, y, z] of numbers finite in single precision.
     Eigen::Vector3d vec3(const Json& j, const std::string& key) const;
+    /// vec3 whose components are at most k_max_coordinate in magnitude (a point in the scene).
+    Eigen::Vector3d point(const Json& j, const std::string& key) const;
     /// An RGB value: one number (grey) or [r, g, b].
     Rgb rgb(const Json& j, const std::string& key) const;
     std::string string(const Json& j, const std::string& key) const;

@@ -169,6 +169,11 @@ struct ModelLoader::Impl {
                 throw InputError(model.path.string() + ": vertex " + std::to_string(v + 1) +
                                  " is not finite after the object's transform");
             }
+            if (p.cwiseAbs().maxCoeff() > k_max_coordinate) {
+                throw InputError(model.path.string() + ": vertex " + std::to_string(v + 1) +
+                                 " is beyond +-1e15 after the object's transform, the largest "
+                                 "coordinate radbake accepts");
+            }
             mesh.positions.push_back(q);
         }
         // A mirroring transform (negative determinant) reverses the winding; swapping two

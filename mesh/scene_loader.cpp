@@ -89,9 +89,9 @@ Camera parse_camera(const JsonChecker& in, const Json& j) {
         if (!j.contains(required)) in.fail(key, std::string("missing \"") + required + "\"");
     }
     Camera c;
-    c.position = in.vec3(j["position"], "camera.position").cast<float>();
-    c.look_at = in.vec3(j["look_at"], "camera.look_at").cast<float>();
-    if (j.contains("up")) c.up = in.vec3(j["up"], "camera.up").cast<float>();
+    c.position = in.point(j["position"], "camera.position").cast<float>();
+    c.look_at = in.point(j["look_at"], "camera.look_at").cast<float>();
+    if (j.contains("up")) c.up = in.point(j["up"], "camera.up").cast<float>();
     c.fov_y_degrees = static_cast<float>(in.number(j["fov_y"], "camera.fov_y"));
     c.width =
         j.contains("width") ? in.positive_int(j["width"], "camera.width") : k_default_image_size;
@@ -251,7 +251,7 @@ private:
         if (!s.contains("center") || !s.contains("radius")) {
             m_in.fail(sphere_key, "needs \"center\" and \"radius\"");
         }
-        const Eigen::Vector3d center = m_in.vec3(s["center"], m_in.child(sphere_key, "center"));
+        const Eigen::Vector3d center = m_in.point(s["center"], m_in.child(sphere_key, "center"));
         const double radius = m_in.number(s["radius"], m_in.child(sphere_key, "radius"));
         if (!(radius > 0.0)) m_in.fail(m_in.child(sphere_key, "radius"), "must be positive");
         if (!j.contains("material")) m_in.fail(key, "a sphere needs a \"material\"");
@@ -269,6 +269,11 @@ private:
         sphere.name = key;
         if (!sphere.center.allFinite() || !std::isfinite(sphere.radius)) {
             m_in.fail(key, "sphere is not finite after its transform");
+        }
+        if (sphere.center.cast<double>().cwiseAbs().maxCoeff() + sphere.radius > k_max_coordinate) {
+            m_in.fail(key,
+                      "sphere reaches beyond +-1e15 after its transform, the largest "
+                      "coordinate radbake accepts");
         }
         m_scene.spheres.push_back(std::move(sphere));
     }
