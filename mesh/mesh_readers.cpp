@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <iterator>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -102,49 +104,124 @@ private:
 struct PlyProperty {
     std::string name;
     bool is_list = false;
+    std::size_t bytes = 0;       ///< binary size of a scalar, or of a list's count
+    std::size_t item_bytes = 0;  ///< binary size of a list's items
 };
 
 struct PlyElement {
     std::string name;
-    std::size_t count = 0;
+    std::uint64_t count = 0;
     std::vector<PlyProperty> properties;
 };
 
+enum class PlyFormat { ascii, binary_little_endian, binary_big_endian };
+
 struct PlyHeader {
     std::vector<PlyElement> elements;
-    std::optional<std::size_t> vertex_count, face_count;
+    std::optional<std::uint64_t> vertex_count, face_count;
+    PlyFormat format = PlyFormat::ascii;
     bool ascii = false;
+    std::uint64_t body_offset = 0;  ///< byte offset of the first element after end_header
 };
 
-// Reads the (always ASCII) PLY header: the element layout OpenMesh does not report.
+// Bytes of a PLY scalar type (PLY's names and the sized aliases), 0 if unknown.
+std::size_t ply_type_bytes(const std::string& type) {
+    static const std::map<std::string, std::size_t, std::less<>> sizes = {
+        {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+        {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+        {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+    const auto it = sizes.find(type);
+    return it == sizes.end() ? 0 : it->second;
+}
+
+// An element count: decimal digits only (no sign, exponent or NaN), at most 2^63 - 1.
+std::optional<std::uint64_t> parse_count(const std::string& token) {
+    if (token.empty() || token.size() > 18 ||
+        token.find_first_not_of("0123456789") != std::string::npos) {
+        return std::nullopt;
+    }
+    return std::stoull(token);
+}
+
+// Reads and checks the (always ASCII) PLY header: the element layout OpenMesh does not report.
+// Every count must fit the file's size (each element takes at least one byte per property, in
+// ASCII and binary alike), so that OpenMesh never loops or allocates for a count the file
+// cannot hold; the format must be one of PLY's three, version 1.0.
 PlyHeader read_ply_header(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path.string() + ": cannot open: no such file or not readable");
     std::string line;
-    if (!std::getline(in, line) || line.substr(0, 3) != "ply") {
+    if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) {
         throw InputError(path.string() + ":1: not a PLY file (no \"ply\" magic line)");
     }
     PlyHeader header;
+    bool has_format = false;
     int number = 1;
     auto fail = [&](const std::string& message) {
         throw InputError(path.string() + ":" + std::to_string(number) + ": " + message);
     };
     while (std::getline(in, line)) {
         ++number;
+        if (number > 10000) fail("PLY header longer than 10000 lines");
         std::istringstream words(line);
         std::string word;
         words >> word;
-        if (word == "end_header") return header;
+        if (word == "end_header") {
+            if (!has_format) fail("PLY header has no format line");
+            std::error_code ec;
+            const std::uint64_t size = std::filesystem::file_size(path, ec);
+            const std::streamoff end = in.tellg();  // -1 when end_header ends the file
+            header.body_offset = end < 0 ? size : static_cast<std::uint64_t>(end);
+            const std::uint64_t body = size > header.body_offset ? size - header.body_offset : 0;
+            for (const PlyElement& element : header.elements) {
+                if (element.count > 0 && element.properties.empty()) {
+                    throw InputError(path.string() + ": PLY element " + element.name + " has " +
+                                     std::to_string(element.count) + " entries but no properties");
+                }
+                // Bytes one element takes at least: a character per value in ASCII, the sizes
+                // of its scalars and list counts in binary.
+                std::uint64_t least = 0;
+                for (const PlyProperty& p : element.properties) {
+                    least += header.ascii || p.is_list ? 1 : p.bytes;
+                }
+                if (element.count > body / least) {
+                    throw InputError(path.string() + ": PLY header declares " +
+                                     std::to_string(element.count) + " " + element.name +
+                                     " elements, more than the file's " + std::to_string(body) +
+                                     " bytes of data can hold");
+                }
+            }
+            return header;
+        }
         if (word == "format") {
-            std::string format;
-            words >> format;
-            header.ascii = format == "ascii";
+            std::string format, version;
+            words >> format >> version;
+            if (format == "ascii") {
+                header.format = PlyFormat::ascii;
+            } else if (format == "binary_little_endian") {
+                header.format = PlyFormat::binary_little_endian;
+            } else if (format == "binary_big_endian") {
+                header.format = PlyFormat::binary_big_endian;
+            } else {
+                fail("unknown PLY format " + in_quotes(format) +
+                     " (expected ascii, binary_little_endian or binary_big_endian)");
+            }
+            if (version != "1.0" && version != "1") {
+                fail("unsupported PLY version " + in_quotes(version) + " (expected 1.0)");
+            }
+            header.ascii = header.format == PlyFormat::ascii;
+            has_format = true;
         } else if (word == "element") {
             PlyElement element;
-            long long count = -1;
+            std::string count;
             words >> element.name >> count;
-            if (count < 0) fail("malformed element line");
-            element.count = static_cast<std::size_t>(count);
+            const std::optional<std::uint64_t> n = parse_count(count);
+            if (element.name.empty() || !n) {
+                fail(
+                    "malformed element line (expected \"element NAME COUNT\", COUNT a whole "
+                    "number)");
+            }
+            element.count = *n;
             if (element.name == "vertex") header.vertex_count = element.count;
             if (element.name == "face") header.face_count = element.count;
             header.elements.push_back(std::move(element));
@@ -157,13 +234,68 @@ PlyHeader read_ply_header(const std::filesystem::path& path) {
                 std::string count_type, item_type;
                 words >> count_type >> item_type;
                 property.is_list = true;
+                property.bytes = ply_type_bytes(count_type);
+                property.item_bytes = ply_type_bytes(item_type);
+                if (property.bytes == 0 || property.item_bytes == 0) {
+                    fail("unknown list type " + in_quotes(count_type) + " " + in_quotes(item_type));
+                }
+                if (count_type == "float" || count_type == "float32" || count_type == "double" ||
+                    count_type == "float64") {
+                    fail("list count type " + in_quotes(count_type) + " is not an integer type");
+                }
+            } else {
+                property.bytes = ply_type_bytes(type);
+                if (property.bytes == 0) fail("unknown property type " + in_quotes(type));
             }
             words >> property.name;
             if (property.name.empty()) fail("malformed property line");
             header.elements.back().properties.push_back(std::move(property));
+        } else if (word != "comment" && word != "obj_info" && !word.empty()) {
+            fail("unknown PLY header line " + in_quotes(word));
         }
     }
     throw InputError(path.string() + ": PLY header has no end_header line");
+}
+
+// Walks a binary body against the header (every list's count read, its items skipped), so that
+// OpenMesh never reads past the end on a corrupt count: fails naming the element otherwise.
+void check_binary_body(const std::filesystem::path& path, const PlyHeader& header) {
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
+    std::uint64_t at = header.body_offset;
+    const bool big = header.format == PlyFormat::binary_big_endian;
+    for (const PlyElement& element : header.elements) {
+        for (std::uint64_t r = 0; r < element.count; ++r) {
+            for (const PlyProperty& p : element.properties) {
+                if (bytes.size() - std::min<std::uint64_t>(at, bytes.size()) < p.bytes) {
+                    throw InputError(path.string() + ": file ends inside " + element.name + " " +
+                                     std::to_string(r) + " of " + std::to_string(element.count));
+                }
+                std::uint64_t n = 0;
+                if (p.is_list) {
+                    for (std::size_t b = 0; b < p.bytes; ++b) {
+                        const std::size_t k = big ? b : p.bytes - 1 - b;
+                        n = (n << 8) | static_cast<unsigned char>(bytes[at + k]);
+                    }
+                }
+                at += p.bytes;
+                if (p.is_list) {
+                    if (n >
+                        (bytes.size() - std::min<std::uint64_t>(at, bytes.size())) / p.item_bytes) {
+                        throw InputError(path.string() + ": " + element.name + " " +
+                                         std::to_string(r) + ": " + p.name + " declares " +
+                                         std::to_string(n) + " values, more than the file holds");
+                    }
+                    at += n * p.item_bytes;
+                }
+            }
+        }
+    }
+    if (at != bytes.size()) {
+        throw InputError(path.string() + ": " + std::to_string(bytes.size() - at) +
+                         " bytes after the last element");
+    }
 }
 
 // OpenMesh's ASCII reader does not notice a missing or unreadable value: it keeps the previous
@@ -236,7 +368,11 @@ PolygonModel read_ply(const std::filesystem::path& path) {
     }
     const PlyHeader header = read_ply_header(path);
     if (!header.vertex_count) throw InputError(path.string() + ": PLY has no vertex element");
-    if (header.ascii) check_ascii_body(path, header);
+    if (header.ascii) {
+        check_ascii_body(path, header);
+    } else {
+        check_binary_body(path, header);
+    }
 
     PolyMesh mesh;
     RecordingImporter importer(mesh);

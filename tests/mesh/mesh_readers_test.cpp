@@ -11,6 +11,7 @@
 #include <functional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "mesh/errors.h"
 #include "mesh/input_files.h"
@@ -164,10 +165,76 @@ TEST(MeshReaders, PlyErrorsNameFileAndLine) {
     EXPECT_EQ(ply_error("ply\nformat ascii 1.0\nelement vertex 3\n"),
               "bad.ply: PLY header has no end_header line");
     EXPECT_EQ(ply_error("ply\nformat weird 1.0\nelement vertex 0\nend_header\n"),
-              "bad.ply: OpenMesh cannot read this PLY file (Unsupported PLY format: weird)");
+              "bad.ply:2: unknown PLY format \"weird\" (expected ascii, binary_little_endian or "
+              "binary_big_endian)");
     const std::string missing =
         input_error([] { read_ply(radbake_test::scratch_dir() / "missing.ply"); });
     EXPECT_EQ(without_dir(missing), "missing.ply: cannot open: no such file");
+}
+
+TEST(MeshReaders, PlyHeaderCountsAreCheckedAgainstTheFileBeforeOpenMeshReads) {
+    // Issue 13's headers: each made OpenMesh loop for minutes, allocate gigabytes or throw
+    // std::bad_alloc. Counts are whole numbers that the bytes after end_header can hold.
+    const std::string props =
+        "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    auto header = [&](const std::string& format, const std::string& count) {
+        return "ply\nformat " + format + "\nelement vertex " + count + "\n" + props;
+    };
+    EXPECT_EQ(ply_error(header("ascii 1.0", "99999999999")),
+              "bad.ply: PLY header declares 99999999999 vertex elements, more than the file's 26 "
+              "bytes of data can hold");
+    EXPECT_EQ(ply_error(header("binary_little_endian 1.0", "4000000000")),
+              "bad.ply: PLY header declares 4000000000 vertex elements, more than the file's 26 "
+              "bytes of data can hold");
+    for (const char* count : {"nan", "1e308", "-1", "3.0", "0x10", "99999999999999999999"}) {
+        EXPECT_EQ(ply_error(header("ascii 1.0", count)),
+                  "bad.ply:3: malformed element line (expected \"element NAME COUNT\", COUNT a "
+                  "whole number)")
+            << count;
+    }
+    for (const char* version : {"nan", "1e308", "2.0", ""}) {
+        EXPECT_EQ(
+            ply_error(header(std::string("ascii ") + version, "3")),
+            "bad.ply:2: unsupported PLY version \"" + std::string(version) + "\" (expected 1.0)")
+            << version;
+    }
+    EXPECT_EQ(ply_error("ply\nformat ascii 1.0\nelement vertex 1000000\nend_header\n"),
+              "bad.ply: PLY element vertex has 1000000 entries but no properties");
+    EXPECT_EQ(ply_error("ply\nelement vertex 0\nend_header\n"),
+              "bad.ply:3: PLY header has no format line");
+    EXPECT_EQ(ply_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty list float int v\n"
+                        "end_header\n1 0\n"),
+              "bad.ply:4: list count type \"float\" is not an integer type");
+    // The limit is the file's own size: as many elements as it holds still read.
+    EXPECT_NO_THROW(read_ply(write_file("ok.ply", header("ascii 1.0", "3"))));
+}
+
+TEST(MeshReaders, OpenMeshPrintsNothingOnMalformedPly) {
+    // radbake's one line is the only output: OpenMesh's omerr/omlog/omout are captured, and
+    // the checks above stop it before the paths where it printed.
+    const std::vector<std::string> files = {
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n2\n",
+        "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty double x\n"
+        "property double y\nproperty double z\nelement face 0\nproperty list uchar int "
+        "vertex_indices\nend_header\n" +
+            std::string(24, '\0'),
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+        "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n"
+        "property float y\nproperty float z\nend_header\n" +
+            std::string(11, 'x')};
+    for (const std::string& bytes : files) {
+        testing::internal::CaptureStderr();
+        testing::internal::CaptureStdout();
+        try {
+            read_ply(write_file("quiet.ply", bytes));
+        } catch (const InputError&) {
+        }
+        EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+        EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << bytes;
+    }
 }
 
 TEST(MeshReaders, BinaryPlyErrorsNameTheFace) {
