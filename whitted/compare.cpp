@@ -21,14 +21,17 @@ void check_sizes(const Image& test, const Image& reference) {
     if (test.width <= 0 || test.height <= 0) throw InputError("images are empty");
 }
 
+// NaN-safe: std::clamp passes NaN through, and converting it to an integer is undefined.
+double clamp01(double v) { return v >= 0.0 ? std::min(v, 1.0) : 0.0; }
+
 // The sRGB transfer function (IEC 61966-2-1) of a clamped linear value; the curve of to_srgb.
 double encode_srgb(double linear) {
-    const double c = std::clamp(linear, 0.0, 1.0);
+    const double c = clamp01(linear);
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
 }
 
 std::uint8_t to_byte(double encoded) {
-    return static_cast<std::uint8_t>(std::lround(std::clamp(encoded, 0.0, 1.0) * 255.0));
+    return static_cast<std::uint8_t>(std::lround(clamp01(encoded) * 255.0));
 }
 
 Picture tone_map(const Image& image, float exposure_ev) {
@@ -127,7 +130,7 @@ Colour8 false_colour(double t) {
         {0.164, 0.471, 0.558}, {0.128, 0.567, 0.551}, {0.135, 0.659, 0.518}, {0.267, 0.749, 0.441},
         {0.478, 0.821, 0.318}, {0.741, 0.873, 0.150}, {0.993, 0.906, 0.144}};
     constexpr int n = static_cast<int>(std::size(k_stops));
-    const double x = std::clamp(t, 0.0, 1.0) * (n - 1);
+    const double x = clamp01(t) * (n - 1);
     const int i = std::min(static_cast<int>(x), n - 2);
     const double f = x - i;
     Colour8 out;
@@ -222,6 +225,8 @@ Image relative_error_map(const Image& test, const Image& reference) {
             const double y = reference.pixels[i][c];
             e += std::fabs(test.pixels[i][c] - y) / (std::fabs(y) + k_relative_error_epsilon);
         }
+        // A NaN pixel (in either image) is as wrong as can be: +inf sorts, NaN does not.
+        if (std::isnan(e)) e = INFINITY;
         out.pixels[i] = Rgb::Constant(static_cast<float>(e / 3.0));
     }
     return out;

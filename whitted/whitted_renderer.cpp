@@ -362,6 +362,12 @@ WhittedRenderer::WhittedRenderer(const mesh::Scene& scene, const radiosity::Bake
     check_bake_matches(scene, bake, "bake");
     m_impl = std::make_unique<Impl>(scene, bake);
 }
+int square_strata(int spp) {
+    if (spp < 1) return 0;
+    const auto n = static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(spp))));
+    return n * n == spp ? static_cast<int>(n) : 0;
+}
+
 WhittedRenderer::~WhittedRenderer() = default;
 WhittedRenderer::WhittedRenderer(WhittedRenderer&&) noexcept = default;
 WhittedRenderer& WhittedRenderer::operator=(WhittedRenderer&&) noexcept = default;
@@ -385,8 +391,8 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     const int tiles_x = (w + k_tile - 1) / k_tile, tiles_y = (h + k_tile - 1) / k_tile;
     const int tile_count = tiles_x * tiles_y;
     const int spp = o.samples_per_pixel;
-    const int strata = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
-    const bool stratified = strata * strata == spp;
+    const int strata = square_strata(spp);
+    const bool stratified = strata > 0;
 
     WhittedResult result;
     result.image = Image(w, h);

@@ -92,4 +92,8 @@ BakeShading parse_bake_shading(std::string_view name, std::string_view option = 
 GiMode parse_gi_mode(std::string_view name, std::string_view option = "--gi");
 FresnelMode parse_fresnel_mode(std::string_view name, std::string_view option = "--fresnel");
 
+/// The side n of the n x n strata of a pixel's samples when `spp` = n^2 (computed in 64 bits,
+/// safe up to INT_MAX), else 0: the renderer stratifies perfect squares only.
+int square_strata(int spp);
+
 }  // namespace radbake::whitted

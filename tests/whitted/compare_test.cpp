@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -167,6 +168,51 @@ TEST(Compare, JsonHasTheMetrics) {
     const std::string json = metrics_json(compare_images(a, a));
     for (const char* key : {"\"relmse\"", "\"rmse\"", "\"mae\"", "\"ssim\"", "\"test_mean\""}) {
         EXPECT_NE(json.find(key), std::string::npos) << key;
+    }
+}
+
+TEST(Compare, NaNPixelsAreSafeInTheHeatmapAndTheSheet) {
+    // A NaN clamped by std::clamp stays NaN; cast to an int it indexed the colour map out of
+    // bounds (issue 13). A NaN pixel now shows as the largest error: the colour of a pixel whose
+    // finite error is far beyond the scale.
+    const Image reference = constant_image(8, 8, Rgb::Constant(0.5f));
+    Image test = reference;
+    test.at(2, 3) = Rgb(0.5f, NAN, 0.5f);
+    test.at(5, 1) = Rgb::Constant(1e6f);
+    test.at(6, 6) = Rgb::Constant(INFINITY);
+    CompareOptions options;
+    options.heatmap_max = 0.5;
+    const Picture heat = make_heatmap(test, reference, options);
+    auto colour = [&](int x, int y) {
+        const std::size_t i = 3 * (static_cast<std::size_t>(y) * heat.width + x);
+        return std::array<int, 3>{heat.rgb[i], heat.rgb[i + 1], heat.rgb[i + 2]};
+    };
+    EXPECT_EQ(colour(2, 3), colour(5, 1));
+    EXPECT_EQ(colour(6, 6), colour(5, 1));
+    EXPECT_NE(colour(0, 0), colour(5, 1));  // zero error is the bottom colour
+    // Automatic scale over NaN and infinite errors, and the sheet with NaN metrics.
+    const Picture automatic = make_heatmap(test, reference);
+    EXPECT_EQ(automatic.height, 8);
+    const ImageMetrics m = compare_images(test, reference);
+    EXPECT_TRUE(std::isnan(m.rmse));
+    const Picture sheet = make_sheet(test, reference, m);
+    EXPECT_EQ(sheet.rgb.size(), 3u * sheet.width * sheet.height);
+    // The tone-mapped NaN pixel is black, as to_srgb makes it.
+    const Picture srgb_picture = to_srgb(test, 0);
+    EXPECT_EQ(srgb_picture.rgb[3 * (3 * 8 + 2) + 1], 0);
+}
+
+TEST(Compare, CheckFiniteNamesTheFileAndTheFirstBadPixel) {
+    Image image = constant_image(4, 3, Rgb::Constant(0.5f));
+    EXPECT_NO_THROW(check_finite(image, "a.exr"));
+    image.at(3, 1)[2] = -INFINITY;
+    image.at(1, 2)[0] = NAN;
+    try {
+        check_finite(image, "a.exr");
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_STREQ(e.what(),
+                     "a.exr: pixel (3, 1) is infinite (images must hold finite radiance)");
     }
 }
 

@@ -133,6 +133,17 @@ Rgb two_patch_value(const mesh::Patch& p, int side) {
     return k_pi * Rgb(base, base + 1, base + 2);
 }
 
+TEST(WhittedRenderer, SquareStrataIsSafeUpToTheLargestSpp) {
+    // --spp 2147483647 squared its rounded root (46341^2 > INT_MAX) in int: signed overflow.
+    EXPECT_EQ(square_strata(2147483647), 0);
+    EXPECT_EQ(square_strata(46340 * 46340), 46340);  // the largest square below INT_MAX
+    EXPECT_EQ(square_strata(46340 * 46340 + 1), 0);
+    EXPECT_EQ(square_strata(16), 4);
+    EXPECT_EQ(square_strata(1), 1);
+    EXPECT_EQ(square_strata(15), 0);
+    EXPECT_EQ(square_strata(0), 0);
+}
+
 TEST(WhittedRenderer, FlatShadingReadsEachSidesRadiosityOverPi) {
     for (int side = 0; side < 2; ++side) {
         mesh::Scene scene = two_patch_scene();
