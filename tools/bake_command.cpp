@@ -12,8 +12,10 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
+#include "tools/view/display.h"
 #include "tools/view/plots.h"
 
 namespace radbake::tools {
@@ -80,6 +82,25 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o) {
     return options;
 }
 
+// Bytes a bake holds per patch at least, from measurements (docs/radiosity.md, "Memory"): peak
+// resident memory of baking the Cornell box grows from 10,000 to 40,000 patches by 15.1 kB per
+// patch at 576 rays per side and 4.6 kB at 16, about 4,350 bytes + 18.7 bytes per ray. The
+// bound takes half of each, so that it stays below what a bake really needs.
+constexpr std::uint64_t k_bake_bytes_per_patch = 2000;
+constexpr std::uint64_t k_bake_bytes_per_patch_ray = 9;
+
+std::uint64_t bake_bytes(std::uint64_t patches, const radiosity::BakeOptions& options) {
+    const int rays = options.form_factors.rays_per_patch > 0 ? options.form_factors.rays_per_patch
+                                                             : radiosity::k_default_rays_per_patch;
+    const std::uint64_t per_patch =
+        k_bake_bytes_per_patch + k_bake_bytes_per_patch_ray * static_cast<std::uint64_t>(rays);
+    return patches > UINT64_MAX / per_patch ? UINT64_MAX : patches * per_patch;
+}
+
+std::string bake_plan(std::uint64_t patches) {
+    return "a bake of " + std::to_string(patches) + " patches";
+}
+
 void run(const BakeCommandOptions& o, const CommonOptions& common) {
     const radiosity::BakeOptions options = to_bake_options(o);
     std::unique_ptr<tbb::global_control> threads;
@@ -87,20 +108,29 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
         threads = std::make_unique<tbb::global_control>(
             tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(common.threads));
     }
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (!std::filesystem::is_directory(o.out)) {
-        throw InputError("-o " + o.out.string() + ": cannot create the output folder");
+    if (o.patches) {
+        check_memory_plan(bake_bytes(*o.patches, options), bake_plan(*o.patches), common);
     }
-    if (!o.plot.empty() && o.plot.has_parent_path() &&
-        !std::filesystem::is_directory(o.plot.parent_path())) {
-        throw InputError("--plot " + o.plot.string() + ": folder " + o.plot.parent_path().string() +
-                         " does not exist");
+    check_output_file(o.plot, "--plot", "");
+    if (!o.plot.empty() && !display_available()) {
+        throw InputError("--plot " + o.plot.string() +
+                         " needs an X display (DISPLAY is unset or cannot be opened); run "
+                         "`xvfb-run -a radbake bake ...`, or bake without --plot");
     }
+    make_output_folder(o.out, "-o");
     const mesh::Scene scene = mesh::load_scene(o.scene);
-    if (!common.quiet) {
-        for (const std::string& w : scene.warnings)
-            std::fprintf(stderr, "radbake: warning: %s\n", w.c_str());
+    print_warnings(scene);
+    if (o.patch_size) {
+        // The fewest patches that size allows: none holds more area than an equilateral
+        // triangle of that edge, sqrt(3)/4 edge^2.
+        const double most = std::sqrt(3.0) / 4.0 * *o.patch_size * *o.patch_size;
+        const double fewest = mesh::diffuse_area(scene) / most;
+        if (fewest > 1e15) {
+            throw InputError("--patch-size " + std::to_string(*o.patch_size) +
+                             " gives more than 1e15 patches");
+        }
+        const auto count = static_cast<std::uint64_t>(fewest);
+        check_memory_plan(bake_bytes(count, options), bake_plan(count), common);
     }
 
     // One bar per phase, each counting its own unit; a phase's line ends when it is done.
@@ -179,7 +209,7 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option(
         "--plot", options->plot,
         "Write the solver's residual per iteration to this PNG, and per second of solver time "
-        "to <name>-time.png beside it (needs a display)");
+        "to <name>-time.png beside it (needs a display: refused before the bake without one)");
     cmd->callback([options, &common] { run(*options, common); });
 }
 

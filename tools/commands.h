@@ -2,13 +2,15 @@
 // Each radbake subcommand registers itself on the top-level app: it declares its options,
 // parses them into its own options struct and calls the libraries.
 #include <CLI/CLI.hpp>
+#include <optional>
 
 namespace radbake::tools {
 
-/// Options every subcommand shares, set on the top-level app.
+/// Options every subcommand shares, accepted before or after the subcommand's name.
 struct CommonOptions {
-    bool quiet = false;  ///< no progress bars, no summaries; errors still go to stderr
+    bool quiet = false;  ///< no progress bars, no summaries; warnings and errors still print
     int threads = 0;     ///< 0: all cores
+    std::optional<double> max_memory_gb;  ///< bound of a bake's or render's plan; default 80% RAM
 };
 
 void add_render_command(CLI::App& app, const CommonOptions& common);

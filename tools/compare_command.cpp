@@ -3,6 +3,8 @@
 #include <memory>
 #include <string>
 
+#include "mesh/errors.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "whitted/compare.h"
 #include "whitted/image.h"
@@ -20,8 +22,19 @@ struct CompareCommandOptions {
 };
 
 void run_compare(const CompareCommandOptions& o, const CommonOptions& common) {
+    check_output_file(o.heatmap_path, "--heatmap", "");
+    check_output_file(o.sheet_path, "--sheet", "");
     const whitted::Image test = whitted::read_exr(o.test_path);
     const whitted::Image reference = whitted::read_exr(o.reference_path);
+    // A NaN or infinite pixel makes every metric NaN or infinite: say which file and pixel.
+    whitted::check_finite(test, o.test_path);
+    whitted::check_finite(reference, o.reference_path);
+    if (test.width != reference.width || test.height != reference.height) {
+        throw InputError(o.test_path + ": image is " + std::to_string(test.width) + "x" +
+                         std::to_string(test.height) + ", the reference " + o.reference_path +
+                         " is " + std::to_string(reference.width) + "x" +
+                         std::to_string(reference.height));
+    }
     whitted::CompareOptions options;
     options.exposure_ev = o.exposure_ev;
     options.heatmap_max = o.heatmap_max;

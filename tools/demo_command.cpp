@@ -14,6 +14,7 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
 #include "tools/view/display.h"
@@ -79,6 +80,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
     load.width = o.size;
     load.height = o.size;
     const mesh::Scene scene = mesh::load_scene(o.scene, load);
+    print_warnings(scene);
 
     // 1. Bake with default options.
     say("baking (default options) ...");

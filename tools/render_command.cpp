@@ -1,6 +1,7 @@
 // `radbake render`: parses options, loads the scene and runs the chosen integrator.
 #include <tbb/global_control.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -11,6 +12,7 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
 #include "whitted/image.h"
@@ -43,19 +45,6 @@ struct RenderCommandOptions {
     int gather_samples = whitted::WhittedOptions{}.gather_samples;
 };
 
-/// Fails before any work when an output could not be written, so a bad path costs no render.
-void check_output(const std::filesystem::path& path, const char* option, const char* extension) {
-    if (path.empty()) return;
-    if (path.extension() != extension) {
-        throw InputError(std::string(option) + ": " + path.string() + " must end in " + extension);
-    }
-    const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-    if (!std::filesystem::is_directory(folder)) {
-        throw InputError(std::string(option) + ": " + path.string() + ": folder " +
-                         folder.string() + " does not exist");
-    }
-}
-
 void write_outputs(const whitted::Image& image, const RenderCommandOptions& options) {
     whitted::write_exr(image, options.output);
     if (!options.png.empty()) {
@@ -63,17 +52,37 @@ void write_outputs(const whitted::Image& image, const RenderCommandOptions& opti
     }
 }
 
-/// Loads the scene and, unless --quiet, tells what load_scene noticed (dropped faces, no emitter).
+// Bytes per pixel a render holds at least: the float RGB image (12), the path tracer's double
+// RGB sums (24) beside it, and the 8-bit copy (3) for --png.
+constexpr std::uint64_t k_image_bytes_per_pixel = 12;
+constexpr std::uint64_t k_path_sums_bytes_per_pixel = 24;
+constexpr std::uint64_t k_png_bytes_per_pixel = 3;
+
+// Refuses an image whose pixel count does not fit the renderers' 32-bit pixel index, or whose
+// buffers alone exceed --max-memory, before any of them is allocated.
+void check_image_plan(int width, int height, const RenderCommandOptions& options,
+                      const CommonOptions& common) {
+    const std::uint64_t pixels = static_cast<std::uint64_t>(width) * height;
+    const std::string size = std::to_string(width) + "x" + std::to_string(height);
+    std::uint64_t per_pixel = k_image_bytes_per_pixel;
+    if (options.integrator == Integrator::path) per_pixel += k_path_sums_bytes_per_pixel;
+    if (!options.png.empty()) per_pixel += k_png_bytes_per_pixel;
+    check_memory_plan(pixels * per_pixel, "a " + size + " render", common);
+    if (pixels > static_cast<std::uint64_t>(INT32_MAX)) {
+        throw InputError("--width x --height: " + size + " is " + std::to_string(pixels) +
+                         " pixels, more than the limit of 2147483647");
+    }
+}
+
+/// Loads the scene, tells what load_scene noticed (dropped faces, no emitter; --quiet or not)
+/// and checks the image's plan against --max-memory.
 mesh::Scene load_for_render(const RenderCommandOptions& options, const CommonOptions& common) {
     mesh::LoadOptions load;
     load.width = options.width;
     load.height = options.height;
     mesh::Scene scene = mesh::load_scene(options.scene, load);
-    if (!common.quiet) {
-        for (const std::string& w : scene.warnings) {
-            std::fprintf(stderr, "radbake: warning: %s\n", w.c_str());
-        }
-    }
+    print_warnings(scene);
+    check_image_plan(scene.camera.width, scene.camera.height, options, common);
     return scene;
 }
 
@@ -217,8 +226,12 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "(default 4)")
         ->check(CLI::PositiveNumber);
     cmd->callback([options, &common] {
-        check_output(options->output, "-o", ".exr");
-        check_output(options->png, "--png", ".png");
+        check_output_file(options->output, "-o", ".exr");
+        check_output_file(options->png, "--png", ".png");
+        // Both sizes on the command line: refuse an absurd image before reading the scene.
+        if (options->width && options->height) {
+            check_image_plan(*options->width, *options->height, *options, common);
+        }
         std::optional<tbb::global_control> threads;
         if (common.threads > 0) {
             threads.emplace(tbb::global_control::max_allowed_parallelism,

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "mesh/scene_loader.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/view/view.h"
 
@@ -22,13 +23,16 @@ void run_view(ViewCommandOptions& o, const CommonOptions& common) {
     ViewOptions view = o.view;
     // A bake folder stands for the radiosity.vtp inside it.
     view.vtp = std::filesystem::is_directory(o.input) ? o.input / "radiosity.vtp" : o.input;
+    check_output_file(o.png, "-o", "");
     if (!o.png.empty()) view.png = o.png;
     if (o.array_given || view.log_scale) view.colouring = ViewColouring::false_colour;
     if (!o.scene.empty()) {
         mesh::LoadOptions load;
         if (view.width > 0) load.width = view.width;
         if (view.height > 0) load.height = view.height;
-        view.camera = mesh::load_scene(o.scene, load).camera;
+        const mesh::Scene scene = mesh::load_scene(o.scene, load);
+        print_warnings(scene);
+        view.camera = scene.camera;
     }
     if (!view.png && !common.quiet) {
         std::printf("%s\n", view_key_help().c_str());
