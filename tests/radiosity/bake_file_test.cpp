@@ -10,39 +10,13 @@
 #include <vector>
 
 #include "mesh/input_files.h"
+#include "radiosity/bake_fixtures.h"
 
 namespace radbake::radiosity {
 namespace {
 
 using radbake_test::input_error;
 using radbake_test::without_dir;
-
-Bake one_patch_bake() {
-    Bake bake;
-    bake.scene_hash = 42;
-    mesh::PatchMesh& m = bake.patches;
-    m.max_edge = 1;
-    m.positions = {Point3(0, 0, 0), Point3(1, 0, 0), Point3(0, 1, 0)};
-    mesh::Patch p{};
-    p.vertices = {0, 1, 2};
-    p.area = 0.5f;
-    p.centroid = Point3(1.f / 3, 1.f / 3, 0);
-    p.normal = Vec3(0, 0, 1);
-    p.reflectance = Rgb::Constant(0.5f);
-    p.emittance = Rgb::Zero();
-    m.patches = {p};
-    bake.radiosity = {Rgb(1, 2, 3), Rgb::Zero()};
-    bake.indirect = {Rgb(0.5f, 1, 1.5f), Rgb::Zero()};
-    VertexRadiance& v = bake.vertices;
-    v.positions = m.positions;
-    v.source_vertex = {0, 1, 2};
-    v.radiance_front.assign(3, Rgb::Constant(0.3f));
-    v.radiance_back.assign(3, Rgb::Zero());
-    v.indirect_front.assign(3, Rgb::Constant(0.1f));
-    v.indirect_back.assign(3, Rgb::Zero());
-    v.corners = {{0, 1, 2}};
-    return bake;
-}
 
 TEST(BakeFile, ChecksumIsFnv1a64OfEveryPrecedingByte) {
     const auto file = radbake_test::scratch_file("bake.bin");
