@@ -75,7 +75,10 @@ TEST(Cli, QuietNeverSilencesWarnings) {
     for (const std::string& args :
          {"--quiet render " + scene.string() + " --spp 1 -o quiet.exr",
           "render " + scene.string() + " --spp 1 -o quiet2.exr --quiet",
-          "render " + scene.string() + " --integrator whitted --bake nowhere -o w.exr -q"}) {
+          "render " + scene.string() + " --integrator whitted --bake nowhere -o w.exr -q",
+          // view and demo load the scene too; each then fails (no .vtp; nothing to bake).
+          "view nowhere.vtp --scene " + scene.string() + " -o v.png -q",
+          "demo --scene " + scene.string() + " --out demo --size 8 -q"}) {
         const auto r = run_radbake(args);
         EXPECT_NE(r.err.find("empty.obj: no faces to render"), std::string::npos) << args << r.err;
         EXPECT_NE(r.err.find("no emitter"), std::string::npos) << args << r.err;
