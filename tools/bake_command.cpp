@@ -98,7 +98,7 @@ std::uint64_t bake_bytes(std::uint64_t patches, const radiosity::BakeOptions& op
 }
 
 std::string bake_plan(std::uint64_t patches) {
-    return "a bake of " + std::to_string(patches) + " patches";
+    return "a bake of at least " + std::to_string(patches) + " patches";
 }
 
 void run(const BakeCommandOptions& o, const CommonOptions& common) {
@@ -117,7 +117,6 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
                          " needs an X display (DISPLAY is unset or cannot be opened); run "
                          "`xvfb-run -a radbake bake ...`, or bake without --plot");
     }
-    make_output_folder(o.out, "-o");
     const mesh::Scene scene = mesh::load_scene(o.scene);
     print_warnings(scene);
     if (o.patch_size) {
@@ -125,13 +124,16 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
         // triangle of that edge, sqrt(3)/4 edge^2.
         const double most = std::sqrt(3.0) / 4.0 * *o.patch_size * *o.patch_size;
         const double fewest = mesh::diffuse_area(scene) / most;
-        if (fewest > 1e15) {
-            throw InputError("--patch-size " + std::to_string(*o.patch_size) +
-                             " gives more than 1e15 patches");
+        char size[32];
+        std::snprintf(size, sizeof size, "%g", *o.patch_size);
+        if (!(fewest <= 1e15)) {
+            throw InputError(std::string("--patch-size ") + size + ": more than 1e15 patches");
         }
         const auto count = static_cast<std::uint64_t>(fewest);
-        check_memory_plan(bake_bytes(count, options), bake_plan(count), common);
+        check_memory_plan(bake_bytes(count, options),
+                          std::string("--patch-size ") + size + ": " + bake_plan(count), common);
     }
+    make_output_folder(o.out, "-o");
 
     // One bar per phase, each counting its own unit; a phase's line ends when it is done.
     ProgressBar patching(common.quiet, "objects"), gathering(common.quiet, "rows"),

@@ -97,11 +97,18 @@ TEST(Cli, PlansTooLargeForMemoryExitTwoAtOnceWithTheEstimateAndTheLimit) {
     const auto bake = run_radbake("bake " + scene.string() + " --patches 200000000 -o big");
     EXPECT_EQ(bake.exit_code, 2) << bake.err;
     EXPECT_EQ(radbake_test::line_count(bake.err), 1) << bake.err;
-    EXPECT_NE(bake.err.find("a bake of 200000000 patches needs at least"), std::string::npos)
+    EXPECT_NE(bake.err.find("a bake of at least 200000000 patches needs at least"),
+              std::string::npos)
         << bake.err;
     EXPECT_NE(bake.err.find("GB, more than the limit of"), std::string::npos) << bake.err;
     EXPECT_NE(bake.err.find("--max-memory, default 80% of physical memory"), std::string::npos);
-    EXPECT_FALSE(fs::exists(scratch_dir() / "big" / "bake.bin"));
+    EXPECT_FALSE(fs::exists(scratch_dir() / "big"));
+    // --patch-size: the fewest patches it allows, the diffuse area 4.36 over sqrt(3)/4 L^2.
+    const auto size = run_radbake("bake " + scene.string() + " --patch-size 1e-6 -o tiny");
+    EXPECT_EQ(size.exit_code, 2) << size.err;
+    EXPECT_NE(size.err.find("--patch-size 1e-06: a bake of at least 1006898"), std::string::npos)
+        << size.err;
+    EXPECT_FALSE(fs::exists(scratch_dir() / "tiny"));
 
     const auto render =
         run_radbake("render " + scene.string() + " --width 200000 --height 200000 -o big.exr");
