@@ -91,6 +91,27 @@ TEST(Cli, QuietNeverSilencesWarnings) {
     EXPECT_EQ(bake.out, "");
 }
 
+TEST(Cli, ScenesAtTheCoordinateBoundBakeAndRender) {
+    // The bound (1e15, mesh::k_max_coordinate) is safe for Embree: a camera and a lamp near it
+    // bake and render with both integrators (at 1e18 Embree aborted on an assertion).
+    radbake_test::write_lit_scene();
+    write_file("far.json", R"({
+  "camera": {"position": [1e15, 1e15, -1e15], "look_at": [0, 0.4, 0], "fov_y": 45,
+             "width": 16, "height": 12},
+  "materials": {"floor": {"type": "diffuse", "reflectance": 0.5},
+                "lamp": {"type": "diffuse", "reflectance": 0.5, "emission": 10}},
+  "objects": [{"mesh": "floor.obj", "material": "floor"},
+              {"mesh": "lamp.obj", "material": "lamp",
+               "transform": {"translate": [-9e14, 0, 9e14]}}]
+})");
+    EXPECT_EQ(run_radbake("render far.json --spp 4 -o far.exr -q").exit_code, 0);
+    EXPECT_EQ(run_radbake("bake far.json --patches 100 -o far -q").exit_code, 0);
+    EXPECT_EQ(run_radbake("render far.json --integrator whitted --bake far -o w.exr -q").exit_code,
+              0);
+    const whitted::Image image = whitted::read_exr(scratch_dir() / "w.exr");
+    for (const Rgb& p : image.pixels) EXPECT_TRUE(p.allFinite());
+}
+
 TEST(Cli, PlansTooLargeForMemoryExitTwoAtOnceWithTheEstimateAndTheLimit) {
     const fs::path scene = radbake_test::write_lit_scene();
     // The issue's two cases, with the default limit (80% of physical memory).
