@@ -5,10 +5,13 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <stb_image.h>
 #include <stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 
@@ -126,6 +129,36 @@ void write_png(const Picture& picture, const std::filesystem::path& path) {
             throw InputError(path.string() + ": cannot write PNG");
         }
     });
+}
+
+Picture read_png(const std::filesystem::path& path) {
+    if (!std::filesystem::is_regular_file(path)) {
+        throw InputError(path.string() + ": no such file");
+    }
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (!file) throw InputError(path.string() + ": cannot open");
+    // stb_image reads JPEG, BMP and more too; only PNG is promised, so check the signature.
+    unsigned char signature[8] = {};
+    const bool is_png = std::fread(signature, 1, 8, file) == 8 &&
+                        std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) == 0;
+    std::rewind(file);
+    const bool sixteen_bit = is_png && stbi_is_16_bit_from_file(file);
+    std::rewind(file);
+    int width = 0, height = 0, channels = 0;
+    unsigned char* data =
+        is_png && !sixteen_bit ? stbi_load_from_file(file, &width, &height, &channels, 3) : nullptr;
+    std::fclose(file);
+    if (!is_png) throw InputError(path.string() + ": not a PNG file");
+    if (sixteen_bit) throw InputError(path.string() + ": 16-bit PNG (only 8-bit is read)");
+    if (!data) {
+        throw InputError(path.string() + ": cannot read PNG (" + stbi_failure_reason() + ")");
+    }
+    Picture picture;
+    picture.width = width;
+    picture.height = height;
+    picture.rgb.assign(data, data + static_cast<std::size_t>(width) * height * 3);
+    stbi_image_free(data);
+    return picture;
 }
 
 }  // namespace radbake::whitted

@@ -34,5 +34,8 @@ Image read_exr(const std::filesystem::path& path);
 /// Tone maps radiance * 2^exposure_ev, clamps to [0, 1], sRGB-encodes, writes PNG atomically.
 Picture to_srgb(const Image& image, float exposure_ev);
 void write_png(const Picture& picture, const std::filesystem::path& path);
+/// Reads an 8-bit PNG as stored (no sRGB decoding): grey is copied to R, G and B, alpha is
+/// dropped. Throws InputError naming the file when it is missing, not a PNG, or 16-bit.
+Picture read_png(const std::filesystem::path& path);
 
 }  // namespace radbake::whitted

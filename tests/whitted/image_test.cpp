@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "mesh/errors.h"
 #include "mesh/random.h"
@@ -102,6 +104,35 @@ TEST(Image, PngRoundTripThroughStb) {
     EXPECT_EQ(h, 2);
     for (int i = 0; i < 18; ++i) EXPECT_EQ(data[i], p.rgb[static_cast<std::size_t>(i)]) << i;
     stbi_image_free(data);
+}
+
+TEST(Image, ReadPngGivesTheStoredValues) {
+    Picture p;
+    p.width = 2;
+    p.height = 3;
+    p.rgb = {0, 1, 2, 3, 4, 5, 128, 129, 130, 200, 201, 202, 253, 254, 255, 7, 77, 177};
+    const auto path = tmp("read.png");
+    write_png(p, path);
+    const Picture back = read_png(path);
+    EXPECT_EQ(back.width, 2);
+    EXPECT_EQ(back.height, 3);
+    EXPECT_EQ(back.rgb, p.rgb);
+}
+
+TEST(Image, ReadPngRefusesMissingAndForeignFiles) {
+    EXPECT_THROW(read_png(tmp("missing.png")), InputError);
+    const auto text = tmp("text.png");
+    std::ofstream(text) << "plain text, not a picture\n";
+    try {
+        read_png(text);
+        ADD_FAILURE() << "read a text file as PNG";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("text.png"), std::string::npos) << e.what();
+    }
+    // An EXR is an image too, but not a PNG.
+    const auto exr = tmp("image.exr");
+    write_exr(Image(2, 2), exr);
+    EXPECT_THROW(read_png(exr), InputError);
 }
 
 }  // namespace
