@@ -16,5 +16,6 @@ void add_bake_command(CLI::App& app, const CommonOptions& common);
 void add_compare_command(CLI::App& app, const CommonOptions& common);
 void add_view_command(CLI::App& app, const CommonOptions& common);
 void add_demo_command(CLI::App& app, const CommonOptions& common);
+void add_filter_command(CLI::App& app, const CommonOptions& common);
 
 }  // namespace radbake::tools

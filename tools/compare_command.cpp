@@ -5,6 +5,7 @@
 
 #include "tools/commands.h"
 #include "whitted/compare.h"
+#include "whitted/convolution.h"
 #include "whitted/image.h"
 
 namespace radbake::tools {
@@ -17,11 +18,16 @@ struct CompareCommandOptions {
     double max_relmse = -1;  ///< < 0: no threshold
     float exposure_ev = 0;
     double heatmap_max = 0;
+    bool edges = false;  ///< compare Sobel gradient magnitudes instead of radiance
 };
 
 void run_compare(const CompareCommandOptions& o, const CommonOptions& common) {
-    const whitted::Image test = whitted::read_exr(o.test_path);
-    const whitted::Image reference = whitted::read_exr(o.reference_path);
+    whitted::Image test = whitted::read_exr(o.test_path);
+    whitted::Image reference = whitted::read_exr(o.reference_path);
+    if (o.edges) {
+        test = whitted::sobel_magnitude(test);
+        reference = whitted::sobel_magnitude(reference);
+    }
     whitted::CompareOptions options;
     options.exposure_ev = o.exposure_ev;
     options.heatmap_max = o.heatmap_max;
@@ -79,6 +85,9 @@ void add_compare_command(CLI::App& app, const CommonOptions& common) {
                     "Relative error at the top of the heatmap's colour bar (0: automatic, the "
                     "99th percentile rounded up)")
         ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--edges", options->edges,
+                  "Compare the Sobel gradient magnitudes of the two images instead of the images "
+                  "(every metric, the heatmap and the sheet): blurred or misplaced edges show up");
     cmd->callback([options, &common] { run_compare(*options, common); });
 }
 

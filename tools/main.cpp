@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
     CLI::App app{
         "radbake: radiosity and global-illumination precompute for static scenes.\n"
         "Bakes patch radiosity with Embree form factors, renders with a Whitted ray tracer on the\n"
-        "bake or with a path tracer (the reference), compares images and shows the bake.",
+        "bake or with a path tracer (the reference), compares and filters images and shows the "
+        "bake.",
         "radbake"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "radbake 0.1.0");
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
     tools::add_compare_command(app, common);
     tools::add_view_command(app, common);
     tools::add_demo_command(app, common);
+    tools::add_filter_command(app, common);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

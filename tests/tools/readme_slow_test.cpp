@@ -65,7 +65,7 @@ TEST(Readme, UsageExamplesRun) {
     EXPECT_EQ(WEXITSTATUS(status), 0) << output.str();
     for (const char* file :
          {"bake/radiosity.vtp", "bake/convergence.png", "whitted.png", "direct.exr",
-          "reference.png", "sheet.png", "heat.png", "view.png", "model.exr"}) {
+          "reference.png", "sheet.png", "heat.png", "view.png", "model.exr", "edges.png"}) {
         EXPECT_TRUE(fs::exists(dir / file)) << file << "\n" << output.str();
     }
 }
