@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
     CLI::App app{
         "radbake: radiosity and global-illumination precompute for static scenes.\n"
         "Bakes patch radiosity with Embree form factors, renders with a Whitted ray tracer on the\n"
-        "bake or with a path tracer (the reference), compares images and shows the bake.",
+        "bake or with a path tracer (the reference), compares and filters images and shows the "
+        "bake.",
         "radbake"};
     app.require_subcommand(1);
     // One line, like every other error (CLI11's default adds "Run with --help ..." on a second).
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     tools::add_compare_command(app, common);
     tools::add_view_command(app, common);
     tools::add_demo_command(app, common);
+    tools::add_filter_command(app, common);
     // The global options again on every subcommand, so that they may follow its name
     // (`radbake render scene.json --quiet`); both copies set the same CommonOptions.
     for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {

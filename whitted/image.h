@@ -38,5 +38,8 @@ Picture to_srgb(const Image& image, float exposure_ev);
 /// Writes `picture` as PNG atomically; a failed write (full disk, unwritable folder) throws
 /// InputError with the system's reason and leaves no file behind.
 void write_png(const Picture& picture, const std::filesystem::path& path);
+/// Reads an 8-bit PNG as stored (no sRGB decoding): grey is copied to R, G and B, alpha is
+/// dropped. Throws InputError naming the file when it is missing, not a PNG, or 16-bit.
+Picture read_png(const std::filesystem::path& path);
 
 }  // namespace radbake::whitted
