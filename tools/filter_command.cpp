@@ -5,6 +5,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "whitted/convolution.h"
 #include "whitted/image.h"
@@ -63,6 +64,8 @@ void run_filter(const FilterCommandOptions& o, const CommonOptions& common) {
         throw InputError(o.output_path +
                          ": a PNG input is filtered on its 8-bit values and writes a PNG");
     }
+    // A folder, device or FIFO as the output is refused before the input is read or filtered.
+    check_output_file(o.output_path, "output", "");
     int width = 0, height = 0;
     if (in == Format::png) {
         const whitted::Picture picture = whitted::read_png(o.input_path);
@@ -71,6 +74,8 @@ void run_filter(const FilterCommandOptions& o, const CommonOptions& common) {
         whitted::write_png(whitted::filter_picture(picture, filter, border), o.output_path);
     } else {
         const whitted::Image image = whitted::read_exr(o.input_path);
+        // A NaN or infinite pixel would spread over its kernel's footprint: say which pixel.
+        whitted::check_finite(image, o.input_path);
         width = image.width;
         height = image.height;
         const whitted::Image result = whitted::filter_image(image, filter, border);

@@ -59,7 +59,7 @@ TEST(Cli, GlobalOptionsWorkBeforeAndAfterTheSubcommand) {
     EXPECT_EQ(loud.exit_code, 0) << loud.err;
     EXPECT_NE(loud.out.find("rendered 16x12"), std::string::npos) << loud.out;
     // Every subcommand takes them after its name, and its --help lists them.
-    for (const char* command : {"render", "bake", "compare", "view", "demo"}) {
+    for (const char* command : {"render", "bake", "compare", "view", "demo", "filter"}) {
         const auto help = run_radbake(std::string(command) + " --help");
         EXPECT_EQ(help.exit_code, 0) << command;
         for (const char* option : {"--quiet", "--threads", "--max-memory"}) {
@@ -190,6 +190,12 @@ TEST(Cli, OutputsThatCannotBeFilesAreRefusedBeforeTheWork) {
     EXPECT_EQ(null_heatmap.err,
               "radbake: error: --heatmap: /dev/null is a device; give the name "
               "of a file to write\n");
+    fs::create_directory(scratch_dir() / "folder.png");
+    const auto folder_output =
+        run_radbake("filter x.exr folder.png --kernel sobel");  // refused before reading
+    EXPECT_EQ(folder_output.err,
+              "radbake: error: output: folder.png is a folder; give the name of a file to "
+              "write\n");
     // bake -o names a folder; a file there is not one.
     write_file("file", "x");
     const auto bake = run_radbake("bake " + scene.string() + " -o file");

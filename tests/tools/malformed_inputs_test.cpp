@@ -384,6 +384,9 @@ std::vector<Case> cases() {
          k_compare, "a.exr: cannot read EXR", "out.png"},
         {"ExrMissing", images(grey(8, 8), grey(8, 8)),
          "compare a.exr missing.exr --heatmap out.png", "missing.exr: no such file", "out.png"},
+        // Images, read by `filter`.
+        {"FilterExrNaNPixel", images(with_pixel(grey(8, 8), 2, 6, k_nan), grey(8, 8)),
+         "filter a.exr out.png --kernel sobel", "a.exr: pixel (2, 6) is NaN", "out.png"},
         // Options.
         {"SppZero", [] { radbake_test::write_lit_scene(); }, "render room.json --spp 0 -o out.exr",
          "--spp"},
