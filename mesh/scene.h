@@ -42,13 +42,24 @@ struct Sphere {
     std::uint32_t material = 0;
 };
 
-/// Perspective pinhole camera. forward = normalize(look_at - position),
+enum class CameraType { pinhole, thin_lens, orthographic };
+
+/// The view (docs/scene-format.md). forward = normalize(look_at - position),
 /// right = normalize(forward x up), true up = right x forward; pixel (0, 0) is top left.
+/// pinhole and thin_lens are perspective through fov_y; thin_lens adds a lens disc of
+/// aperture_radius about position, spanned by right and up, focused on the plane at
+/// focus_distance along forward; orthographic rays are parallel to forward, starting on the film
+/// plane through position, which is view_height tall (and view_height * width / height wide).
+/// Lengths are in scene units.
 struct Camera {
+    CameraType type = CameraType::pinhole;
     Point3 position = Point3(0, 0, 0);
     Point3 look_at = Point3(0, 0, 1);
     Vec3 up = Vec3(0, 1, 0);
-    float fov_y_degrees = 40.0f;
+    float fov_y_degrees = 40.0f;   ///< pinhole and thin_lens
+    float aperture_radius = 0.0f;  ///< thin_lens: radius of the lens disc, >= 0
+    float focus_distance = 1.0f;   ///< thin_lens: distance of the focal plane along forward, > 0
+    float view_height = 1.0f;      ///< orthographic: the film's vertical extent, > 0
     int width = 256;
     int height = 256;
 };

@@ -4,6 +4,7 @@
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <vector>
 
 #include "mesh/errors.h"
 #include "mesh/json_reader.h"
@@ -82,24 +83,72 @@ Material parse_material(const JsonChecker& in, const std::string& name, const Js
     return m;
 }
 
+CameraType parse_camera_type(const JsonChecker& in, const Json& j) {
+    if (!j.contains("type")) return CameraType::pinhole;
+    const std::string type = in.string(j["type"], "camera.type");
+    if (type == "pinhole") return CameraType::pinhole;
+    if (type == "thin-lens") return CameraType::thin_lens;
+    if (type == "orthographic") return CameraType::orthographic;
+    in.fail("camera.type", "unknown camera type " + in_quotes(type) +
+                               " (expected pinhole, thin-lens or orthographic)");
+}
+
+// A number of the camera record that must be positive (or, with zero_allowed, not negative).
+float camera_length(const JsonChecker& in, const Json& j, const char* name, bool zero_allowed) {
+    const std::string key = std::string("camera.") + name;
+    const auto value = static_cast<float>(in.number(j[name], key));
+    if (zero_allowed ? !(value >= 0.0f) : !(value > 0.0f)) {
+        in.fail(key, zero_allowed ? "must be zero or more" : "must be positive");
+    }
+    return value;
+}
+
 Camera parse_camera(const JsonChecker& in, const Json& j) {
     const std::string key = "camera";
-    in.check_keys(j, key, {"position", "look_at", "up", "fov_y", "width", "height"});
-    for (const char* required : {"position", "look_at", "fov_y"}) {
-        if (!j.contains(required)) in.fail(key, std::string("missing \"") + required + "\"");
-    }
+    in.expect_object(j, key);
     Camera c;
+    c.type = parse_camera_type(in, j);
+    std::vector<const char*> required = {"position", "look_at"};
+    switch (c.type) {
+        case CameraType::pinhole:
+            in.check_keys(j, key,
+                          {"type", "position", "look_at", "up", "fov_y", "width", "height"});
+            required.push_back("fov_y");
+            break;
+        case CameraType::thin_lens:
+            in.check_keys(j, key,
+                          {"type", "position", "look_at", "up", "fov_y", "aperture_radius",
+                           "focus_distance", "width", "height"});
+            required.insert(required.end(), {"fov_y", "aperture_radius", "focus_distance"});
+            break;
+        case CameraType::orthographic:
+            in.check_keys(j, key,
+                          {"type", "position", "look_at", "up", "view_height", "width", "height"});
+            required.push_back("view_height");
+            break;
+    }
+    for (const char* name : required) {
+        if (!j.contains(name)) in.fail(key, std::string("missing \"") + name + "\"");
+    }
     c.position = in.vec3(j["position"], "camera.position").cast<float>();
     c.look_at = in.vec3(j["look_at"], "camera.look_at").cast<float>();
     if (j.contains("up")) c.up = in.vec3(j["up"], "camera.up").cast<float>();
-    c.fov_y_degrees = static_cast<float>(in.number(j["fov_y"], "camera.fov_y"));
+    if (j.contains("fov_y")) {
+        c.fov_y_degrees = static_cast<float>(in.number(j["fov_y"], "camera.fov_y"));
+        if (!(c.fov_y_degrees > 0.0f && c.fov_y_degrees < 180.0f)) {
+            in.fail("camera.fov_y", "must be between 0 and 180 degrees");
+        }
+    }
+    if (c.type == CameraType::thin_lens) {
+        c.aperture_radius = camera_length(in, j, "aperture_radius", true);
+        c.focus_distance = camera_length(in, j, "focus_distance", false);
+    }
+    if (c.type == CameraType::orthographic)
+        c.view_height = camera_length(in, j, "view_height", false);
     c.width =
         j.contains("width") ? in.positive_int(j["width"], "camera.width") : k_default_image_size;
     c.height =
         j.contains("height") ? in.positive_int(j["height"], "camera.height") : k_default_image_size;
-    if (!(c.fov_y_degrees > 0.0f && c.fov_y_degrees < 180.0f)) {
-        in.fail("camera.fov_y", "must be between 0 and 180 degrees");
-    }
     const Vec3 forward = c.look_at - c.position;
     if (forward.norm() == 0.0f) in.fail("camera.look_at", "equals camera.position");
     if (forward.normalized().cross(c.up).norm() < 1e-6f) {

@@ -34,6 +34,7 @@ struct RenderCommandOptions {
     std::filesystem::path output;
     std::filesystem::path png;
     whitted::SamplerKind sampler = whitted::SamplerKind::sobol;
+    whitted::PixelFilterKind pixel_filter = whitted::PixelFilterKind::box;
     // --integrator whitted only:
     std::filesystem::path bake;
     std::string shading = "smooth";
@@ -92,6 +93,7 @@ void run_path(const RenderCommandOptions& options, const CommonOptions& common) 
     render.seed = options.seed;
     render.max_depth = options.max_depth.value_or(whitted::k_unlimited_depth);
     render.sampler = options.sampler;
+    render.pixel_filter = options.pixel_filter;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
 
@@ -129,6 +131,7 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     render.max_depth = options.max_depth.value_or(whitted::WhittedOptions{}.max_depth);
     render.light_samples = options.light_samples;
     render.gather_samples = options.gather_samples;
+    render.pixel_filter = options.pixel_filter;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
     const mesh::Scene scene = load_for_render(options, common);
@@ -196,6 +199,16 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "sobol: Owen-scrambled Sobol' pairs (default); independent: uniform random "
                     "numbers (the baseline for measurements)")
         ->transform(CLI::CheckedTransformer(samplers, CLI::ignore_case));
+    const std::map<std::string, whitted::PixelFilterKind> pixel_filters{
+        {"box", whitted::PixelFilterKind::box},
+        {"tent", whitted::PixelFilterKind::tent},
+        {"gaussian", whitted::PixelFilterKind::gaussian},
+        {"mitchell", whitted::PixelFilterKind::mitchell}};
+    cmd->add_option("--pixel-filter", options->pixel_filter,
+                    "How samples make pixels, as Mitsuba 3's rfilters: box (default: each sample "
+                    "counts for its own pixel), tent (radius 1), gaussian (sigma 0.5, radius 2) or "
+                    "mitchell (B = C = 1/3, radius 2)")
+        ->transform(CLI::CheckedTransformer(pixel_filters, CLI::ignore_case));
     cmd->add_option("--bake", options->bake,
                     "whitted: folder written by `radbake bake` for this scene (reads bake.bin)");
     cmd->add_option("--shading", options->shading,

@@ -13,6 +13,7 @@
 #include "mesh/errors.h"
 #include "whitted/bsdf.h"
 #include "whitted/camera.h"
+#include "whitted/film.h"
 #include "whitted/sampler.h"
 
 namespace radbake::whitted {
@@ -47,7 +48,8 @@ float power_heuristic(float a, float b) {
 struct Path {
     Path(PixelStream& stream, std::uint32_t sample) : sampler(stream, sample) {}
 
-    radiosity::Ray ray;  ///< unit direction
+    radiosity::Ray ray;               ///< unit direction
+    Vec2 film_offset = Vec2::Zero();  ///< where in its pixel the camera ray starts, in [0, 1)^2
     Rgb throughput = Rgb::Ones();
     Rgb radiance = Rgb::Zero();
     /// Emission found by a specular bounce (or the camera ray) has no competing light sample.
@@ -215,7 +217,7 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     mesh::Camera camera_record = geometry.scene().camera;
     if (options.width > 0) camera_record.width = options.width;
     if (options.height > 0) camera_record.height = options.height;
-    const PinholeCamera camera(camera_record);
+    const Camera camera(camera_record);
     const int width = camera.width(), height = camera.height();
     const auto start = std::chrono::steady_clock::now();
 
@@ -228,7 +230,16 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     // A pass has at least a full wave's worth of samples per tile where spp allows.
     constexpr int k_wave_samples = k_wave_paths / (k_tile * k_tile);
     const int passes = std::clamp(spp / k_wave_samples, 1, 64);
-    std::vector<double> sums(static_cast<std::size_t>(width) * height * 3, 0.0);
+    Film film(width, height, PixelFilter(options.pixel_filter));
+    // One film tile per image tile for the whole render: each takes its samples in the same
+    // order whatever the threads, and they are merged in tile order at the end.
+    std::vector<FilmTile> film_tiles;
+    film_tiles.reserve(static_cast<std::size_t>(tile_count));
+    for (int tile = 0; tile < tile_count; ++tile) {
+        const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
+        film_tiles.push_back(
+            film.make_tile(x0, y0, std::min(x0 + k_tile, width), std::min(y0 + k_tile, height)));
+    }
     std::vector<RayCounters> tile_counters(static_cast<std::size_t>(tile_count));
     const std::uint64_t total = static_cast<std::uint64_t>(width) * height * spp;
     if (progress) progress("path tracing", 0, total);
@@ -268,21 +279,25 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                                     paths.emplace_back(streams[static_cast<std::size_t>(p)],
                                                        static_cast<std::uint32_t>(s));
                                 const Vec2 u = path.sampler.next_2d();
+                                // Drawn only for a lens, so other cameras keep their streams.
+                                const Vec2 u_lens = camera.needs_lens_sample()
+                                                        ? path.sampler.next_2d()
+                                                        : Vec2(0.5f, 0.5f);
+                                path.film_offset = u;
                                 path.ray = camera.generate_ray(
                                     static_cast<float>(x0 + p % tile_width) + u.x(),
-                                    static_cast<float>(y0 + p / tile_width) + u.y());
+                                    static_cast<float>(y0 + p / tile_width) + u.y(), u_lens);
                                 path.previous_point = path.ray.origin;
                             }
                         }
                         trace_wave(geometry, paths, options.max_depth, buffers, counters);
+                        FilmTile& film_tile = film_tiles[static_cast<std::size_t>(tile)];
                         for (int p = 0; p < tile_pixels; ++p) {
                             const int x = x0 + p % tile_width, y = y0 + p / tile_width;
-                            double* sum = &sums[3 * (static_cast<std::size_t>(y) * width + x)];
                             for (int s = s0; s < s1; ++s) {
-                                const Rgb& l =
-                                    paths[static_cast<std::size_t>((s - s0) * tile_pixels + p)]
-                                        .radiance;
-                                for (int c = 0; c < 3; ++c) sum[c] += l[c];
+                                const Path& path =
+                                    paths[static_cast<std::size_t>((s - s0) * tile_pixels + p)];
+                                film_tile.add_sample(x, y, path.film_offset, path.radiance);
                             }
                         }
                     }
@@ -295,13 +310,8 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     }
 
     PathTraceResult result;
-    result.image = Image(width, height);
-    const double inv_spp = 1.0 / spp;
-    for (std::size_t p = 0; p < result.image.pixels.size(); ++p) {
-        for (int c = 0; c < 3; ++c) {
-            result.image.pixels[p][c] = static_cast<float>(sums[3 * p + c] * inv_spp);
-        }
-    }
+    for (const FilmTile& tile : film_tiles) film.merge(tile);
+    result.image = film.resolve();
     result.stats.samples = total;
     for (const RayCounters& c : tile_counters) {
         result.stats.closest_rays += c.closest;

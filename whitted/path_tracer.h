@@ -24,7 +24,8 @@ struct PathTraceResult {
 };
 
 /// Renders radiance through the scene camera (size overridden by options.width/height), each
-/// pixel the box-filtered mean of options.samples_per_pixel paths. Parallel over 16x16 tiles;
+/// pixel the options.pixel_filter-weighted mean of the paths splatted on it (box: the mean of
+/// its own options.samples_per_pixel paths). Parallel over 16x16 tiles;
 /// the result is the same bytes for any thread count. Reports ("path tracing", samples done,
 /// total samples). Throws InputError on bad options (spp < 1, negative size or depth < -1).
 Image path_trace(const mesh::Scene& scene, const RenderOptions& options,

@@ -2,6 +2,8 @@
 // Options of the reference path tracer (whitted/path_tracer.h), filled by `radbake render`.
 #include <cstdint>
 
+#include "whitted/pixel_filter.h"
+
 namespace radbake::whitted {
 
 /// How the path tracer draws its random numbers.
@@ -26,6 +28,8 @@ struct RenderOptions {
     int width = 0;
     int height = 0;
     SamplerKind sampler = SamplerKind::sobol;
+    /// How samples become pixels (whitted/film.h): box keeps each sample in its own pixel.
+    PixelFilterKind pixel_filter = PixelFilterKind::box;
 };
 
 }  // namespace radbake::whitted

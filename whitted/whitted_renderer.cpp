@@ -15,6 +15,7 @@
 #include "radiosity/ray_scene.h"
 #include "whitted/bsdf.h"
 #include "whitted/camera.h"
+#include "whitted/film.h"
 #include "whitted/sampler.h"
 
 namespace radbake::whitted {
@@ -380,7 +381,7 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     mesh::Camera camera_record = m_impl->scene->camera;
     if (o.width > 0) camera_record.width = o.width;
     if (o.height > 0) camera_record.height = o.height;
-    const PinholeCamera camera(camera_record);
+    const Camera camera(camera_record);
     const int w = camera.width(), h = camera.height();
     const int tiles_x = (w + k_tile - 1) / k_tile, tiles_y = (h + k_tile - 1) / k_tile;
     const int tile_count = tiles_x * tiles_y;
@@ -389,25 +390,35 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     const bool stratified = strata * strata == spp;
 
     WhittedResult result;
-    result.image = Image(w, h);
+    Film film(w, h, PixelFilter(o.pixel_filter));
     std::vector<TileCounters> counters(static_cast<std::size_t>(tile_count));
     const auto start = std::chrono::steady_clock::now();
     const std::uint64_t total = static_cast<std::uint64_t>(w) * h * spp;
     std::uint64_t done = 0;
     if (progress) progress("whitted", 0, total);
+    std::vector<FilmTile> film_tiles;
     for (int batch = 0; batch < tile_count; batch += k_tiles_per_batch) {
         const int batch_end = std::min(tile_count, batch + k_tiles_per_batch);
+        film_tiles.clear();
+        for (int tile = batch; tile < batch_end; ++tile) {
+            const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
+            film_tiles.push_back(
+                film.make_tile(x0, y0, std::min(w, x0 + k_tile), std::min(h, y0 + k_tile)));
+        }
         tbb::parallel_for(
             tbb::blocked_range<int>(batch, batch_end, 1),
             [&](const tbb::blocked_range<int>& range) {
                 radiosity::prepare_thread_for_rays();
                 for (int tile = range.begin(); tile != range.end(); ++tile) {
                     TileCounters& c = counters[static_cast<std::size_t>(tile)];
+                    FilmTile& film_tile = film_tiles[static_cast<std::size_t>(tile - batch)];
                     const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
                     for (int y = y0; y < std::min(h, y0 + k_tile); ++y) {
                         for (int x = x0; x < std::min(w, x0 + k_tile); ++x) {
                             const auto pixel = static_cast<std::uint32_t>(y * w + x);
-                            Rgb sum = Rgb::Zero();
+                            // Lens points: a Sobol' stream of the pixel over its samples.
+                            const std::uint64_t lens_stream =
+                                hash_key(o.seed ^ 0x6c656e73ull, pixel);
                             for (int s = 0; s < spp; ++s) {
                                 Rng rng(o.seed, pixel, static_cast<std::uint64_t>(s));
                                 float jx = rng.uniform(), jy = rng.uniform();
@@ -415,16 +426,24 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
                                     jx = (static_cast<float>(s % strata) + jx) / strata;
                                     jy = (static_cast<float>(s / strata) + jy) / strata;
                                 }
+                                const Vec2 u_lens =
+                                    camera.needs_lens_sample()
+                                        ? scrambled_sobol_2d(static_cast<std::uint32_t>(s),
+                                                             lens_stream)
+                                        : Vec2(0.5f, 0.5f);
                                 const radiosity::Ray ray = camera.generate_ray(
-                                    static_cast<float>(x) + jx, static_cast<float>(y) + jy);
+                                    static_cast<float>(x) + jx, static_cast<float>(y) + jy, u_lens);
                                 SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
-                                sum += m_impl->trace(ray, 0, 1.0f, true, false, o, key, c);
+                                film_tile.add_sample(
+                                    x, y, Vec2(jx, jy),
+                                    m_impl->trace(ray, 0, 1.0f, true, false, o, key, c));
                             }
-                            result.image.at(x, y) = sum / static_cast<float>(spp);
                         }
                     }
                 }
             });
+        // Tiles join the film in index order, whatever thread rendered them.
+        for (const FilmTile& tile : film_tiles) film.merge(tile);
         for (int tile = batch; tile < batch_end; ++tile) {
             const int tw = std::min(k_tile, w - (tile % tiles_x) * k_tile);
             const int th = std::min(k_tile, h - (tile / tiles_x) * k_tile);
@@ -432,6 +451,7 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
         }
         if (progress) progress("whitted", done, total);
     }
+    result.image = film.resolve();
     result.stats.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.stats.camera_rays = total;

@@ -11,6 +11,7 @@
 #include "mesh/scene.h"
 #include "radiosity/bake.h"
 #include "whitted/image.h"
+#include "whitted/pixel_filter.h"
 
 namespace radbake::whitted {
 
@@ -39,6 +40,8 @@ struct WhittedOptions {
     int light_samples = 2;
     /// gather: diffuse bounce rays per first diffuse hit per pixel sample.
     int gather_samples = 4;
+    /// How samples become pixels (whitted/film.h): box keeps each sample in its own pixel.
+    PixelFilterKind pixel_filter = PixelFilterKind::box;
 };
 
 struct WhittedStats {
@@ -69,7 +72,8 @@ public:
     WhittedRenderer(WhittedRenderer&&) noexcept;
     WhittedRenderer& operator=(WhittedRenderer&&) noexcept;
 
-    /// Renders radiance through the scene camera; pixels are box-filtered means of the samples.
+    /// Renders radiance through the scene camera (pinhole, thin lens or orthographic); pixels
+    /// are the pixel filter's weighted means of the samples (box: plain means).
     /// Parallel over 16x16 tiles; the same bytes for any thread count. Reports ("whitted",
     /// pixel samples done, total). Throws InputError on bad options.
     Image render(const WhittedOptions& options, const ProgressFn& progress = {}) const;

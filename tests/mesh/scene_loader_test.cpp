@@ -553,8 +553,8 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
               "bad.json: lights: unknown key (expected one of: camera, materials, objects)");
     EXPECT_EQ(
         with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "fov": 3})"),
-        "bad.json: camera.fov: unknown key (expected one of: position, look_at, up, fov_y, width, "
-        "height)");
+        "bad.json: camera.fov: unknown key (expected one of: type, position, look_at, up, fov_y, "
+        "width, height)");
     EXPECT_EQ(with_material(R"({"type": "mirror", "reflectance": 1, "emission": 2})"),
               "bad.json: materials.x.emission: unknown key (expected one of: type, reflectance)");
     EXPECT_EQ(
@@ -645,6 +645,33 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
     EXPECT_EQ(
         objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"degrees": 5}}})"),
         "bad.json: objects[0].transform.rotate: needs \"axis\" and \"degrees\", or \"quaternion\"");
+    // Camera types and their keys.
+    const std::string eye = R"("position": [0, 0, 0], "look_at": [0, 0, 1], )";
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "fisheye", "fov_y": 40})"),
+              "bad.json: camera.type: unknown camera type \"fisheye\" (expected pinhole, "
+              "thin-lens or orthographic)");
+    EXPECT_EQ(with_camera("{" + eye + R"("fov_y": 40, "focus_distance": 3})"),
+              "bad.json: camera.focus_distance: unknown key (expected one of: type, position, "
+              "look_at, up, fov_y, width, height)");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "fov_y": 40, "view_height": 1})"),
+              "bad.json: camera.fov_y: unknown key (expected one of: type, position, look_at, up, "
+              "view_height, width, height)");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic"})"),
+              "bad.json: camera: missing \"view_height\"");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 1})"),
+              "bad.json: camera: missing \"focus_distance\"");
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": -0.5,
+                              "focus_distance": 2})"),
+              "bad.json: camera.aperture_radius: must be zero or more");
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 0.5,
+                              "focus_distance": 0})"),
+              "bad.json: camera.focus_distance: must be positive");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "view_height": "big"})"),
+              "bad.json: camera.view_height: expected a number, got string");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": 3, "fov_y": 40})"),
+              "bad.json: camera.type: expected a string, got number");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 180})"),
               "bad.json: camera.fov_y: must be between 0 and 180 degrees");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 0], "fov_y": 40})"),

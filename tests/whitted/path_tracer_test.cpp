@@ -4,10 +4,12 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "mesh/errors.h"
 #include "scratch.h"
@@ -158,6 +160,98 @@ TEST(PathTracer, OneAndTwoThreadsGiveIdenticalExrBytes) {
         const Image other = path_trace_with_stats(geometry, options).image;
         EXPECT_NE(other.pixels[100][0], one.pixels[100][0]);
     }
+}
+
+TEST(PathTracer, EveryPixelFilterAndCameraGivesTheSameBytesForAnyThreadCount) {
+    // Filters splat across tile edges; the tiles must still add up in one order.
+    mesh::Scene scene = test::cornell_box(40, 24);
+    for (const mesh::CameraType type :
+         {mesh::CameraType::pinhole, mesh::CameraType::thin_lens, mesh::CameraType::orthographic}) {
+        scene.camera.type = type;
+        scene.camera.aperture_radius = 20.0f;
+        scene.camera.focus_distance = 1000.0f;
+        scene.camera.view_height = 560.0f;
+        scene.camera.position =
+            type == mesh::CameraType::orthographic ? Point3(278, 273, -1) : Point3(278, 273, -800);
+        const SceneGeometry geometry(scene);
+        for (PixelFilterKind filter : {PixelFilterKind::box, PixelFilterKind::tent,
+                                       PixelFilterKind::gaussian, PixelFilterKind::mitchell}) {
+            RenderOptions options;
+            options.samples_per_pixel = 6;
+            options.pixel_filter = filter;
+            Image one, two;
+            {
+                tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+                one = path_trace_with_stats(geometry, options).image;
+            }
+            {
+                tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+                two = path_trace_with_stats(geometry, options).image;
+            }
+            ASSERT_EQ(one.pixels.size(), two.pixels.size());
+            EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(),
+                                     one.pixels.size() * sizeof(Rgb)))
+                << "camera " << int(type) << ", filter " << int(filter);
+        }
+    }
+}
+
+TEST(PathTracer, AConstantImageStaysConstantUnderEveryFilter) {
+    // Inside the furnace with no bounce every camera ray sees L_e = 1; a filter's weighted mean
+    // of ones is one, at the image's borders too.
+    const mesh::Scene scene = test::furnace(0.5f, 1.0f, 20, 18);
+    for (PixelFilterKind filter : {PixelFilterKind::box, PixelFilterKind::tent,
+                                   PixelFilterKind::gaussian, PixelFilterKind::mitchell}) {
+        RenderOptions options;
+        options.samples_per_pixel = 3;
+        options.max_depth = 0;
+        options.pixel_filter = filter;
+        const Image image = path_trace(scene, options);
+        for (const Rgb& p : image.pixels) {
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], 1.0f, 1e-6f) << int(filter);
+        }
+    }
+}
+
+TEST(PathTracer, WiderFiltersBlurAnEdge) {
+    // A step from an emitter to nothing: the box keeps the step within one pixel's width, the
+    // others spread it over their radius (Mitchell with a dark undershoot beside it).
+    mesh::Scene scene;
+    scene.materials = {diffuse(Rgb::Constant(0.5f), Rgb::Constant(1.0f))};
+    mesh::TriangleMesh half;
+    test::add_quad(half, Point3(0, -10, 5), Point3(0, 10, 5), Point3(10, 10, 5), Point3(10, -10, 5),
+                   0);  // x >= 0, facing -z
+    scene.meshes.push_back(half);
+    scene.camera.type = mesh::CameraType::orthographic;
+    scene.camera.position = Point3(0, 0, 0);
+    scene.camera.look_at = Point3(0, 0, 1);
+    scene.camera.view_height = 16.0f;  // one unit per pixel, the edge between columns 7 and 8
+    scene.camera.width = scene.camera.height = 16;
+    RenderOptions options;
+    options.samples_per_pixel = 64;
+    options.max_depth = 0;
+    // right = forward x up = -x: x >= 0 is the image's left half, columns 0 to 7.
+    auto row = [&](PixelFilterKind filter) {
+        options.pixel_filter = filter;
+        const Image image = path_trace(scene, options);
+        std::vector<float> r;
+        for (int x = 0; x < 16; ++x) r.push_back(image.at(x, 8)[0]);
+        return r;
+    };
+    const std::vector<float> box = row(PixelFilterKind::box);
+    EXPECT_EQ(box[7], 1.0f);
+    EXPECT_EQ(box[8], 0.0f);
+    const std::vector<float> tent = row(PixelFilterKind::tent);
+    // The tent about pixel 7's centre has 7/8 of its area on the lit side of the edge 0.5 away.
+    EXPECT_NEAR(tent[7], 7.0f / 8.0f, 0.01f);
+    EXPECT_NEAR(tent[8], 1.0f / 8.0f, 0.01f);
+    EXPECT_EQ(tent[6], 1.0f);
+    EXPECT_EQ(tent[9], 0.0f);
+    const std::vector<float> mitchell = row(PixelFilterKind::mitchell);
+    EXPECT_LT(mitchell[9], 0.0f);  // ringing beside the edge
+    EXPECT_GT(mitchell[6], 1.0f);
+    EXPECT_EQ(mitchell[4], 1.0f);
+    EXPECT_EQ(mitchell[11], 0.0f);
 }
 
 TEST(PathTracer, CountsRaysAndReportsProgress) {

@@ -143,6 +143,66 @@ void expect_input_error(const std::string& arguments, const std::string& needle)
     }
 }
 
+// The good scene with another camera record.
+fs::path scene_with_camera(const std::string& name, const std::string& camera) {
+    good_scene();
+    std::string text = scene_json();
+    const std::size_t begin = text.find("\"camera\"");
+    const std::size_t end = text.find('}', begin);
+    text.replace(begin, end + 1 - begin, "\"camera\": " + camera);
+    return write_file(name, text);
+}
+
+TEST(RenderCli, PixelFiltersAndCamerasWriteTheSameBytesForOneAndTwoThreads) {
+    const fs::path lens = scene_with_camera(
+        "lens.json",
+        R"({"type": "thin-lens", "position": [0, 0.5, 3], "look_at": [0, 0.4, 0], "fov_y": 45,
+            "aperture_radius": 0.1, "focus_distance": 2, "width": 24, "height": 16})");
+    const fs::path ortho = scene_with_camera(
+        "ortho.json",
+        R"({"type": "orthographic", "position": [0, 0.5, 3], "look_at": [0, 0.4, 0],
+            "view_height": 2, "width": 24, "height": 16})");
+    for (const fs::path& scene : {lens, ortho}) {
+        for (const char* filter : {"tent", "gaussian", "mitchell"}) {
+            const fs::path a = dir() / "f1.exr", b = dir() / "f2.exr";
+            const std::string args =
+                "render " + scene.string() + " --spp 4 --pixel-filter " + filter + " -o ";
+            ASSERT_EQ(run("--quiet --threads 1 " + args + a.string()).exit_code, 0) << filter;
+            ASSERT_EQ(run("--quiet --threads 2 " + args + b.string()).exit_code, 0) << filter;
+            EXPECT_EQ(file_bytes(a), file_bytes(b)) << scene << " " << filter;
+        }
+    }
+}
+
+TEST(RenderCli, BadCameraKeysNameTheKey) {
+    const std::string start = R"({"position": [0, 0.5, 3], "look_at": [0, 0.4, 0], )";
+    expect_input_error(
+        scene_with_camera("c1.json", start + R"("type": "fisheye", "fov_y": 45})").string(),
+        "camera.type");
+    expect_input_error(scene_with_camera("c2.json", start + R"("type": "thin-lens", "fov_y": 45,
+        "aperture_radius": -1, "focus_distance": 2})")
+                           .string(),
+                       "camera.aperture_radius");
+    expect_input_error(scene_with_camera("c3.json", start + R"("type": "thin-lens", "fov_y": 45,
+        "aperture_radius": 1, "focus_distance": 0})")
+                           .string(),
+                       "camera.focus_distance");
+    expect_input_error(
+        scene_with_camera("c4.json", start + R"("type": "orthographic", "view_height": -2})")
+            .string(),
+        "camera.view_height");
+    expect_input_error(scene_with_camera("c5.json", start + R"("type": "orthographic",
+        "view_height": 2, "fov_y": 45})")
+                           .string(),
+                       "camera.fov_y");
+    expect_input_error(
+        scene_with_camera("c6.json", start + R"("fov_y": 45, "aperture_radius": 1})").string(),
+        "camera.aperture_radius");
+    expect_input_error(
+        scene_with_camera("c7.json", start + R"("type": "thin-lens", "fov_y": 45})").string(),
+        "aperture_radius");
+}
+
 TEST(RenderCli, MissingSceneFile) {
     expect_input_error((dir() / "nothing_here.json").string(), "nothing_here.json");
 }
@@ -176,6 +236,7 @@ TEST(RenderCli, BadOptions) {
     expect_input_error(scene + " --max-depth -1", "--max-depth");
     expect_input_error(scene + " --width 0", "--width");
     expect_input_error(scene + " --integrator photon", "--integrator");
+    expect_input_error(scene + " --pixel-filter lanczos", "--pixel-filter");
     expect_input_error(scene + " --png " + (dir() / "x.jpg").string(), "--png");
     expect_input_error(scene + " --integrator whitted", "--bake");
     // Wrong output extension and a missing output folder.

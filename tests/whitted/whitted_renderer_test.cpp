@@ -169,7 +169,7 @@ TEST(WhittedRenderer, SmoothShadingInterpolatesVertexRadianceLinearly) {
     WhittedOptions options;
     options.samples_per_pixel = 1;
     const Image image = render_whitted(scene, bake, options);
-    const PinholeCamera camera(scene.camera);
+    const Camera camera(scene.camera);
     // One sample per pixel lands somewhere in the pixel: compare with the value at its corners'
     // range, i.e. within the radiance change across one pixel (about 0.05 here).
     for (int y = 0; y < 16; ++y) {
@@ -323,8 +323,14 @@ TEST(WhittedRenderer, GatherInAClosedBoxSeesRhoTimesTheWalls) {
     }
 }
 
-TEST(WhittedRenderer, SameBytesForOneAndTwoThreads) {
+// A lit white box with a glass sphere, a bake of made-up values, a camera looking down at it.
+struct GlassBox {
     mesh::Scene scene;
+    radiosity::Bake bake;
+};
+GlassBox glass_box() {
+    GlassBox box;
+    mesh::Scene& scene = box.scene;
     const auto white = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f));
     const auto lamp =
         add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f), Rgb::Constant(5));
@@ -336,9 +342,21 @@ TEST(WhittedRenderer, SameBytesForOneAndTwoThreads) {
              lamp);
     scene.spheres.push_back({"glass", Point3(0, -1, 0), 0.7f, glass});
     scene.camera = camera_at(Point3(0, 0, -1.9f), Point3(0, -0.5f, 0), 60, 40);
-    const radiosity::Bake bake = make_bake(
+    box.bake = make_bake(
         scene, [](const mesh::Patch& p, int) { return Rgb(Rgb::Constant(1.0f + p.source_face)); },
         [](const mesh::Patch& p, int) { return Rgb(Rgb::Constant(0.5f + p.object)); });
+    return box;
+}
+
+bool same_bytes(const Image& a, const Image& b) {
+    return a.pixels.size() == b.pixels.size() &&
+           std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(Rgb)) == 0;
+}
+
+TEST(WhittedRenderer, SameBytesForOneAndTwoThreads) {
+    const GlassBox box = glass_box();
+    const mesh::Scene& scene = box.scene;
+    const radiosity::Bake& bake = box.bake;
     for (GiMode gi : {GiMode::baked, GiMode::direct_baked, GiMode::gather}) {
         WhittedOptions options;
         options.gi = gi;
@@ -357,6 +375,80 @@ TEST(WhittedRenderer, SameBytesForOneAndTwoThreads) {
             ASSERT_EQ(0, std::memcmp(one.pixels[i].data(), two.pixels[i].data(), sizeof(Rgb)));
         }
     }
+}
+
+TEST(WhittedRenderer, EveryPixelFilterAndCameraGivesTheSameBytesForOneAndTwoThreads) {
+    GlassBox box = glass_box();
+    for (const mesh::CameraType type :
+         {mesh::CameraType::pinhole, mesh::CameraType::thin_lens, mesh::CameraType::orthographic}) {
+        box.scene.camera.type = type;
+        box.scene.camera.aperture_radius = 0.2f;
+        box.scene.camera.focus_distance = 2.0f;
+        box.scene.camera.view_height = 3.0f;
+        for (PixelFilterKind filter : {PixelFilterKind::box, PixelFilterKind::tent,
+                                       PixelFilterKind::gaussian, PixelFilterKind::mitchell}) {
+            WhittedOptions options;
+            options.gi = GiMode::direct_baked;
+            options.samples_per_pixel = 2;
+            options.pixel_filter = filter;
+            Image one, two;
+            {
+                tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+                one = render_whitted(box.scene, box.bake, options);
+            }
+            {
+                tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+                two = render_whitted(box.scene, box.bake, options);
+            }
+            EXPECT_TRUE(same_bytes(one, two))
+                << "camera " << int(type) << ", filter " << int(filter);
+        }
+    }
+}
+
+// Largest per-channel difference between two images of one size.
+float max_difference(const Image& a, const Image& b) {
+    float d = 0.0f;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+        d = std::max(d, (a.pixels[i] - b.pixels[i]).abs().maxCoeff());
+    }
+    return d;
+}
+
+TEST(WhittedRenderer, ThinLensFocusedOnTheBakeShowsItSharp) {
+    // The two patches of the quad (z = 0, 3 units away) meet along a diagonal edge. Focused on
+    // the quad's plane, every lens ray of a film point lands where the pinhole ray does, so the
+    // image is the pinhole's; focused elsewhere, the edge blurs.
+    mesh::Scene scene = two_patch_scene();
+    const radiosity::Bake bake = make_bake(scene, two_patch_value, zero);
+    WhittedOptions options;
+    options.samples_per_pixel = 16;
+    const Image pinhole = render_whitted(scene, bake, options);
+    scene.camera.type = mesh::CameraType::thin_lens;
+    scene.camera.aperture_radius = 0.3f;
+    scene.camera.focus_distance = 3.0f;
+    const Image focused = render_whitted(scene, bake, options);
+    EXPECT_LT(max_difference(pinhole, focused), 1e-3f);
+    scene.camera.focus_distance = 1.5f;
+    const Image blurred = render_whitted(scene, bake, options);
+    EXPECT_GT(max_difference(pinhole, blurred), 0.5f);
+}
+
+TEST(WhittedRenderer, OrthographicImageDoesNotChangeWithDistance) {
+    mesh::Scene scene = two_patch_scene();
+    const radiosity::Bake bake = make_bake(scene, two_patch_value, zero);
+    scene.camera.type = mesh::CameraType::orthographic;
+    scene.camera.view_height = 1.5f;  // inside the quad [-1, 1]^2
+    WhittedOptions options;
+    options.samples_per_pixel = 4;
+    const Image near = render_whitted(scene, bake, options);
+    scene.camera.position = Point3(0, 0, -300);
+    const Image far = render_whitted(scene, bake, options);
+    EXPECT_LT(max_difference(near, far), 1e-3f);
+    // Both show the two patches: about half the pixels each.
+    int first = 0;
+    for (const Rgb& p : near.pixels) first += std::fabs(p[0] - 1.0f) < 1e-4f;
+    EXPECT_NEAR(first, 128, 20);
 }
 
 TEST(WhittedRenderer, BakeOfAnotherSceneIsRejected) {

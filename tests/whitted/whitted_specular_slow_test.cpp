@@ -26,7 +26,7 @@ constexpr int k_size = 96;
 /// Pixels whose centre ray and the centre rays of its 4 neighbours meet `type` first.
 std::vector<bool> material_mask(const mesh::Scene& scene, mesh::MaterialType type) {
     const SceneGeometry geometry(scene);
-    const PinholeCamera camera(scene.camera);
+    const Camera camera(scene.camera);
     std::vector<bool> hits(k_size * k_size), mask(k_size * k_size);
     for (int y = 0; y < k_size; ++y) {
         for (int x = 0; x < k_size; ++x) {
@@ -73,7 +73,7 @@ double masked_relmse(const Image& test, const Image& reference, const std::vecto
 /// under the sphere's centre (x = z = 0).
 std::vector<bool> floor_mask(const mesh::Scene& scene, float radius) {
     const SceneGeometry geometry(scene);
-    const PinholeCamera camera(scene.camera);
+    const Camera camera(scene.camera);
     std::vector<bool> mask(k_size * k_size);
     for (int y = 0; y < k_size; ++y) {
         for (int x = 0; x < k_size; ++x) {
