@@ -112,6 +112,22 @@ TEST(SceneLoader, CornellBoxCountsMaterialsAndCamera) {
     EXPECT_EQ(s.content_hash(), load_scene(k_data / "cornell-box/scene.json").content_hash());
 }
 
+TEST(SceneLoader, CameraTypesAndTheirLengths) {
+    const Scene box = load_scene(k_data / "cornell-box/scene.json");
+    EXPECT_EQ(box.camera.type, CameraType::pinhole);
+    const Scene lens = load_scene(k_data / "scenes/cornell-thin-lens.json");
+    EXPECT_EQ(lens.camera.type, CameraType::thin_lens);
+    EXPECT_EQ(lens.camera.aperture_radius, 50.0f);
+    EXPECT_EQ(lens.camera.focus_distance, 900.0f);
+    EXPECT_FLOAT_EQ(lens.camera.fov_y_degrees, 39.3077f);
+    const Scene ortho = load_scene(k_data / "scenes/cornell-orthographic.json");
+    EXPECT_EQ(ortho.camera.type, CameraType::orthographic);
+    EXPECT_EQ(ortho.camera.view_height, 620.0f);
+    // The variants are the same box: the camera is not part of the content hash.
+    EXPECT_EQ(lens.content_hash(), box.content_hash());
+    EXPECT_EQ(ortho.content_hash(), box.content_hash());
+}
+
 TEST(SceneLoader, CornellBoxAreasAndNormalsPointIntoTheRoom) {
     const Scene s = load_scene(k_data / "cornell-box/scene.json");
     struct Expected {
