@@ -456,6 +456,11 @@ void place_camera(vtkRenderer& renderer, const ViewOptions& options) {
         camera->SetFocalPoint(c.look_at.x(), c.look_at.y(), c.look_at.z());
         camera->SetViewUp(c.up.x(), c.up.y(), c.up.z());
         camera->SetViewAngle(c.fov_y_degrees);  // VTK's view angle is vertical by default
+        if (c.type == mesh::CameraType::orthographic) {
+            camera->ParallelProjectionOn();
+            camera->SetParallelScale(0.5 * c.view_height);  // half the viewport's height
+        }
+        // A thin lens is shown as its pinhole: VTK draws everything in focus.
     } else {
         camera->SetPosition(0.0, 0.0, -1.0);
         camera->SetFocalPoint(0.0, 0.0, 0.0);
