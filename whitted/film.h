@@ -37,7 +37,8 @@ public:
     Film(int width, int height, const PixelFilter& filter);
 
     const PixelFilter& filter() const { return m_filter; }
-    /// A tile for pixels [x0, x1) x [y0, y1).
+    /// A tile for pixels [x0, x1) x [y0, y1). It refers to this film's filter: the film must
+    /// outlive it and stay where it is.
     FilmTile make_tile(int x0, int y0, int x1, int y1) const {
         return FilmTile(m_filter, x0, y0, x1, y1);
     }
