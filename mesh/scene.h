@@ -12,10 +12,11 @@
 namespace radbake::mesh {
 
 /// Largest |coordinate| (scene units) of any point of a scene: vertices after their transform,
-/// sphere bounds, the camera's position, look_at and up. Geometry is single precision and Embree
-/// refuses (asserts on) rays and vertices beyond about 1.8e18; a squared distance overflows float
-/// beyond sqrt(FLT_MAX) = 1.8e19. 1e15 keeps three decades of headroom below Embree's bound for
-/// the sums and ray offsets the renderers form. The loader rejects anything larger, naming it.
+/// sphere bounds, the camera's position, look_at and up, and its lengths (aperture_radius,
+/// focus_distance, view_height). Geometry is single precision and Embree refuses (asserts on)
+/// rays and vertices beyond about 1.8e18; a squared distance overflows float beyond
+/// sqrt(FLT_MAX) = 1.8e19. 1e15 keeps three decades of headroom below Embree's bound for the sums
+/// and ray offsets the renderers form. The loader rejects anything larger, naming it.
 inline constexpr double k_max_coordinate = 1e15;
 
 enum class MaterialType { diffuse, mirror, dielectric };

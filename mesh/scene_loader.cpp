@@ -93,14 +93,19 @@ CameraType parse_camera_type(const JsonChecker& in, const Json& j) {
                                " (expected pinhole, thin-lens or orthographic)");
 }
 
-// A number of the camera record that must be positive (or, with zero_allowed, not negative).
+// A number of the camera record that must be positive (or, with zero_allowed, not negative),
+// and at most k_max_coordinate: ray origins move by the aperture radius or half the view
+// height, and the focus distance places a point, so each is bounded as a coordinate is.
 float camera_length(const JsonChecker& in, const Json& j, const char* name, bool zero_allowed) {
     const std::string key = std::string("camera.") + name;
-    const auto value = static_cast<float>(in.number(j[name], key));
-    if (zero_allowed ? !(value >= 0.0f) : !(value > 0.0f)) {
+    const double value = in.number(j[name], key);
+    if (zero_allowed ? !(value >= 0.0) : !(value > 0.0)) {
         in.fail(key, zero_allowed ? "must be zero or more" : "must be positive");
     }
-    return value;
+    if (value > k_max_coordinate) {
+        in.fail(key, "is beyond 1e15, the largest length radbake accepts");
+    }
+    return static_cast<float>(value);
 }
 
 Camera parse_camera(const JsonChecker& in, const Json& j) {

@@ -684,6 +684,19 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
                           R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 0.5,
                               "focus_distance": 0})"),
               "bad.json: camera.focus_distance: must be positive");
+    // Lengths are bounded like coordinates (mesh::k_max_coordinate): they move ray origins.
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 1e16,
+                              "focus_distance": 2})"),
+              "bad.json: camera.aperture_radius: is beyond 1e15, the largest length radbake "
+              "accepts");
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 0.5,
+                              "focus_distance": 3e30})"),
+              "bad.json: camera.focus_distance: is beyond 1e15, the largest length radbake "
+              "accepts");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "view_height": 2e15})"),
+              "bad.json: camera.view_height: is beyond 1e15, the largest length radbake accepts");
     EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "view_height": "big"})"),
               "bad.json: camera.view_height: expected a number, got string");
     EXPECT_EQ(with_camera("{" + eye + R"("type": 3, "fov_y": 40})"),
