@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(TinyGLTF REQUIRED CONFIG)
 # CTest before CGAL: CGAL_add_test.cmake declares BUILD_TESTING OFF when nobody has yet.
 include(CTest)
 find_package(CGAL 5.5 REQUIRED)

@@ -72,6 +72,19 @@ public:
         return std::nullopt;
     }
 
+    /// Index of glTF material `index` of the file whose canonical path is `file_key`, added on
+    /// first use (so a file used twice shares its materials).
+    std::uint32_t from_gltf(const std::string& file_key, const std::filesystem::path& file,
+                            std::size_t index, const Material& material) {
+        const auto key = std::make_pair(file_key, index);
+        if (const auto it = m_by_gltf.find(key); it != m_by_gltf.end()) return it->second;
+        Material m = material;
+        m.name = unique_name(material.name, file.filename().string());
+        const std::uint32_t scene_index = push(std::move(m));
+        m_by_gltf[key] = scene_index;
+        return scene_index;
+    }
+
 private:
     std::uint32_t push(Material m) {
         m_taken.insert(m.name);
@@ -93,6 +106,7 @@ private:
     std::vector<Material>& m_materials;
     std::map<std::string, std::uint32_t> m_by_name;
     std::map<std::pair<std::string, std::string>, std::uint32_t> m_by_mtl;
+    std::map<std::pair<std::string, std::size_t>, std::uint32_t> m_by_gltf;
     std::set<std::string> m_taken;
     std::optional<std::uint32_t> m_default;
 };
@@ -113,13 +127,57 @@ struct ModelLoader::Impl {
                    const Eigen::Affine3d& world_from_object,
                    std::optional<std::uint32_t> material) {
         // Only slots that faces use are resolved: a trailing `usemtl` names nothing.
-        std::vector<bool> slot_used(model.material_names.size(), false);
-        for (const std::uint32_t slot : model.face_slot) slot_used[slot] = true;
+        const std::vector<bool> slot_used = used_slots(model);
         std::vector<std::uint32_t> slot_material(model.material_names.size(), 0);
         for (std::size_t s = 0; s < model.material_names.size(); ++s) {
             if (slot_used[s]) slot_material[s] = material ? *material : resolve_slot(model, s);
         }
+        add_polygons(model, name, world_from_object, slot_material);
+    }
 
+    // See ModelLoader::add_gltf.
+    void add_gltf(const GltfModel& model, const std::string& name,
+                  const Eigen::Affine3d& world_from_object, std::optional<std::uint32_t> material) {
+        m_scene.warnings.insert(m_scene.warnings.end(), model.warnings.begin(),
+                                model.warnings.end());
+        const std::string key = canonical_key(model.path);
+        for (const GltfInstance& instance : model.instances) {
+            const PolygonModel& polygons = model.meshes[instance.mesh].polygons;
+            const std::vector<bool> slot_used = used_slots(polygons);
+            std::vector<std::uint32_t> slot_material(polygons.material_names.size(), 0);
+            for (std::size_t s = 0; s < slot_material.size(); ++s) {
+                if (!slot_used[s]) continue;
+                if (material) {
+                    slot_material[s] = *material;
+                } else if (s < model.materials.size()) {
+                    slot_material[s] =
+                        m_materials.from_gltf(key, model.path, s, model.materials[s]);
+                } else {
+                    slot_material[s] = m_materials.default_grey();
+                }
+            }
+            add_polygons(polygons, name + ": " + instance.name,
+                         world_from_object * instance.model_from_mesh, slot_material);
+        }
+        if (model.camera && !m_first_camera) {
+            GltfCamera c = *model.camera;
+            c.position = (world_from_object * c.position.cast<double>()).cast<float>();
+            c.look_at = (world_from_object * c.look_at.cast<double>()).cast<float>();
+            c.up = (world_from_object.linear() * c.up.cast<double>()).cast<float>();
+            m_first_camera = c;
+        }
+    }
+
+    static std::vector<bool> used_slots(const PolygonModel& model) {
+        std::vector<bool> used(model.material_names.size(), false);
+        for (const std::uint32_t slot : model.face_slot) used[slot] = true;
+        return used;
+    }
+
+    // Triangulates `model`, face f taking material slot_material[face_slot[f]], and appends it.
+    void add_polygons(const PolygonModel& model, const std::string& name,
+                      const Eigen::Affine3d& world_from_object,
+                      const std::vector<std::uint32_t>& slot_material) {
         TriangleMesh mesh;
         mesh.name = name;
         // Fan triangulation (v0, vk, vk+1) keeps the polygon's winding. A face with a repeated
@@ -226,6 +284,7 @@ struct ModelLoader::Impl {
     Scene& m_scene;
     MaterialTable m_materials;
     std::map<std::string, std::vector<MtlMaterial>> m_mtl_cache;
+    std::optional<GltfCamera> m_first_camera;
 };
 
 ModelLoader::ModelLoader(Scene& scene) : m_impl(std::make_unique<Impl>(scene)) {}
@@ -246,5 +305,23 @@ void ModelLoader::add_model(const PolygonModel& model, const std::string& name,
                             std::optional<std::uint32_t> material) {
     m_impl->add_model(model, name, world_from_object, material);
 }
+
+void ModelLoader::add_gltf(const GltfModel& model, const std::string& name,
+                           const Eigen::Affine3d& world_from_object,
+                           std::optional<std::uint32_t> material) {
+    m_impl->add_gltf(model, name, world_from_object, material);
+}
+
+void ModelLoader::add_model_file(const std::filesystem::path& path, const std::string& name,
+                                 const Eigen::Affine3d& world_from_object,
+                                 std::optional<std::uint32_t> material) {
+    if (is_gltf_extension(lower_extension(path))) {
+        add_gltf(read_gltf(path), name, world_from_object, material);
+    } else {
+        add_model(read_model(path), name, world_from_object, material);
+    }
+}
+
+std::optional<GltfCamera> ModelLoader::first_model_camera() const { return m_impl->m_first_camera; }
 
 }  // namespace radbake::mesh

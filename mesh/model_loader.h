@@ -1,12 +1,14 @@
 #pragma once
-// Turns object-space model polygons into the scene's world-space triangle meshes: resolves MTL
-// materials (shared per MTL file, renamed where names clash), fan-triangulates, drops degenerate
-// faces with a warning, applies the object's transform and keeps front faces front.
+// Turns object-space model polygons (OBJ, PLY, OFF, glTF) into the scene's world-space triangle
+// meshes: resolves MTL materials (shared per MTL file, renamed where names clash),
+// fan-triangulates, drops degenerate faces with a warning, applies the object's transform and keeps
+// front faces front.
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "mesh/gltf_reader.h"
 #include "mesh/model_reader.h"
 #include "mesh/scene.h"
 
@@ -32,6 +34,22 @@ public:
     /// unknown usemtl name, bad MTL values, or a vertex the transform makes non-finite.
     void add_model(const PolygonModel& model, const std::string& name,
                    const Eigen::Affine3d& world_from_object, std::optional<std::uint32_t> material);
+
+    /// Appends each mesh instance of `model` as one TriangleMesh named "<name>: <node name>",
+    /// placed by world_from_object * model_from_mesh. With `material` every face uses it;
+    /// otherwise faces use the model's glTF materials (added on first use, once per file,
+    /// renamed where a name is taken) and the default grey where a primitive has none. Adds
+    /// the model's warnings to the scene and keeps its camera if no earlier model had one.
+    void add_gltf(const GltfModel& model, const std::string& name,
+                  const Eigen::Affine3d& world_from_object, std::optional<std::uint32_t> material);
+
+    /// Reads `path` by extension (read_gltf for .gltf/.glb, read_model otherwise) and adds it.
+    void add_model_file(const std::filesystem::path& path, const std::string& name,
+                        const Eigen::Affine3d& world_from_object,
+                        std::optional<std::uint32_t> material);
+
+    /// The camera of the first glTF model added that has one, in world space.
+    std::optional<GltfCamera> first_model_camera() const;
 
 private:
     struct Impl;

@@ -16,6 +16,15 @@ std::string lower_extension(const std::filesystem::path& path) {
     return ext;
 }
 
+bool is_gltf_extension(const std::string& lower_ext) {
+    return lower_ext == ".gltf" || lower_ext == ".glb";
+}
+
+bool is_model_extension(const std::string& lower_ext) {
+    return lower_ext == ".obj" || lower_ext == ".ply" || lower_ext == ".off" ||
+           is_gltf_extension(lower_ext);
+}
+
 PolygonModel read_model(const std::filesystem::path& path) {
     const std::string ext = lower_extension(path);
     if (ext == ".obj") return read_obj(path);

@@ -1,6 +1,7 @@
 #pragma once
-// Model files (OBJ, PLY, OFF) read into one object-space polygon record, before materials are
-// resolved, faces triangulated and transforms applied (that is load_scene's job).
+// Model files (OBJ, PLY, OFF; glTF has its own reader, mesh/gltf_reader.h) read into one
+// object-space polygon record, before materials are resolved, faces triangulated and transforms
+// applied (that is load_scene's job).
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -33,5 +34,12 @@ PolygonModel read_model(const std::filesystem::path& path);
 
 /// Extension of `path` in lower case, with its dot (".obj").
 std::string lower_extension(const std::filesystem::path& path);
+
+/// True for ".gltf" and ".glb", read by read_gltf (mesh/gltf_reader.h) rather than read_model.
+bool is_gltf_extension(const std::string& lower_ext);
+/// True for every model file radbake reads: .obj, .ply, .off, .gltf, .glb.
+bool is_model_extension(const std::string& lower_ext);
+/// The model extensions for messages: ".obj, .ply, .off, .gltf or .glb".
+inline constexpr const char* k_model_extensions = ".obj, .ply, .off, .gltf or .glb";
 
 }  // namespace radbake::mesh

@@ -181,6 +181,8 @@ public:
     }
 
     bool has_camera() const { return m_has_camera; }
+    /// The first camera of the glTF models the objects load, in world space.
+    std::optional<GltfCamera> model_camera() const { return m_models.first_model_camera(); }
 
 private:
     void parse_objects(const Json& list, const std::string& key, const Affine& parent) {
@@ -237,11 +239,11 @@ private:
                       "cannot open " + in_quotes(file) + " (" + path.string() + "): no such file");
         }
         const std::string ext = lower_extension(path);
-        if (ext != ".obj" && ext != ".ply" && ext != ".off") {
-            m_in.fail(mesh_key, "unsupported model format " + in_quotes(ext) +
-                                    " (expected .obj, .ply or .off)");
+        if (!is_model_extension(ext)) {
+            m_in.fail(mesh_key, "unsupported model format " + in_quotes(ext) + " (expected " +
+                                    k_model_extensions + ")");
         }
-        m_models.add_model(read_model(path), file, world, material);
+        m_models.add_model_file(path, file, world, material);
     }
 
     void parse_sphere(const Json& j, const std::string& key, const Affine& world) {
@@ -307,6 +309,21 @@ Camera framing_camera(const Scene& scene, int width, int height) {
     return c;
 }
 
+// A glTF camera with radbake's film: the height is the default (or --height), the width follows
+// the glTF aspect ratio when the file gives one.
+Camera camera_from_gltf(const GltfCamera& g, const LoadOptions& options) {
+    Camera c;
+    c.position = g.position;
+    c.look_at = g.look_at;
+    c.up = g.up;
+    c.fov_y_degrees = g.fov_y_degrees;
+    c.height = options.height.value_or(k_default_image_size);
+    c.width = g.aspect_ratio
+                  ? std::max(1, static_cast<int>(std::lround(*g.aspect_ratio * c.height)))
+                  : k_default_image_size;
+    return c;
+}
+
 bool uses_emitter(const Scene& scene) {
     for (const TriangleMesh& m : scene.meshes) {
         for (std::uint32_t f : m.face_material) {
@@ -333,17 +350,24 @@ Scene load_scene(const std::filesystem::path& path, const LoadOptions& options) 
     scene.source = path;
     const std::string ext = lower_extension(path);
     bool has_camera = false;
+    std::optional<GltfCamera> model_camera;
     if (ext == ".json") {
         JsonSceneLoader loader(path, scene);
         loader.load();
         has_camera = loader.has_camera();
-    } else if (ext == ".obj" || ext == ".ply" || ext == ".off") {
+        model_camera = loader.model_camera();
+    } else if (is_model_extension(ext)) {
         ModelLoader models(scene);
-        models.add_model(read_model(path), path.filename().string(), Affine::Identity(),
-                         std::nullopt);
+        models.add_model_file(path, path.filename().string(), Affine::Identity(), std::nullopt);
+        model_camera = models.first_model_camera();
     } else {
         throw InputError(path.string() + ": unknown scene format " + in_quotes(ext) +
-                         " (expected .json, .obj, .ply or .off)");
+                         " (expected .json, " + k_model_extensions + ")");
+    }
+    // The scene file's camera wins; else the first glTF camera; else one that frames it all.
+    if (!has_camera && model_camera) {
+        scene.camera = camera_from_gltf(*model_camera, options);
+        has_camera = true;
     }
     if (!has_camera) {
         scene.camera = framing_camera(scene, options.width.value_or(k_default_image_size),

@@ -1,6 +1,6 @@
 #pragma once
 // Scene loading: a scene file (.json, docs/scene-format.md) or a single model (.obj with its MTL,
-// .ply, .off) becomes a frozen world-space mesh::Scene.
+// .ply, .off, .gltf, .glb) becomes a frozen world-space mesh::Scene.
 #include <filesystem>
 #include <optional>
 
@@ -15,8 +15,10 @@ struct LoadOptions {
 };
 
 /// Loads `path` by its extension: `.json` is a scene file; `.obj`, `.ply`, `.off` load one model
-/// with its MTL materials (grey diffuse 0.8 without one) and a camera on the +z side looking
-/// along -z that sees the whole bounding sphere (fov_y 40 degrees).
+/// with its MTL materials (grey diffuse 0.8 without one), `.gltf`, `.glb` one glTF model with its
+/// materials mapped (docs/scene-format.md). The camera is the scene file's; else the first
+/// perspective camera of a glTF model (its aspect ratio sets the width); else one on the +z side
+/// looking along -z that sees the whole bounding sphere (fov_y 40 degrees).
 /// Returns triangulated world-space meshes (one per mesh object; polygons fan-triangulated with
 /// their winding kept), spheres, materials and camera. Degenerate faces are dropped and a scene
 /// without an emitter loads with a line in Scene::warnings.

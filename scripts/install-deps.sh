@@ -7,6 +7,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libembree-dev libopenmesh-dev libcgal-dev libopenexr-dev libimath-dev libvtk9-dev
   libeigen3-dev libtbb-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libstb-dev
+  libtinygltf-dev
   xvfb xauth clang-format
 )
 

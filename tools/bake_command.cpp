@@ -156,7 +156,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
         "bake",
         "Bake radiosity: cut the diffuse surfaces into patches, compute form factors with Embree\n"
         "and solve B = E + rho F B; writes radiosity.vtp, baked.ply, bake.json and bake.bin");
-    cmd->add_option("scene", options->scene, "Scene file (.json) or model (.obj, .ply, .off)")
+    cmd->add_option("scene", options->scene,
+                    "Scene file (.json) or model (.obj, .ply, .off, .gltf, .glb)")
         ->required();
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
     auto* size =

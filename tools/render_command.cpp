@@ -165,8 +165,9 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
         "Render a scene: --integrator path is the reference path tracer (next-event estimation\n"
         "and MIS), writing linear radiance to a float32 EXR and optionally a tone-mapped PNG;\n"
         "--integrator whitted ray traces on a bake (--bake DIR, from `radbake bake`).");
-    cmd->add_option("scene", options->scene,
-                    "Scene file (.json) or a single model (.obj with its MTL, .ply, .off)")
+    cmd->add_option(
+           "scene", options->scene,
+           "Scene file (.json) or a single model (.obj with its MTL, .ply, .off, .gltf, .glb)")
         ->required();
     const std::map<std::string, Integrator> integrators{{"path", Integrator::path},
                                                         {"whitted", Integrator::whitted}};

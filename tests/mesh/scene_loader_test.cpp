@@ -673,8 +673,8 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "bad.json: objects[0].mesh: cannot open \"flor.obj\" (flor.obj): no such file");
     write_file("model.txt", "v 0 0 0\n");
     EXPECT_EQ(objects_error(R"({"mesh": "model.txt"})"),
-              "bad.json: objects[0].mesh: unsupported model format \".txt\" (expected .obj, .ply "
-              "or .off)");
+              "bad.json: objects[0].mesh: unsupported model format \".txt\" (expected .obj, .ply, "
+              ".off, .gltf or .glb)");
     write_file(
         "nomtl.obj",
         "# no such library\nmtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
@@ -699,7 +699,8 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "floor.obj:17: face index 9 out of range (8 vertices)");
     // Model files by themselves.
     EXPECT_EQ(without_dir(input_error([] { load_scene(write_file("model.stl", "solid")); })),
-              "model.stl: unknown scene format \".stl\" (expected .json, .obj, .ply or .off)");
+              "model.stl: unknown scene format \".stl\" (expected .json, .obj, .ply, .off, .gltf "
+              "or .glb)");
     LoadOptions zero;
     zero.height = 0;
     EXPECT_EQ(input_error([&] { load_scene(k_data / "test/cube.off", zero); }),
