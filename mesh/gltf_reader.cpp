@@ -808,13 +808,14 @@ void check_index_accessors(const std::filesystem::path& path) {
             if (!a.is_object() || !a.contains("bufferView")) {
                 fail(where, name + " has no bufferView (not supported)");
             }
-            if (a["bufferView"].is_number_integer()) {
-                const auto view = a["bufferView"].get<std::int64_t>();
-                if (view < 0 || static_cast<std::size_t>(view) >= views) {
-                    fail(where + " (" + name + ")", "bufferView " + std::to_string(view) +
-                                                        " does not exist (" +
-                                                        std::to_string(views) + " bufferViews)");
-                }
+            if (!a["bufferView"].is_number_integer()) {
+                fail(where + " (" + name + ")", "bufferView is not an integer");
+            }
+            const auto view = a["bufferView"].get<std::int64_t>();
+            if (view < 0 || static_cast<std::size_t>(view) >= views) {
+                fail(where + " (" + name + ")", "bufferView " + std::to_string(view) +
+                                                    " does not exist (" + std::to_string(views) +
+                                                    " bufferViews)");
             }
         }
     }

@@ -465,6 +465,21 @@ TEST(GltfErrors, AccessorsThatDoNotFit) {
               "bad.gltf: meshes[0].primitives[0].attributes.POSITION: "
               "accessors[0] has no bufferView (not supported)");
 
+    // Index accessors tinygltf itself refuses (without naming the primitive) are found first.
+    GltfFile odd_view = triangle_file();
+    odd_view.doc["accessors"][1]["bufferView"] = 0.5;
+    EXPECT_EQ(error_of(odd_view),
+              "bad.gltf: meshes[0].primitives[0].indices (accessors[1]): "
+              "bufferView is not an integer");
+    GltfFile no_index_view = triangle_file();
+    no_index_view.doc["accessors"][1].erase("bufferView");
+    EXPECT_EQ(error_of(no_index_view),
+              "bad.gltf: meshes[0].primitives[0].indices: accessors[1] "
+              "has no bufferView (not supported)");
+    EXPECT_EQ(without_dir(input_error([&] { read_gltf(no_index_view.write_glb("bad")); })),
+              "bad.glb: meshes[0].primitives[0].indices: accessors[1] has no bufferView (not "
+              "supported)");
+
     GltfFile sparse = triangle_file();
     sparse.doc["accessors"][0]["sparse"] = {
         {"count", 1},
