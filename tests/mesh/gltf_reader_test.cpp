@@ -412,6 +412,29 @@ TEST(GltfCornellBox, LoadsTheSameTrianglesMaterialsAndCameraAsSceneJson) {
     EXPECT_EQ(gltf.camera.height, json.camera.height);
 }
 
+TEST(GltfCornellBox, BlendersExportLoadsWithItsExtrasNamed) {
+    // data/cornell-box/cornell-box-blender.glb: Blender 3.4's glTF exporter on the OBJs
+    // (scripts/blender-export-cornell.py). Blender writes float32 factors, so materials agree
+    // with scene.json to single precision; it adds KHR_materials_specular and _ior everywhere.
+    const Scene json = load_scene(k_data / "cornell-box" / "scene.json");
+    const Scene blender = load_scene(k_data / "cornell-box" / "cornell-box-blender.glb");
+    ASSERT_EQ(blender.meshes.size(), json.meshes.size());
+    EXPECT_EQ(blender.triangle_count(), json.triangle_count());
+    ASSERT_EQ(blender.warnings.size(), 8u);
+    const std::string& lamp = blender.warnings[5];
+    EXPECT_EQ(lamp.substr(lamp.find("materials[5]")),
+              "materials[5] \"lamp\": read as diffuse; dropped KHR_materials_ior, "
+              "KHR_materials_specular");
+    for (std::size_t i = 0; i < json.meshes.size(); ++i) {
+        const Material& a = blender.materials[blender.meshes[i].face_material[0]];
+        const Material& b = json.materials[json.meshes[i].face_material[0]];
+        EXPECT_TRUE(((a.reflectance - b.reflectance).abs() <= 1e-6f * b.reflectance).all());
+        EXPECT_TRUE(((a.emission - b.emission).abs() <= 1e-6f * b.emission).all());
+    }
+    EXPECT_LT((blender.camera.position - json.camera.position).norm(), 1e-4f);
+    EXPECT_NEAR(blender.camera.fov_y_degrees, json.camera.fov_y_degrees, 1e-5f);
+}
+
 // --- malformed files ------------------------------------------------------------------------
 
 TEST(GltfErrors, IndexOutOfRange) {

@@ -1,7 +1,7 @@
-// The glTF export of the Cornell box (data/cornell-box/cornell-box.gltf, written by
-// scripts/export-gltf.py) path-traced by the real binary against scene.json at equal seed and
-// spp: the issue asks for relMSE <= 1e-4; the loaders give the same triangles, materials and
-// camera, so the images are expected to be the same pixels.
+// The glTF exports of the Cornell box (data/cornell-box/cornell-box.gltf, written by
+// scripts/export-gltf.py, and cornell-box-blender.glb, by Blender 3.4) path-traced by the real
+// binary against scene.json at equal seed and spp: the issue asks for relMSE <= 1e-4; our export
+// gives the loader the same triangles, materials and camera, so its image is the same pixels.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -56,6 +56,14 @@ TEST(GltfRender, CornellBoxExportRendersLikeTheJsonScene) {
         if ((json.pixels[i] != gltf.pixels[i]).any()) ++differing;
     }
     EXPECT_EQ(differing, 0u) << "relMSE " << m.relmse;
+}
+
+TEST(GltfRender, BlendersExportRendersLikeTheJsonScene) {
+    // Blender 3.4's export (scripts/blender-export-cornell.py): its own vertex order, float32
+    // factors and a camera quaternion whose w is 4e-8 rather than 0; the issue's bound holds.
+    const whitted::Image json = render(k_box / "scene.json", "json");
+    const whitted::Image blender = render(k_box / "cornell-box-blender.glb", "blender");
+    EXPECT_LE(whitted::compare_images(blender, json).relmse, 1e-4);
 }
 
 TEST(GltfRender, MalformedGltfExitsTwoWithOneLine) {
