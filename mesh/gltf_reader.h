@@ -3,7 +3,6 @@
 // mesh, the node instances that place them, radbake materials mapped from glTF's PBR ones and
 // the first perspective camera. tinygltf stays in gltf_reader.cpp. The mapping and its limits are
 // stated in docs/scene-format.md ("glTF models").
-#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -29,9 +28,10 @@ struct GltfMesh {
 
 /// A node that draws a mesh.
 struct GltfInstance {
-    std::uint32_t mesh = 0;           ///< index into GltfModel::meshes
-    Eigen::Affine3d model_from_mesh;  ///< product of the node transforms from the scene root
-    std::string name;                 ///< the node's name, or "nodes[i]" when it has none
+    std::uint32_t mesh = 0;  ///< index into GltfModel::meshes
+    /// Product of the node transforms from the scene root.
+    Eigen::Affine3d model_from_mesh = Eigen::Affine3d::Identity();
+    std::string name;  ///< the node's name, or "nodes[i]" when it has none
 };
 
 struct GltfCamera {

@@ -342,6 +342,21 @@ TEST(GltfMaterials, SceneFileMaterialOverridesTheModels) {
     EXPECT_EQ(s.materials[s.meshes[0].face_material[0]].type, MaterialType::mirror);
 }
 
+TEST(GltfMaterials, AModelUsedTwiceSharesItsMaterialsAndNamesClashesByFile) {
+    GltfFile f = triangle_file({}, 0);
+    f.material({{"name", "white"}, {"pbrMetallicRoughness", {{"metallicFactor", 0}}}});
+    f.write("shared");
+    const Scene s =
+        load_scene(write_file("twice.json",
+                              R"({"materials": {"white": {"type": "diffuse", "reflectance": 0.5}},
+            "objects": [{"mesh": "shared.gltf"},
+                        {"mesh": "shared.gltf", "transform": {"translate": [0, 0, 1]}}]})"));
+    ASSERT_EQ(s.meshes.size(), 2u);
+    EXPECT_EQ(s.meshes[0].face_material[0], s.meshes[1].face_material[0]);
+    ASSERT_EQ(s.materials.size(), 2u);
+    EXPECT_EQ(s.materials[s.meshes[0].face_material[0]].name, "white (shared.gltf)");
+}
+
 // --- camera ---------------------------------------------------------------------------------
 
 // A perspective camera on a node at (1, 2, 3) turned 180 degrees about +y: it looks along +z.
