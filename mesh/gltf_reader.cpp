@@ -12,17 +12,13 @@
 #include <sstream>
 
 #include "mesh/errors.h"
+#include "mesh/gltf_material.h"
 #include "mesh/line_reader.h"
 
 namespace radbake::mesh {
 namespace {
 
 namespace tg = tinygltf;
-
-// glTF's base colour may be 1, radbake's diffuse reflectance must stay below 1 (docs/design.md):
-// a closed room of reflectance 1 never converges. 0.99 keeps the colour and the solve finite.
-constexpr double k_max_gltf_reflectance = 0.99;
-constexpr double k_default_ior = 1.5;  // KHR_materials_ior's default
 
 std::string at(const std::string& array, std::size_t i) {
     return array + "[" + std::to_string(i) + "]";
@@ -465,18 +461,8 @@ private:
         return v.GetNumberAsDouble();
     }
 
-    // The glTF material's scalars, checked against glTF's ranges.
-    struct GltfFactors {
-        Eigen::Vector3d base_color;
-        Eigen::Vector3d emissive;
-        double metallic = 1.0, roughness = 1.0;
-        double emissive_strength = 1.0;
-        double transmission = 0.0;
-        std::optional<double> ior;
-    };
-
-    GltfFactors read_factors(const tg::Material& g, const std::string& where) const {
-        GltfFactors f;
+    GltfMaterialFactors read_factors(const tg::Material& g, const std::string& where) const {
+        GltfMaterialFactors f;
         const std::string pbr = where + ".pbrMetallicRoughness";
         f.base_color =
             factors(g.pbrMetallicRoughness.baseColorFactor, 4, pbr + ".baseColorFactor").head<3>();
@@ -514,41 +500,12 @@ private:
     Material map_material(std::size_t index, std::vector<std::string>& dropped) const {
         const tg::Material& g = m_model.materials[index];
         const std::string where = at("materials", index);
-        const GltfFactors f = read_factors(g, where);
-        Material m;
-        m.name = g.name.empty() ? where : g.name;
-        const Eigen::Vector3d emission = f.emissive * f.emissive_strength;
-        if (!emission.allFinite()) fail(where, "emission is not finite");
-        const bool emits = (emission.array() > 0.0).any();
-        if (f.transmission > 0.0) {
-            m.type = MaterialType::dielectric;
-            m.reflectance = Rgb::Ones();
-            m.ior = static_cast<float>(f.ior.value_or(k_default_ior));
-            if (f.transmission < 1.0)
-                dropped.push_back("transmissionFactor " + number_text(f.transmission) +
-                                  " (glass transmits fully)");
-            if ((f.base_color.array() < 1.0).any())
-                dropped.push_back("baseColorFactor (clear glass)");
-            if (f.roughness > 0.0) dropped.push_back("roughnessFactor (smooth glass)");
-            if (f.metallic > 0.0) dropped.push_back("metallicFactor");
-            if (emits) dropped.push_back("emission (glass does not emit)");
-        } else if (f.metallic == 1.0 && f.roughness == 0.0) {
-            m.type = MaterialType::mirror;
-            m.reflectance = f.base_color.cast<float>().array();
-            if (emits) dropped.push_back("emission (mirrors do not emit)");
-        } else {
-            m.type = MaterialType::diffuse;
-            const Eigen::Vector3d clamped = f.base_color.cwiseMin(k_max_gltf_reflectance);
-            if (clamped != f.base_color) {
-                dropped.push_back("baseColorFactor above " + number_text(k_max_gltf_reflectance) +
-                                  " (clamped: diffuse reflectance must be below 1)");
-            }
-            m.reflectance = clamped.cast<float>().array();
-            m.emission = emission.cast<float>().array();
-            if (f.metallic > 0.0) dropped.push_back("metallicFactor " + number_text(f.metallic));
-            if (f.roughness < 1.0) dropped.push_back("roughnessFactor " + number_text(f.roughness));
+        const GltfMaterialFactors f = read_factors(g, where);
+        if (!(f.emissive * f.emissive_strength).allFinite()) {
+            fail(where, "emission is not finite");
         }
-        if (f.ior && m.type != MaterialType::dielectric) dropped.push_back("KHR_materials_ior");
+        Material m = material_from_gltf(f, dropped);
+        m.name = g.name.empty() ? where : g.name;
         add_dropped_features(g, dropped);
         return m;
     }
