@@ -202,8 +202,6 @@ private:
         }
     }
 
-    // --- accessors ----------------------------------------------------------------------------
-
     // `where` is the glTF path of the reference ("meshes[0].primitives[1].indices").
     AccessorView accessor(int index, const std::string& where, int expected_type,
                           std::initializer_list<int> component_types) const {
@@ -346,8 +344,7 @@ private:
         return uv;
     }
 
-    // --- meshes -------------------------------------------------------------------------------
-
+    // The primitives of meshes[mesh_index] as one polygon model, faces in primitive order.
     GltfMesh read_mesh(std::size_t mesh_index) {
         const tg::Mesh& mesh = m_model.meshes[mesh_index];
         const std::string mesh_where = at("meshes", mesh_index);
@@ -425,8 +422,6 @@ private:
             target.insert(target.end(), uv.begin(), uv.end());
         }
     }
-
-    // --- materials ----------------------------------------------------------------------------
 
     // A factor array of `n` numbers in [0, 1] (glTF's schema; tinygltf fills in the defaults).
     Eigen::VectorXd factors(const std::vector<double>& values, std::size_t n,
@@ -550,8 +545,7 @@ private:
         }
     }
 
-    // --- nodes and cameras --------------------------------------------------------------------
-
+    // parent_from_node of nodes[index]: its matrix, else T * R * S (glTF 2.0, 3.5.3).
     Eigen::Affine3d node_transform(std::size_t index) const {
         const tg::Node& n = m_model.nodes[index];
         const std::string where = at("nodes", index);

@@ -119,8 +119,6 @@ void expect_near(const Point3& a, const Point3& b) {
     EXPECT_LT((a - b).norm(), 1e-5f) << a.transpose() << " vs " << b.transpose();
 }
 
-// --- geometry and transforms --------------------------------------------------------------
-
 TEST(GltfReader, ReadsATriangleWithItsIndices) {
     const GltfModel m = read_gltf(triangle_file().write("tri"));
     ASSERT_EQ(m.meshes.size(), 1u);
@@ -233,8 +231,6 @@ TEST(GltfReader, ReadsGlb) {
     ASSERT_EQ(s.meshes.size(), 1u);
     expect_near(s.meshes[0].positions[1], Point3(1, 0, 2));
 }
-
-// --- materials ------------------------------------------------------------------------------
 
 // The radbake material that glTF material `m` maps to, and the scene's warnings.
 std::pair<Material, std::vector<std::string>> mapped(const Json& m) {
@@ -357,8 +353,6 @@ TEST(GltfMaterials, AModelUsedTwiceSharesItsMaterialsAndNamesClashesByFile) {
     EXPECT_EQ(s.materials[s.meshes[0].face_material[0]].name, "white (shared.gltf)");
 }
 
-// --- camera ---------------------------------------------------------------------------------
-
 // A perspective camera on a node at (1, 2, 3) turned 180 degrees about +y: it looks along +z.
 GltfFile camera_file(double aspect_ratio) {
     GltfFile f = triangle_file();
@@ -397,8 +391,6 @@ TEST(GltfCamera, SceneFileCameraWinsAndOtherwiseTheModelsIsTransformed) {
     expect_near(moved.camera.look_at, Point3(101, 2, 4));
     EXPECT_FLOAT_EQ(moved.camera.fov_y_degrees, 45.0f);
 }
-
-// --- the Cornell box export -----------------------------------------------------------------
 
 TEST(GltfCornellBox, LoadsTheSameTrianglesMaterialsAndCameraAsSceneJson) {
     const Scene json = load_scene(k_data / "cornell-box" / "scene.json");
@@ -449,8 +441,6 @@ TEST(GltfCornellBox, BlendersExportLoadsWithItsExtrasNamed) {
     EXPECT_LT((blender.camera.position - json.camera.position).norm(), 1e-4f);
     EXPECT_NEAR(blender.camera.fov_y_degrees, json.camera.fov_y_degrees, 1e-5f);
 }
-
-// --- malformed files ------------------------------------------------------------------------
 
 TEST(GltfErrors, IndexOutOfRange) {
     GltfFile f = triangle_file();
