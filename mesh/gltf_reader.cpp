@@ -699,6 +699,7 @@ private:
         out.position = position.cast<float>();
         out.look_at = (position + forward.normalized()).cast<float>();
         out.up = up.normalized().cast<float>();
+        out.source = m_file + ": " + node_where;
         return out;
     }
 

@@ -40,6 +40,7 @@ struct GltfCamera {
     Vec3 up = Vec3(0, 1, 0);             ///< the node's +Y axis
     float fov_y_degrees = 40.0f;         ///< glTF's yfov, converted from radians
     std::optional<double> aspect_ratio;  ///< width / height, when the file gives it
+    std::string source;                  ///< "room.gltf: nodes[2]", for messages
 };
 
 struct GltfModel {

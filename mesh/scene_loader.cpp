@@ -369,8 +369,23 @@ Camera framing_camera(const Scene& scene, int width, int height) {
 }
 
 // A glTF camera with radbake's film: the height is the default (or --height), the width follows
-// the glTF aspect ratio when the file gives one.
+// the glTF aspect ratio when the file gives one. Its points obey the bound a scene file's camera
+// does (k_max_coordinate); far from the origin, position + the unit view direction can round to
+// the position itself in single precision, which leaves no direction to look along.
 Camera camera_from_gltf(const GltfCamera& g, const LoadOptions& options) {
+    const Vec3 points[] = {g.position, g.look_at};
+    for (const Vec3& p : points) {
+        if (!p.allFinite() || p.cast<double>().cwiseAbs().maxCoeff() > k_max_coordinate) {
+            throw InputError(g.source +
+                             ": the camera is beyond +-1e15 after the object's transform, the "
+                             "largest coordinate radbake accepts");
+        }
+    }
+    if ((g.look_at - g.position).norm() == 0.0f) {
+        throw InputError(g.source +
+                         ": the camera is too far from the origin for its view direction in "
+                         "single precision");
+    }
     Camera c;
     c.position = g.position;
     c.look_at = g.look_at;

@@ -184,6 +184,29 @@ whitted::Image with_pixel(whitted::Image image, int x, int y, float v) {
 const float k_nan = std::numeric_limits<float>::quiet_NaN();
 const float k_inf = std::numeric_limits<float>::infinity();
 
+// room.gltf: one triangle (three float32 positions, base64) and a perspective camera whose node
+// is translated by [0, 0, camera_z] (it looks down -Z); rendered directly, so the glTF camera is
+// the scene's.
+std::function<void()> gltf_triangle(const std::string& positions_base64,
+                                    const std::string& camera_z) {
+    return [=] {
+        write_file("room.gltf", R"({"asset": {"version": "2.0"},
+  "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,)" +
+                                    positions_base64 + R"("}],
+  "bufferViews": [{"buffer": 0, "byteLength": 36}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+  "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
+  "nodes": [{"mesh": 0}, {"camera": 0, "translation": [0, 0, )" +
+                                    camera_z + R"(]}],
+  "scenes": [{"nodes": [0, 1]}], "scene": 0})");
+    };
+}
+
+// (0,0,0), (1,0,0), (0,1,0) and (2e15,0,0), (0,2e15,0), (0,0,0) as little-endian float32.
+const char* k_unit_triangle = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA";
+const char* k_far_triangle = "qV/jWAAAAAAAAAAAAAAAAKlf41gAAAAAAAAAAAAAAAAAAAAA";
+
 const std::string k_compare = "compare a.exr b.exr --heatmap out.png --sheet sheet.png";
 
 std::vector<Case> cases() {
@@ -356,6 +379,19 @@ std::vector<Case> cases() {
          "bake.bin: not a radbake bake file"},
         {"BakeMissing", [] { radbake_test::write_lit_scene(); }, k_whitted,
          "bake/bake.bin: cannot open bake file"},
+        // glTF models, under the conventions of the other readers.
+        {"GltfNotJson", model("room.gltf", "{\"asset\": "), "render room.gltf --spp 1 -o out.exr",
+         "room.gltf"},
+        {"GltfDeepNesting",
+         model("room.gltf",
+               "{\"asset\": {\"version\": \"2.0\"}, \"extras\": " + repeat("[", 100000) + "}"),
+         "render room.gltf --spp 1 -o out.exr", "room.gltf"},
+        {"GltfVertexBeyondTheBound", gltf_triangle(k_far_triangle, "3"),
+         "render room.gltf --spp 1 -o out.exr", "is beyond +-1e15 after the object's transform"},
+        {"GltfCameraBeyondTheBound", gltf_triangle(k_unit_triangle, "2e15"),
+         "render room.gltf --spp 1 -o out.exr", "room.gltf: nodes[1]: the camera is beyond +-1e15"},
+        {"GltfCameraTooFarForItsDirection", gltf_triangle(k_unit_triangle, "1e12"),
+         "render room.gltf --spp 1 -o out.exr", "room.gltf: nodes[1]: the camera is too far"},
         // Images, read by `compare`.
         {"ExrNaNPixel", images(with_pixel(grey(8, 8), 3, 5, k_nan), grey(8, 8)), k_compare,
          "a.exr: pixel (3, 5) is NaN", "out.png"},
