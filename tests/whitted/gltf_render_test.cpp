@@ -3,14 +3,13 @@
 // binary against scene.json at equal seed and spp: the issue asks for relMSE <= 1e-4; our export
 // gives the loader the same triangles, materials and camera, so its image is the same pixels.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
-#include "scratch.h"
+#include "cli.h"
 #include "whitted/compare.h"
 #include "whitted/image.h"
 
@@ -21,27 +20,23 @@ namespace fs = std::filesystem;
 
 const fs::path k_box = fs::path(RADBAKE_DATA_DIR) / "cornell-box";
 
-// Runs `radbake ARGUMENTS`; returns the exit code, and stdout with stderr in `output`.
-int run(const std::string& arguments, std::string& output) {
-    const std::string command = std::string(RADBAKE_BINARY) + " " + arguments + " 2>&1";
-    std::FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return -1;
-    std::array<char, 4096> buffer;
-    std::size_t n;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-        output.append(buffer.data(), n);
-    const int status = pclose(pipe);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-whitted::Image render(const fs::path& scene, const std::string& name) {
+// --quiet prints nothing on stdout; warnings still go to stderr, as for every command. A scene
+// that `warns` (Blender's export names material extensions radbake drops) prints only warnings;
+// any other prints nothing at all.
+whitted::Image render(const fs::path& scene, const std::string& name, bool warns = false) {
     const fs::path exr = radbake_test::scratch_file(name + ".exr");
-    std::string output;
-    const int code = run("--quiet render " + scene.string() +
-                             " --spp 16 --seed 5 --width 64 --height 64 -o " + exr.string(),
-                         output);
-    EXPECT_EQ(code, 0) << output;
-    EXPECT_EQ(output, "");  // --quiet: nothing but errors
+    const auto r =
+        radbake_test::run_radbake("--quiet render " + scene.string() +
+                                  " --spp 16 --seed 5 --width 64 --height 64 -o " + exr.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "");
+    if (!warns) {
+        EXPECT_EQ(r.err, "");
+    }
+    std::istringstream lines(r.err);
+    for (std::string line; std::getline(lines, line);) {
+        EXPECT_EQ(line.rfind("radbake: warning: ", 0), 0u) << line;
+    }
     return whitted::read_exr(exr);
 }
 
@@ -62,7 +57,7 @@ TEST(GltfRender, BlendersExportRendersLikeTheJsonScene) {
     // Blender 3.4's export (scripts/blender-export-cornell.py): its own vertex order, float32
     // factors and a camera quaternion whose w is 4e-8 rather than 0; the issue's bound holds.
     const whitted::Image json = render(k_box / "scene.json", "json");
-    const whitted::Image blender = render(k_box / "cornell-box-blender.glb", "blender");
+    const whitted::Image blender = render(k_box / "cornell-box-blender.glb", "blender", true);
     EXPECT_LE(whitted::compare_images(blender, json).relmse, 1e-4);
 }
 
@@ -78,13 +73,15 @@ TEST(GltfRender, MalformedGltfExitsTwoWithOneLine) {
                    f);
         std::fclose(f);
     }
-    std::string output;
     const fs::path exr = radbake_test::scratch_file("bad.exr");
-    EXPECT_EQ(run("--quiet render " + bad.string() + " --spp 1 -o " + exr.string(), output), 2);
+    const auto r =
+        radbake_test::run_radbake("--quiet render " + bad.string() + " --spp 1 -o " + exr.string());
+    EXPECT_EQ(r.exit_code, 2);
     EXPECT_FALSE(fs::exists(exr));
-    EXPECT_EQ(output, "radbake: error: " + bad.string() +
-                          ": meshes[0].primitives[0].mode: primitive mode 1 (LINES) is not "
-                          "supported: radbake reads triangles (mode 4)\n");
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err, "radbake: error: " + bad.string() +
+                         ": meshes[0].primitives[0].mode: primitive mode 1 (LINES) is not "
+                         "supported: radbake reads triangles (mode 4)\n");
 }
 
 }  // namespace
