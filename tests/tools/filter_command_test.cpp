@@ -12,8 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "run_radbake.h"
-#include "scratch.h"
+#include "cli.h"
 #include "tests/whitted/convolution_reference.h"
 #include "whitted/image.h"
 
@@ -73,7 +72,7 @@ TEST(FilterCommand, PngOutputEqualsTheReferenceBitForBit) {
             const fs::path out = radbake_test::scratch_file("out.png");
             const auto run = run_radbake("--quiet filter " + quoted(in) + " " + quoted(out) + " " +
                                          c.arguments + " --border " + border);
-            ASSERT_EQ(run.exit_code, 0) << c.arguments << "\n" << run.output;
+            ASSERT_EQ(run.exit_code, 0) << c.arguments << "\n" << run.err;
             const whitted::Picture got = whitted::read_png(out);
             ASSERT_EQ(got.width, picture.width);
             ASSERT_EQ(got.height, picture.height);
@@ -105,7 +104,7 @@ TEST(FilterCommand, ExrOutputEqualsTheReferenceTo1e6) {
             const fs::path out = radbake_test::scratch_file("out.exr");
             const auto run = run_radbake("--quiet filter " + quoted(in) + " " + quoted(out) + " " +
                                          c.arguments + " --border " + border);
-            ASSERT_EQ(run.exit_code, 0) << c.arguments << "\n" << run.output;
+            ASSERT_EQ(run.exit_code, 0) << c.arguments << "\n" << run.err;
             const whitted::Image got = whitted::read_exr(out);
             ASSERT_EQ(got.width, image.width);
             for (int ch = 0; ch < 3; ++ch) {
@@ -131,8 +130,8 @@ TEST(FilterCommand, ExrToPngIsToneMappedLikeRender) {
     const fs::path out = radbake_test::scratch_file("flat.png");
     whitted::write_exr(image, in);
     const auto run = run_radbake("filter " + quoted(in) + " " + quoted(out) + " --kernel gaussian");
-    ASSERT_EQ(run.exit_code, 0) << run.output;
-    EXPECT_NE(run.output.find("gaussian"), std::string::npos) << run.output;
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_NE(run.out.find("gaussian"), std::string::npos) << run.out;
     const whitted::Picture got = whitted::read_png(out);
     const whitted::Picture expected = whitted::to_srgb(image, 0.0f);
     EXPECT_EQ(got.rgb, expected.rgb);
@@ -143,7 +142,7 @@ TEST(FilterCommand, HelpNamesTheKernelsAndBorders) {
     EXPECT_EQ(run.exit_code, 0);
     for (const char* word : {"sobel-x", "sobel-y", "sharpen", "gaussian:SIGMA", "box:N", "--matrix",
                              "--border", "clamp", "wrap", "--normalize"}) {
-        EXPECT_NE(run.output.find(word), std::string::npos) << word << "\n" << run.output;
+        EXPECT_NE(run.out.find(word), std::string::npos) << word << "\n" << run.out;
     }
 }
 
@@ -160,8 +159,7 @@ TEST(FilterCommand, BadInputExitsTwoWithOneLineAndWritesNothing) {
     const std::string io = quoted(png) + " " + quoted(out);
     struct Bad {
         std::string arguments;
-        std::string named;     ///< the file or option the message must name
-        bool one_line = true;  ///< CLI11's own usage errors add "Run with --help ..."
+        std::string named;  ///< the file or option the message must name
     };
     const std::vector<Bad> cases = {
         {quoted(radbake_test::scratch_file("missing.png")) + " " + quoted(out) + " --kernel sobel",
@@ -175,7 +173,7 @@ TEST(FilterCommand, BadInputExitsTwoWithOneLineAndWritesNothing) {
         {io + " --kernel sobel --normalize", "--normalize"},
         {io + " --kernel sobel-x --normalize", "--normalize"},
         {io + " --kernel sharpen --border mirror", "--border"},
-        {io + " --kernel sharpen --matrix '1'", "--matrix", false},
+        {io + " --kernel sharpen --matrix '1'", "--matrix"},
         {io, "--kernel"},
         {quoted(png) + " " + quoted(radbake_test::scratch_file("out.tif")) + " --kernel sobel",
          "out.tif"},
@@ -187,14 +185,11 @@ TEST(FilterCommand, BadInputExitsTwoWithOneLineAndWritesNothing) {
     };
     for (const Bad& bad : cases) {
         const auto run = run_radbake("filter " + bad.arguments);
-        EXPECT_EQ(run.exit_code, 2) << bad.arguments << "\n" << run.output;
-        if (bad.one_line) {
-            EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1)
-                << bad.arguments << "\n"
-                << run.output;
-        }
-        EXPECT_NE(run.output.find(bad.named), std::string::npos) << bad.arguments << "\n"
-                                                                 << run.output;
+        EXPECT_EQ(run.exit_code, 2) << bad.arguments << "\n" << run.err;
+        // One line (CLI11's usage errors too: main gives them radbake's one-line form).
+        EXPECT_EQ(radbake_test::line_count(run.err), 1) << bad.arguments << "\n" << run.err;
+        EXPECT_NE(run.err.find(bad.named), std::string::npos) << bad.arguments << "\n" << run.err;
+        EXPECT_EQ(run.out, "") << bad.arguments;
     }
     EXPECT_FALSE(fs::exists(out));
     EXPECT_FALSE(fs::exists(radbake_test::scratch_file("out.exr")));
@@ -226,14 +221,14 @@ TEST(CompareEdges, ABlurredShadowEdgeShowsAsANumber) {
     const auto edges = run_radbake("compare " + pair + " --json --edges");
     const auto same =
         run_radbake("compare " + quoted(sharp_path) + " " + quoted(sharp_path) + " --json --edges");
-    ASSERT_EQ(plain.exit_code, 0) << plain.output;
-    ASSERT_EQ(edges.exit_code, 0) << edges.output;
-    ASSERT_EQ(same.exit_code, 0) << same.output;
-    const double plain_relmse = relmse_of(plain.output);
-    const double edges_relmse = relmse_of(edges.output);
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    ASSERT_EQ(edges.exit_code, 0) << edges.err;
+    ASSERT_EQ(same.exit_code, 0) << same.err;
+    const double plain_relmse = relmse_of(plain.out);
+    const double edges_relmse = relmse_of(edges.out);
     std::printf("blurred shadow edge: relMSE %.4g, relMSE of Sobel magnitudes %.4g\n", plain_relmse,
                 edges_relmse);
-    EXPECT_EQ(relmse_of(same.output), 0.0);
+    EXPECT_EQ(relmse_of(same.out), 0.0);
     EXPECT_GT(edges_relmse, 10 * plain_relmse);
     EXPECT_GT(edges_relmse, 0.1);
     // --max-relmse applies to the edge metrics too.

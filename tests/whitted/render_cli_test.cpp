@@ -1,40 +1,19 @@
-// `radbake render` end to end: runs the real binary (RADBAKE_BINARY) on scenes written here.
+// `radbake render` end to end: runs the real binary (tests/cli.h) on scenes written here.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
-#include "scratch.h"
+#include "cli.h"
 #include "whitted/image.h"
 
 namespace radbake {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Outcome {
-    int exit_code = -1;
-    std::string output;  ///< stdout and stderr together
-};
-
-Outcome run(const std::string& arguments) {
-    const std::string command = std::string(RADBAKE_BINARY) + " " + arguments + " 2>&1";
-    Outcome r;
-    std::FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buffer;
-    std::size_t n;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-        r.output.append(buffer.data(), n);
-    const int status = pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
 
 fs::path dir() {
     const fs::path d = radbake_test::scratch_dir() / "cli";
@@ -95,37 +74,39 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
     const fs::path exr = dir() / "good.exr", png = dir() / "good.png";
     fs::remove(exr);
     fs::remove(png);
-    const Outcome r = run("render " + scene.string() + " --integrator path --spp 8 -o " +
-                          exr.string() + " --png " + png.string() + " --exposure 1");
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find("samples/s"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("rays/s"), std::string::npos) << r.output;
+    const auto r =
+        radbake_test::run_radbake("render " + scene.string() + " --integrator path --spp 8 -o " +
+                                  exr.string() + " --png " + png.string() + " --exposure 1");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("samples/s"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("rays/s"), std::string::npos) << r.out;
     const whitted::Image image = whitted::read_exr(exr);
     EXPECT_EQ(image.width, 24);
     EXPECT_EQ(image.height, 16);
     EXPECT_TRUE(fs::exists(png));
-    const Outcome quiet = run("--quiet render " + scene.string() +
-                              " --spp 2 --width 8 --height 4 -o " + exr.string());
-    ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
-    EXPECT_EQ(quiet.output, "");
+    const auto quiet = radbake_test::run_radbake(
+        "--quiet render " + scene.string() + " --spp 2 --width 8 --height 4 -o " + exr.string());
+    ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+    EXPECT_EQ(quiet.out, "");
+    EXPECT_EQ(quiet.err, "");
     EXPECT_EQ(whitted::read_exr(exr).width, 8);
     // A bare model renders too, with the camera the loader frames it with.
-    const Outcome model =
-        run("--quiet render " + (dir() / "box.obj").string() + " --spp 2 -o " + exr.string());
-    ASSERT_EQ(model.exit_code, 0) << model.output;
+    const auto model = radbake_test::run_radbake("--quiet render " + (dir() / "box.obj").string() +
+                                                 " --spp 2 -o " + exr.string());
+    ASSERT_EQ(model.exit_code, 0) << model.err;
 }
 
 TEST(RenderCli, OneAndTwoThreadsWriteTheSameBytes) {
     const fs::path scene = good_scene();
     const fs::path a = dir() / "t1.exr", b = dir() / "t2.exr";
-    ASSERT_EQ(
-        run("--quiet --threads 1 render " + scene.string() + " --spp 16 --seed 3 -o " + a.string())
-            .exit_code,
-        0);
-    ASSERT_EQ(
-        run("--quiet --threads 2 render " + scene.string() + " --spp 16 --seed 3 -o " + b.string())
-            .exit_code,
-        0);
+    ASSERT_EQ(radbake_test::run_radbake("--quiet --threads 1 render " + scene.string() +
+                                        " --spp 16 --seed 3 -o " + a.string())
+                  .exit_code,
+              0);
+    ASSERT_EQ(radbake_test::run_radbake("--quiet --threads 2 render " + scene.string() +
+                                        " --spp 16 --seed 3 -o " + b.string())
+                  .exit_code,
+              0);
     EXPECT_EQ(file_bytes(a), file_bytes(b));
 }
 
@@ -133,9 +114,9 @@ TEST(RenderCli, OneAndTwoThreadsWriteTheSameBytes) {
 void expect_input_error(const std::string& arguments, const std::string& needle) {
     const fs::path out = dir() / "must_not_exist.exr";
     fs::remove(out);
-    const Outcome r = run("render " + arguments + " -o " + out.string());
-    EXPECT_EQ(r.exit_code, 2) << arguments << "\n" << r.output;
-    EXPECT_NE(r.output.find(needle), std::string::npos) << arguments << "\n" << r.output;
+    const auto r = radbake_test::run_radbake("render " + arguments + " -o " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << arguments << "\n" << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << arguments << "\n" << r.err;
     EXPECT_FALSE(fs::exists(out)) << arguments;
     // No temporary left behind either.
     for (const auto& entry : fs::directory_iterator(dir())) {
@@ -167,8 +148,12 @@ TEST(RenderCli, PixelFiltersAndCamerasWriteTheSameBytesForOneAndTwoThreads) {
             const fs::path a = dir() / "f1.exr", b = dir() / "f2.exr";
             const std::string args =
                 "render " + scene.string() + " --spp 4 --pixel-filter " + filter + " -o ";
-            ASSERT_EQ(run("--quiet --threads 1 " + args + a.string()).exit_code, 0) << filter;
-            ASSERT_EQ(run("--quiet --threads 2 " + args + b.string()).exit_code, 0) << filter;
+            ASSERT_EQ(
+                radbake_test::run_radbake("--quiet --threads 1 " + args + a.string()).exit_code, 0)
+                << filter;
+            ASSERT_EQ(
+                radbake_test::run_radbake("--quiet --threads 2 " + args + b.string()).exit_code, 0)
+                << filter;
             EXPECT_EQ(file_bytes(a), file_bytes(b)) << scene << " " << filter;
         }
     }
@@ -241,12 +226,13 @@ TEST(RenderCli, BadOptions) {
     expect_input_error(scene + " --integrator whitted", "--bake");
     // Wrong output extension and a missing output folder.
     const fs::path png_out = dir() / "out.png";
-    Outcome r = run("render " + scene + " -o " + png_out.string());
-    EXPECT_EQ(r.exit_code, 2) << r.output;
+    auto r = radbake_test::run_radbake("render " + scene + " -o " + png_out.string());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_FALSE(fs::exists(png_out));
-    r = run("render " + scene + " -o " + (dir() / "no_dir" / "x.exr").string());
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find("no_dir"), std::string::npos) << r.output;
+    r = radbake_test::run_radbake("render " + scene + " -o " +
+                                  (dir() / "no_dir" / "x.exr").string());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("no_dir"), std::string::npos) << r.err;
 }
 
 }  // namespace
