@@ -4,6 +4,7 @@
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <vector>
 
 #include "mesh/errors.h"
 #include "mesh/json_reader.h"
@@ -82,24 +83,77 @@ Material parse_material(const JsonChecker& in, const std::string& name, const Js
     return m;
 }
 
+CameraType parse_camera_type(const JsonChecker& in, const Json& j) {
+    if (!j.contains("type")) return CameraType::pinhole;
+    const std::string type = in.string(j["type"], "camera.type");
+    if (type == "pinhole") return CameraType::pinhole;
+    if (type == "thin-lens") return CameraType::thin_lens;
+    if (type == "orthographic") return CameraType::orthographic;
+    in.fail("camera.type", "unknown camera type " + in_quotes(type) +
+                               " (expected pinhole, thin-lens or orthographic)");
+}
+
+// A number of the camera record that must be positive (or, with zero_allowed, not negative),
+// and at most k_max_coordinate: ray origins move by the aperture radius or half the view
+// height, and the focus distance places a point, so each is bounded as a coordinate is.
+float camera_length(const JsonChecker& in, const Json& j, const char* name, bool zero_allowed) {
+    const std::string key = std::string("camera.") + name;
+    const double value = in.number(j[name], key);
+    if (zero_allowed ? !(value >= 0.0) : !(value > 0.0)) {
+        in.fail(key, zero_allowed ? "must be zero or more" : "must be positive");
+    }
+    if (value > k_max_coordinate) {
+        in.fail(key, "is beyond 1e15, the largest length radbake accepts");
+    }
+    return static_cast<float>(value);
+}
+
 Camera parse_camera(const JsonChecker& in, const Json& j) {
     const std::string key = "camera";
-    in.check_keys(j, key, {"position", "look_at", "up", "fov_y", "width", "height"});
-    for (const char* required : {"position", "look_at", "fov_y"}) {
-        if (!j.contains(required)) in.fail(key, std::string("missing \"") + required + "\"");
-    }
+    in.expect_object(j, key);
     Camera c;
-    c.position = in.vec3(j["position"], "camera.position").cast<float>();
-    c.look_at = in.vec3(j["look_at"], "camera.look_at").cast<float>();
-    if (j.contains("up")) c.up = in.vec3(j["up"], "camera.up").cast<float>();
-    c.fov_y_degrees = static_cast<float>(in.number(j["fov_y"], "camera.fov_y"));
+    c.type = parse_camera_type(in, j);
+    std::vector<const char*> required = {"position", "look_at"};
+    switch (c.type) {
+        case CameraType::pinhole:
+            in.check_keys(j, key,
+                          {"type", "position", "look_at", "up", "fov_y", "width", "height"});
+            required.push_back("fov_y");
+            break;
+        case CameraType::thin_lens:
+            in.check_keys(j, key,
+                          {"type", "position", "look_at", "up", "fov_y", "aperture_radius",
+                           "focus_distance", "width", "height"});
+            required.insert(required.end(), {"fov_y", "aperture_radius", "focus_distance"});
+            break;
+        case CameraType::orthographic:
+            in.check_keys(j, key,
+                          {"type", "position", "look_at", "up", "view_height", "width", "height"});
+            required.push_back("view_height");
+            break;
+    }
+    for (const char* name : required) {
+        if (!j.contains(name)) in.fail(key, std::string("missing \"") + name + "\"");
+    }
+    c.position = in.point(j["position"], "camera.position").cast<float>();
+    c.look_at = in.point(j["look_at"], "camera.look_at").cast<float>();
+    if (j.contains("up")) c.up = in.point(j["up"], "camera.up").cast<float>();
+    if (j.contains("fov_y")) {
+        c.fov_y_degrees = static_cast<float>(in.number(j["fov_y"], "camera.fov_y"));
+        if (!(c.fov_y_degrees > 0.0f && c.fov_y_degrees < 180.0f)) {
+            in.fail("camera.fov_y", "must be between 0 and 180 degrees");
+        }
+    }
+    if (c.type == CameraType::thin_lens) {
+        c.aperture_radius = camera_length(in, j, "aperture_radius", true);
+        c.focus_distance = camera_length(in, j, "focus_distance", false);
+    }
+    if (c.type == CameraType::orthographic)
+        c.view_height = camera_length(in, j, "view_height", false);
     c.width =
         j.contains("width") ? in.positive_int(j["width"], "camera.width") : k_default_image_size;
     c.height =
         j.contains("height") ? in.positive_int(j["height"], "camera.height") : k_default_image_size;
-    if (!(c.fov_y_degrees > 0.0f && c.fov_y_degrees < 180.0f)) {
-        in.fail("camera.fov_y", "must be between 0 and 180 degrees");
-    }
     const Vec3 forward = c.look_at - c.position;
     if (forward.norm() == 0.0f) in.fail("camera.look_at", "equals camera.position");
     if (forward.normalized().cross(c.up).norm() < 1e-6f) {
@@ -181,6 +235,8 @@ public:
     }
 
     bool has_camera() const { return m_has_camera; }
+    /// The first camera of the glTF models the objects load, in world space.
+    std::optional<GltfCamera> model_camera() const { return m_models.first_model_camera(); }
 
 private:
     void parse_objects(const Json& list, const std::string& key, const Affine& parent) {
@@ -237,11 +293,11 @@ private:
                       "cannot open " + in_quotes(file) + " (" + path.string() + "): no such file");
         }
         const std::string ext = lower_extension(path);
-        if (ext != ".obj" && ext != ".ply" && ext != ".off") {
-            m_in.fail(mesh_key, "unsupported model format " + in_quotes(ext) +
-                                    " (expected .obj, .ply or .off)");
+        if (!is_model_extension(ext)) {
+            m_in.fail(mesh_key, "unsupported model format " + in_quotes(ext) + " (expected " +
+                                    k_model_extensions + ")");
         }
-        m_models.add_model(read_model(path), file, world, material);
+        m_models.add_model_file(path, file, world, material);
     }
 
     void parse_sphere(const Json& j, const std::string& key, const Affine& world) {
@@ -251,7 +307,7 @@ private:
         if (!s.contains("center") || !s.contains("radius")) {
             m_in.fail(sphere_key, "needs \"center\" and \"radius\"");
         }
-        const Eigen::Vector3d center = m_in.vec3(s["center"], m_in.child(sphere_key, "center"));
+        const Eigen::Vector3d center = m_in.point(s["center"], m_in.child(sphere_key, "center"));
         const double radius = m_in.number(s["radius"], m_in.child(sphere_key, "radius"));
         if (!(radius > 0.0)) m_in.fail(m_in.child(sphere_key, "radius"), "must be positive");
         if (!j.contains("material")) m_in.fail(key, "a sphere needs a \"material\"");
@@ -269,6 +325,11 @@ private:
         sphere.name = key;
         if (!sphere.center.allFinite() || !std::isfinite(sphere.radius)) {
             m_in.fail(key, "sphere is not finite after its transform");
+        }
+        if (sphere.center.cast<double>().cwiseAbs().maxCoeff() + sphere.radius > k_max_coordinate) {
+            m_in.fail(key,
+                      "sphere reaches beyond +-1e15 after its transform, the largest "
+                      "coordinate radbake accepts");
         }
         m_scene.spheres.push_back(std::move(sphere));
     }
@@ -307,6 +368,36 @@ Camera framing_camera(const Scene& scene, int width, int height) {
     return c;
 }
 
+// A glTF camera with radbake's film: the height is the default (or --height), the width follows
+// the glTF aspect ratio when the file gives one. Its points obey the bound a scene file's camera
+// does (k_max_coordinate); far from the origin, position + the unit view direction can round to
+// the position itself in single precision, which leaves no direction to look along.
+Camera camera_from_gltf(const GltfCamera& g, const LoadOptions& options) {
+    const Vec3 points[] = {g.position, g.look_at};
+    for (const Vec3& p : points) {
+        if (!p.allFinite() || p.cast<double>().cwiseAbs().maxCoeff() > k_max_coordinate) {
+            throw InputError(g.source +
+                             ": the camera is beyond +-1e15 after the object's transform, the "
+                             "largest coordinate radbake accepts");
+        }
+    }
+    if ((g.look_at - g.position).norm() == 0.0f) {
+        throw InputError(g.source +
+                         ": the camera is too far from the origin for its view direction in "
+                         "single precision");
+    }
+    Camera c;
+    c.position = g.position;
+    c.look_at = g.look_at;
+    c.up = g.up;
+    c.fov_y_degrees = g.fov_y_degrees;
+    c.height = options.height.value_or(k_default_image_size);
+    c.width = g.aspect_ratio
+                  ? std::max(1, static_cast<int>(std::lround(*g.aspect_ratio * c.height)))
+                  : k_default_image_size;
+    return c;
+}
+
 bool uses_emitter(const Scene& scene) {
     for (const TriangleMesh& m : scene.meshes) {
         for (std::uint32_t f : m.face_material) {
@@ -333,17 +424,24 @@ Scene load_scene(const std::filesystem::path& path, const LoadOptions& options) 
     scene.source = path;
     const std::string ext = lower_extension(path);
     bool has_camera = false;
+    std::optional<GltfCamera> model_camera;
     if (ext == ".json") {
         JsonSceneLoader loader(path, scene);
         loader.load();
         has_camera = loader.has_camera();
-    } else if (ext == ".obj" || ext == ".ply" || ext == ".off") {
+        model_camera = loader.model_camera();
+    } else if (is_model_extension(ext)) {
         ModelLoader models(scene);
-        models.add_model(read_model(path), path.filename().string(), Affine::Identity(),
-                         std::nullopt);
+        models.add_model_file(path, path.filename().string(), Affine::Identity(), std::nullopt);
+        model_camera = models.first_model_camera();
     } else {
         throw InputError(path.string() + ": unknown scene format " + in_quotes(ext) +
-                         " (expected .json, .obj, .ply or .off)");
+                         " (expected .json, " + k_model_extensions + ")");
+    }
+    // The scene file's camera wins; else the first glTF camera; else one that frames it all.
+    if (!has_camera && model_camera) {
+        scene.camera = camera_from_gltf(*model_camera, options);
+        has_camera = true;
     }
     if (!has_camera) {
         scene.camera = framing_camera(scene, options.width.value_or(k_default_image_size),

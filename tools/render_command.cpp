@@ -1,6 +1,7 @@
 // `radbake render`: parses options, loads the scene and runs the chosen integrator.
 #include <tbb/global_control.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -11,6 +12,7 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
 #include "whitted/image.h"
@@ -34,6 +36,7 @@ struct RenderCommandOptions {
     std::filesystem::path output;
     std::filesystem::path png;
     whitted::SamplerKind sampler = whitted::SamplerKind::sobol;
+    whitted::PixelFilterKind pixel_filter = whitted::PixelFilterKind::box;
     // --integrator whitted only:
     std::filesystem::path bake;
     std::string shading = "smooth";
@@ -43,19 +46,6 @@ struct RenderCommandOptions {
     int gather_samples = whitted::WhittedOptions{}.gather_samples;
 };
 
-/// Fails before any work when an output could not be written, so a bad path costs no render.
-void check_output(const std::filesystem::path& path, const char* option, const char* extension) {
-    if (path.empty()) return;
-    if (path.extension() != extension) {
-        throw InputError(std::string(option) + ": " + path.string() + " must end in " + extension);
-    }
-    const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-    if (!std::filesystem::is_directory(folder)) {
-        throw InputError(std::string(option) + ": " + path.string() + ": folder " +
-                         folder.string() + " does not exist");
-    }
-}
-
 void write_outputs(const whitted::Image& image, const RenderCommandOptions& options) {
     whitted::write_exr(image, options.output);
     if (!options.png.empty()) {
@@ -63,17 +53,37 @@ void write_outputs(const whitted::Image& image, const RenderCommandOptions& opti
     }
 }
 
-/// Loads the scene and, unless --quiet, tells what load_scene noticed (dropped faces, no emitter).
+// Bytes per pixel a render holds at least: the float RGB image (12), the path tracer's double
+// RGB sums (24) beside it, and the 8-bit copy (3) for --png.
+constexpr std::uint64_t k_image_bytes_per_pixel = 12;
+constexpr std::uint64_t k_path_sums_bytes_per_pixel = 24;
+constexpr std::uint64_t k_png_bytes_per_pixel = 3;
+
+// Refuses an image whose pixel count does not fit the renderers' 32-bit pixel index, or whose
+// buffers alone exceed --max-memory, before any of them is allocated.
+void check_image_plan(int width, int height, const RenderCommandOptions& options,
+                      const CommonOptions& common) {
+    const std::uint64_t pixels = static_cast<std::uint64_t>(width) * height;
+    const std::string size = std::to_string(width) + "x" + std::to_string(height);
+    std::uint64_t per_pixel = k_image_bytes_per_pixel;
+    if (options.integrator == Integrator::path) per_pixel += k_path_sums_bytes_per_pixel;
+    if (!options.png.empty()) per_pixel += k_png_bytes_per_pixel;
+    check_memory_plan(pixels * per_pixel, "a " + size + " render", common);
+    if (pixels > static_cast<std::uint64_t>(INT32_MAX)) {
+        throw InputError("--width x --height: " + size + " is " + std::to_string(pixels) +
+                         " pixels, more than the limit of 2147483647");
+    }
+}
+
+/// Loads the scene, tells what load_scene noticed (dropped faces, no emitter; --quiet or not)
+/// and checks the image's plan against --max-memory.
 mesh::Scene load_for_render(const RenderCommandOptions& options, const CommonOptions& common) {
     mesh::LoadOptions load;
     load.width = options.width;
     load.height = options.height;
     mesh::Scene scene = mesh::load_scene(options.scene, load);
-    if (!common.quiet) {
-        for (const std::string& w : scene.warnings) {
-            std::fprintf(stderr, "radbake: warning: %s\n", w.c_str());
-        }
-    }
+    print_warnings(scene);
+    check_image_plan(scene.camera.width, scene.camera.height, options, common);
     return scene;
 }
 
@@ -92,6 +102,7 @@ void run_path(const RenderCommandOptions& options, const CommonOptions& common) 
     render.seed = options.seed;
     render.max_depth = options.max_depth.value_or(whitted::k_unlimited_depth);
     render.sampler = options.sampler;
+    render.pixel_filter = options.pixel_filter;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
 
@@ -129,6 +140,7 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     render.max_depth = options.max_depth.value_or(whitted::WhittedOptions{}.max_depth);
     render.light_samples = options.light_samples;
     render.gather_samples = options.gather_samples;
+    render.pixel_filter = options.pixel_filter;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
     const mesh::Scene scene = load_for_render(options, common);
@@ -165,8 +177,9 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
         "Render a scene: --integrator path is the reference path tracer (next-event estimation\n"
         "and MIS), writing linear radiance to a float32 EXR and optionally a tone-mapped PNG;\n"
         "--integrator whitted ray traces on a bake (--bake DIR, from `radbake bake`).");
-    cmd->add_option("scene", options->scene,
-                    "Scene file (.json) or a single model (.obj with its MTL, .ply, .off)")
+    cmd->add_option(
+           "scene", options->scene,
+           "Scene file (.json) or a single model (.obj with its MTL, .ply, .off, .gltf, .glb)")
         ->required();
     const std::map<std::string, Integrator> integrators{{"path", Integrator::path},
                                                         {"whitted", Integrator::whitted}};
@@ -196,6 +209,16 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "sobol: Owen-scrambled Sobol' pairs (default); independent: uniform random "
                     "numbers (the baseline for measurements)")
         ->transform(CLI::CheckedTransformer(samplers, CLI::ignore_case));
+    const std::map<std::string, whitted::PixelFilterKind> pixel_filters{
+        {"box", whitted::PixelFilterKind::box},
+        {"tent", whitted::PixelFilterKind::tent},
+        {"gaussian", whitted::PixelFilterKind::gaussian},
+        {"mitchell", whitted::PixelFilterKind::mitchell}};
+    cmd->add_option("--pixel-filter", options->pixel_filter,
+                    "How samples make pixels, as Mitsuba 3's rfilters: box (default: each sample "
+                    "counts for its own pixel), tent (radius 1), gaussian (sigma 0.5, radius 2) or "
+                    "mitchell (B = C = 1/3, radius 2)")
+        ->transform(CLI::CheckedTransformer(pixel_filters, CLI::ignore_case));
     cmd->add_option("--bake", options->bake,
                     "whitted: folder written by `radbake bake` for this scene (reads bake.bin)");
     cmd->add_option("--shading", options->shading,
@@ -217,8 +240,12 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "(default 4)")
         ->check(CLI::PositiveNumber);
     cmd->callback([options, &common] {
-        check_output(options->output, "-o", ".exr");
-        check_output(options->png, "--png", ".png");
+        check_output_file(options->output, "-o", ".exr");
+        check_output_file(options->png, "--png", ".png");
+        // Both sizes on the command line: refuse an absurd image before reading the scene.
+        if (options->width && options->height) {
+            check_image_plan(*options->width, *options->height, *options, common);
+        }
         std::optional<tbb::global_control> threads;
         if (common.threads > 0) {
             threads.emplace(tbb::global_control::max_allowed_parallelism,

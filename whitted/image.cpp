@@ -5,10 +5,13 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <stb_image.h>
 #include <stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 
@@ -98,6 +101,18 @@ Image read_exr(const std::filesystem::path& path) {
     }
 }
 
+void check_finite(const Image& image, const std::filesystem::path& file) {
+    for (std::size_t p = 0; p < image.pixels.size(); ++p) {
+        const Rgb& v = image.pixels[p];
+        if (v.allFinite()) continue;
+        const std::size_t x = p % static_cast<std::size_t>(image.width);
+        const std::size_t y = p / static_cast<std::size_t>(image.width);
+        throw InputError(file.string() + ": pixel (" + std::to_string(x) + ", " +
+                         std::to_string(y) + ") is " + (v.hasNaN() ? "NaN" : "infinite") +
+                         " (images must hold finite radiance)");
+    }
+}
+
 Picture to_srgb(const Image& image, float exposure_ev) {
     Picture picture;
     picture.width = image.width;
@@ -120,12 +135,50 @@ void write_png(const Picture& picture, const std::filesystem::path& path) {
         picture.rgb.size() != static_cast<std::size_t>(picture.width) * picture.height * 3) {
         throw std::invalid_argument("write_png: picture size does not match its pixels");
     }
+    // stbi_write_png ignores the results of fwrite and fclose, so a full disk would leave a
+    // truncated PNG: encode into memory and write the bytes here, checking every step.
+    std::string bytes;
+    const auto append = [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                                   static_cast<std::size_t>(size));
+    };
+    if (!stbi_write_png_to_func(append, &bytes, picture.width, picture.height, 3,
+                                picture.rgb.data(), picture.width * 3)) {
+        throw InputError(path.string() + ": cannot encode PNG");
+    }
     write_atomically(path, [&](const std::filesystem::path& temporary) {
-        if (!stbi_write_png(temporary.c_str(), picture.width, picture.height, 3, picture.rgb.data(),
-                            picture.width * 3)) {
-            throw InputError(path.string() + ": cannot write PNG");
-        }
+        write_file_bytes(temporary, bytes, path);
     });
+}
+
+Picture read_png(const std::filesystem::path& path) {
+    if (!std::filesystem::is_regular_file(path)) {
+        throw InputError(path.string() + ": no such file");
+    }
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (!file) throw InputError(path.string() + ": cannot open");
+    // stb_image reads JPEG, BMP and more too; only PNG is promised, so check the signature.
+    unsigned char signature[8] = {};
+    const bool is_png = std::fread(signature, 1, 8, file) == 8 &&
+                        std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) == 0;
+    std::rewind(file);
+    const bool sixteen_bit = is_png && stbi_is_16_bit_from_file(file);
+    std::rewind(file);
+    int width = 0, height = 0, channels = 0;
+    unsigned char* data =
+        is_png && !sixteen_bit ? stbi_load_from_file(file, &width, &height, &channels, 3) : nullptr;
+    std::fclose(file);
+    if (!is_png) throw InputError(path.string() + ": not a PNG file");
+    if (sixteen_bit) throw InputError(path.string() + ": 16-bit PNG (only 8-bit is read)");
+    if (!data) {
+        throw InputError(path.string() + ": cannot read PNG (" + stbi_failure_reason() + ")");
+    }
+    Picture picture;
+    picture.width = width;
+    picture.height = height;
+    picture.rgb.assign(data, data + static_cast<std::size_t>(width) * height * 3);
+    stbi_image_free(data);
+    return picture;
 }
 
 }  // namespace radbake::whitted

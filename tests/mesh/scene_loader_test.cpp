@@ -112,6 +112,22 @@ TEST(SceneLoader, CornellBoxCountsMaterialsAndCamera) {
     EXPECT_EQ(s.content_hash(), load_scene(k_data / "cornell-box/scene.json").content_hash());
 }
 
+TEST(SceneLoader, CameraTypesAndTheirLengths) {
+    const Scene box = load_scene(k_data / "cornell-box/scene.json");
+    EXPECT_EQ(box.camera.type, CameraType::pinhole);
+    const Scene lens = load_scene(k_data / "scenes/cornell-thin-lens.json");
+    EXPECT_EQ(lens.camera.type, CameraType::thin_lens);
+    EXPECT_EQ(lens.camera.aperture_radius, 50.0f);
+    EXPECT_EQ(lens.camera.focus_distance, 900.0f);
+    EXPECT_FLOAT_EQ(lens.camera.fov_y_degrees, 39.3077f);
+    const Scene ortho = load_scene(k_data / "scenes/cornell-orthographic.json");
+    EXPECT_EQ(ortho.camera.type, CameraType::orthographic);
+    EXPECT_EQ(ortho.camera.view_height, 620.0f);
+    // The variants are the same box: the camera is not part of the content hash.
+    EXPECT_EQ(lens.content_hash(), box.content_hash());
+    EXPECT_EQ(ortho.content_hash(), box.content_hash());
+}
+
 TEST(SceneLoader, CornellBoxAreasAndNormalsPointIntoTheRoom) {
     const Scene s = load_scene(k_data / "cornell-box/scene.json");
     struct Expected {
@@ -553,8 +569,8 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
               "bad.json: lights: unknown key (expected one of: camera, materials, objects)");
     EXPECT_EQ(
         with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "fov": 3})"),
-        "bad.json: camera.fov: unknown key (expected one of: position, look_at, up, fov_y, width, "
-        "height)");
+        "bad.json: camera.fov: unknown key (expected one of: type, position, look_at, up, fov_y, "
+        "width, height)");
     EXPECT_EQ(with_material(R"({"type": "mirror", "reflectance": 1, "emission": 2})"),
               "bad.json: materials.x.emission: unknown key (expected one of: type, reflectance)");
     EXPECT_EQ(
@@ -645,6 +661,46 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
     EXPECT_EQ(
         objects_error(R"({"mesh": "tri.obj", "transform": {"rotate": {"degrees": 5}}})"),
         "bad.json: objects[0].transform.rotate: needs \"axis\" and \"degrees\", or \"quaternion\"");
+    // Camera types and their keys.
+    const std::string eye = R"("position": [0, 0, 0], "look_at": [0, 0, 1], )";
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "fisheye", "fov_y": 40})"),
+              "bad.json: camera.type: unknown camera type \"fisheye\" (expected pinhole, "
+              "thin-lens or orthographic)");
+    EXPECT_EQ(with_camera("{" + eye + R"("fov_y": 40, "focus_distance": 3})"),
+              "bad.json: camera.focus_distance: unknown key (expected one of: type, position, "
+              "look_at, up, fov_y, width, height)");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "fov_y": 40, "view_height": 1})"),
+              "bad.json: camera.fov_y: unknown key (expected one of: type, position, look_at, up, "
+              "view_height, width, height)");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic"})"),
+              "bad.json: camera: missing \"view_height\"");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 1})"),
+              "bad.json: camera: missing \"focus_distance\"");
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": -0.5,
+                              "focus_distance": 2})"),
+              "bad.json: camera.aperture_radius: must be zero or more");
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 0.5,
+                              "focus_distance": 0})"),
+              "bad.json: camera.focus_distance: must be positive");
+    // Lengths are bounded like coordinates (mesh::k_max_coordinate): they move ray origins.
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 1e16,
+                              "focus_distance": 2})"),
+              "bad.json: camera.aperture_radius: is beyond 1e15, the largest length radbake "
+              "accepts");
+    EXPECT_EQ(with_camera("{" + eye +
+                          R"("type": "thin-lens", "fov_y": 40, "aperture_radius": 0.5,
+                              "focus_distance": 3e30})"),
+              "bad.json: camera.focus_distance: is beyond 1e15, the largest length radbake "
+              "accepts");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "view_height": 2e15})"),
+              "bad.json: camera.view_height: is beyond 1e15, the largest length radbake accepts");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": "orthographic", "view_height": "big"})"),
+              "bad.json: camera.view_height: expected a number, got string");
+    EXPECT_EQ(with_camera("{" + eye + R"("type": 3, "fov_y": 40})"),
+              "bad.json: camera.type: expected a string, got number");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 180})"),
               "bad.json: camera.fov_y: must be between 0 and 180 degrees");
     EXPECT_EQ(with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 0], "fov_y": 40})"),
@@ -673,8 +729,8 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "bad.json: objects[0].mesh: cannot open \"flor.obj\" (flor.obj): no such file");
     write_file("model.txt", "v 0 0 0\n");
     EXPECT_EQ(objects_error(R"({"mesh": "model.txt"})"),
-              "bad.json: objects[0].mesh: unsupported model format \".txt\" (expected .obj, .ply "
-              "or .off)");
+              "bad.json: objects[0].mesh: unsupported model format \".txt\" (expected .obj, .ply, "
+              ".off, .gltf or .glb)");
     write_file(
         "nomtl.obj",
         "# no such library\nmtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
@@ -699,7 +755,8 @@ TEST(SceneLoader, BadReferencedFilesNameTheirLine) {
               "floor.obj:17: face index 9 out of range (8 vertices)");
     // Model files by themselves.
     EXPECT_EQ(without_dir(input_error([] { load_scene(write_file("model.stl", "solid")); })),
-              "model.stl: unknown scene format \".stl\" (expected .json, .obj, .ply or .off)");
+              "model.stl: unknown scene format \".stl\" (expected .json, .obj, .ply, .off, .gltf "
+              "or .glb)");
     LoadOptions zero;
     zero.height = 0;
     EXPECT_EQ(input_error([&] { load_scene(k_data / "test/cube.off", zero); }),
