@@ -30,13 +30,7 @@ double triangle_area(const Point3& a, const Point3& b, const Point3& c) {
 }
 
 /// One object's diffuse triangles, ready to cut: what make_patches reads from each mesh.
-struct Surface {
-    std::uint32_t object;
-    std::vector<Point3> positions;
-    std::vector<std::array<std::uint32_t, 3>> triangles;
-    std::vector<std::uint32_t> face_material;
-    std::vector<std::uint32_t> source_face;
-};
+using Surface = ContactSurface;
 
 /// Longest-edge bisection of one surface on OpenMesh: every face is split along its longest
 /// edge until no edge is longer than max_edge. Splits follow the longest-edge propagation path
@@ -46,6 +40,7 @@ class Bisection {
 public:
     Bisection(const Surface& surface, float max_edge) : m_max_edge2(double(max_edge) * max_edge) {
         m_mesh.add_property(m_origin);
+        m_mesh.add_property(m_contact);
         std::vector<OmMesh::VertexHandle> vertices;
         vertices.reserve(surface.positions.size());
         for (const Point3& p : surface.positions) {
@@ -56,19 +51,28 @@ public:
         ::omerr().disable();
         for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
             const auto& t = surface.triangles[f];
-            OmMesh::FaceHandle fh = m_mesh.add_face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+            std::array<OmMesh::VertexHandle, 3> corner = {vertices[t[0]], vertices[t[1]],
+                                                          vertices[t[2]]};
+            OmMesh::FaceHandle fh = m_mesh.add_face(corner[0], corner[1], corner[2]);
             if (!fh.is_valid()) {
                 // Non-manifold here (a third face on an edge, a flipped neighbour): keep the
                 // face on vertices of its own, so it is cut alone.
                 // (Points are copied from the input: add_vertex may move the mesh's own.)
-                const auto copy = [&](std::uint32_t i) {
-                    const Point3& p = surface.positions[i];
-                    return m_mesh.add_vertex(OmMesh::Point(p.x(), p.y(), p.z()));
-                };
-                const auto a = copy(t[0]), b = copy(t[1]), c = copy(t[2]);
-                fh = m_mesh.add_face(a, b, c);
+                for (int c = 0; c < 3; ++c) {
+                    const Point3& p = surface.positions[t[c]];
+                    corner[c] = m_mesh.add_vertex(OmMesh::Point(p.x(), p.y(), p.z()));
+                }
+                fh = m_mesh.add_face(corner[0], corner[1], corner[2]);
             }
-            if (fh.is_valid()) m_mesh.property(m_origin, fh) = static_cast<std::uint32_t>(f);
+            if (!fh.is_valid()) continue;
+            m_mesh.property(m_origin, fh) = static_cast<std::uint32_t>(f);
+            const std::uint8_t contact =
+                f < surface.contact_edges.size() ? surface.contact_edges[f] : 0;
+            for (int c = 0; c < 3; ++c) {
+                if (!(contact >> c & 1)) continue;
+                const auto heh = m_mesh.find_halfedge(corner[c], corner[(c + 1) % 3]);
+                if (heh.is_valid()) m_mesh.property(m_contact, m_mesh.edge_handle(heh)) = true;
+            }
         }
         ::omerr().enable();
     }
@@ -107,6 +111,14 @@ public:
             patch.object = surface.object;
             patch.source_face = surface.source_face[origin];
             patch.material = surface.face_material[origin];
+            for (const auto heh : m_mesh.fh_range(fh)) {
+                if (!m_mesh.property(m_contact, m_mesh.edge_handle(heh))) continue;
+                const std::uint32_t from =
+                    base + static_cast<std::uint32_t>(m_mesh.from_vertex_handle(heh).idx());
+                for (int c = 0; c < 3; ++c) {
+                    if (patch.vertices[c] == from) patch.contact_edges |= std::uint8_t(1u << c);
+                }
+            }
             out.patches.push_back(patch);
         }
     }
@@ -155,9 +167,17 @@ private:
             if (m_mesh.face_handle(heh) == t) heh = m_mesh.halfedge_handle(e, 1);
             const OmMesh::FaceHandle neighbour = m_mesh.face_handle(heh);
             if (!neighbour.is_valid() || longest(neighbour) == e) {
-                const auto mid = 0.5f * (m_mesh.point(m_mesh.to_vertex_handle(heh)) +
-                                         m_mesh.point(m_mesh.from_vertex_handle(heh)));
-                m_mesh.split_edge_copy(e, m_mesh.add_vertex(mid));
+                const auto a = m_mesh.to_vertex_handle(heh), b = m_mesh.from_vertex_handle(heh);
+                const auto mid = 0.5f * (m_mesh.point(a) + m_mesh.point(b));
+                const bool contact = m_mesh.property(m_contact, e);
+                const auto vh = m_mesh.add_vertex(mid);
+                m_mesh.split_edge_copy(e, vh);
+                // The halves of a contact edge stay contact edges; the new spokes do not.
+                for (const auto out : m_mesh.voh_range(vh)) {
+                    const auto to = m_mesh.to_vertex_handle(out);
+                    m_mesh.property(m_contact, m_mesh.edge_handle(out)) =
+                        contact && (to == a || to == b);
+                }
                 return;
             }
             t = neighbour;  // its longest edge is strictly longer (or later): the path ends
@@ -166,6 +186,7 @@ private:
 
     OmMesh m_mesh;
     OpenMesh::FPropHandleT<std::uint32_t> m_origin;  // index of the input triangle it came from
+    OpenMesh::EPropHandleT<bool> m_contact;          // the edge lies on a contact line
     double m_max_edge2;
 };
 
@@ -437,6 +458,10 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
         }
         if (!s.triangles.empty()) surfaces.push_back(std::move(s));
     }
+    ContactOptions contact_options = options.contacts;
+    if (contact_options.steiner_spacing == 0) contact_options.steiner_spacing = first_guess;
+    report.contacts = resolve_contacts(surfaces, contact_options);
+    std::erase_if(surfaces, [](const Surface& s) { return s.triangles.empty(); });
     std::size_t diffuse_spheres = 0;
     for (const Sphere& s : scene.spheres) diffuse_spheres += is_diffuse(scene, s.material);
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mesh/contacts.h"
 #include "mesh/math.h"
 #include "mesh/progress.h"
 #include "mesh/scene.h"
@@ -16,6 +17,9 @@ struct PatchOptions {
     float max_edge = 0.0f;         ///< longest patch edge in scene units; 0: use target_count
     std::size_t target_count = 0;  ///< about this many patches in all, spread by area; 0: default
     bool remesh = false;           ///< CGAL isotropic remeshing to the patch size first
+    /// Split faces along contact lines and drop hidden parts first (mesh/contacts.h); on by
+    /// default, since every architectural scene needs it.
+    ContactOptions contacts;
 };
 
 struct Patch {
@@ -28,6 +32,9 @@ struct Patch {
     Vec3 normal;      ///< unit, front side
     Rgb reflectance;  ///< rho, both sides
     Rgb emittance;    ///< E = pi L_e (W/m^2), front side only
+    /// Bit c: edge (vertices[c], vertices[(c + 1) % 3]) lies on a contact line, which smooth
+    /// shading does not cross. Not stored in bake files.
+    std::uint8_t contact_edges = 0;
 };
 
 /// What input repair did (CGAL Polygon Mesh Processing), for the bake report.
@@ -36,6 +43,7 @@ struct RepairReport {
     std::size_t duplicate_vertices_merged = 0;
     std::size_t self_intersections = 0;  ///< pairs of faces, reported, not fixed
     std::size_t remeshed_objects = 0;
+    ContactReport contacts;  ///< contact lines and hidden parts (not stored in bake files)
 };
 
 /// Patch::source_face of a patch whose input triangle is not known (after remeshing).

@@ -204,6 +204,18 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
                    {"duplicate_vertices_merged", s.repair.duplicate_vertices_merged},
                    {"self_intersections", s.repair.self_intersections},
                    {"remeshed_objects", s.repair.remeshed_objects}};
+    const mesh::ContactReport& c = s.repair.contacts;
+    j["contacts"] = {{"enabled", c.enabled},
+                     {"tolerance", c.tolerance},
+                     {"candidate_pairs", c.candidate_pairs},
+                     {"contact_pairs", c.contact_pairs},
+                     {"faces_split", c.faces_split},
+                     {"pieces", c.pieces},
+                     {"hidden_faces", c.hidden_faces},
+                     {"hidden_area", c.hidden_area},
+                     {"coplanar_overlaps", c.coplanar_overlaps},
+                     {"coplanar_overlap_area", c.coplanar_overlap_area},
+                     {"inside_solid_faces", c.inside_solid_faces}};
     j["form_factors"] = {{"rays_cast", ff.rays_cast},
                          {"rays_lost", ff.rays_lost},
                          {"shadow_rays", ff.shadow_rays},

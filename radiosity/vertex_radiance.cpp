@@ -41,6 +41,7 @@ struct EdgeUse {
     std::uint64_t key;  ///< (smaller vertex << 32) | larger vertex
     std::uint32_t patch;
     std::uint8_t corner_a, corner_b;  ///< corners of the patch at the smaller / larger vertex
+    bool contact;                     ///< the patch marks this edge as on a contact line
 };
 
 }  // namespace
@@ -61,16 +62,17 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
             const std::uint8_t d = (c + 1) % 3;
             const bool ordered = v[c] < v[d];
             const std::uint64_t lo = ordered ? v[c] : v[d], hi = ordered ? v[d] : v[c];
-            uses.push_back(
-                {(lo << 32) | hi, static_cast<std::uint32_t>(p), ordered ? c : d, ordered ? d : c});
+            uses.push_back({(lo << 32) | hi, static_cast<std::uint32_t>(p), ordered ? c : d,
+                            ordered ? d : c, ((mesh.patches[p].contact_edges >> c) & 1) != 0});
         }
     }
     std::sort(uses.begin(), uses.end(), [](const EdgeUse& a, const EdgeUse& b) {
         return a.key != b.key ? a.key < b.key : a.patch < b.patch;
     });
 
-    // Join the corners of two patches across each edge they share, unless material or crease
-    // separates them. An edge used by more than two patches (non-manifold) joins nothing.
+    // Join the corners of two patches across each edge they share, unless material, crease or
+    // a contact line (mesh/contacts.h) separates them. An edge used by more than two patches
+    // (non-manifold) joins nothing.
     Corners corners(3 * n);
     for (std::size_t i = 0; i < uses.size();) {
         std::size_t j = i;
@@ -81,7 +83,8 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
             const mesh::Patch& pa = mesh.patches[a.patch];
             const mesh::Patch& pb = mesh.patches[b.patch];
             const double cos_angle = double(pa.normal.dot(pb.normal));
-            if (pa.material == pb.material && cos_angle >= cos_crease - 1e-6) {
+            if (pa.material == pb.material && cos_angle >= cos_crease - 1e-6 && !a.contact &&
+                !b.contact) {
                 corners.join(3 * a.patch + a.corner_a, 3 * b.patch + b.corner_a);
                 corners.join(3 * a.patch + a.corner_b, 3 * b.patch + b.corner_b);
             }

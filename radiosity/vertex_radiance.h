@@ -12,8 +12,8 @@ namespace radbake::radiosity {
 
 /// Smooth shading data. A patch-mesh vertex becomes one shading vertex per group of its patches
 /// that are joined across edges of the same material with a dihedral angle up to the crease
-/// angle; so shading is continuous inside such a group and splits at material boundaries and
-/// creases.
+/// angle and not on a contact line (Patch::contact_edges); so shading is continuous inside such
+/// a group and splits at material boundaries, creases and contact lines.
 struct VertexRadiance {
     std::vector<std::array<std::uint32_t, 3>> corners;  ///< per patch: shading vertex per corner
     std::vector<Point3> positions;                      ///< per shading vertex

@@ -25,6 +25,7 @@ struct BakeCommandOptions {
     std::optional<double> patch_size;
     std::optional<long long> patches;
     bool remesh = false;
+    bool no_contacts = false;
     std::optional<long long> rays_per_patch;
     std::string solver = "gauss-seidel";
     double tolerance = 1e-4;
@@ -50,6 +51,7 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o) {
         options.patches.target_count = static_cast<std::size_t>(*o.patches);
     }
     options.patches.remesh = o.remesh;
+    options.patches.contacts.enabled = !o.no_contacts;
     if (o.rays_per_patch) {
         if (*o.rays_per_patch < 1 || *o.rays_per_patch > (1 << 24)) {
             throw InputError("--rays-per-patch must be in [1, 16777216], got " +
@@ -166,6 +168,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     size->excludes(count);
     cmd->add_flag("--remesh", options->remesh,
                   "Isotropic remeshing (CGAL) to the patch size before cutting");
+    cmd->add_flag("--no-contacts", options->no_contacts,
+                  "Do not split faces along contact lines nor drop hidden parts");
     cmd->add_option("--rays-per-patch", options->rays_per_patch,
                     "Form-factor rays per patch side (default 576)");
     cmd->add_option("--solver", options->solver, "jacobi, gauss-seidel (default) or progressive");

@@ -99,8 +99,23 @@ TEST(Patches, AreasSumToTheDiffuseAreaOfTheScene) {
         PatchOptions options;
         options.target_count = count;
         const PatchMesh mesh = make_patches(scene, options);
-        EXPECT_NEAR(mesh.total_area(), area, 1e-5 * area);
+        // The floor under the two blocks is hidden (mesh/contacts.h): the rest is all there.
+        EXPECT_NEAR(mesh.total_area() + mesh.repair.contacts.hidden_area, area, 1e-5 * area);
         for (const Patch& p : mesh.patches) EXPECT_GT(p.area, 0.0f);
+        // The hidden area is the blocks' footprints, by the shoelace formula on the published
+        // corners (docs/design.md), within 0.1%.
+        const auto shoelace = [](std::vector<std::array<double, 2>> xz) {
+            double twice = 0;
+            for (std::size_t i = 0; i < xz.size(); ++i) {
+                const auto& a = xz[i];
+                const auto& b = xz[(i + 1) % xz.size()];
+                twice += a[0] * b[1] - a[1] * b[0];
+            }
+            return 0.5 * std::abs(twice);
+        };
+        const double footprints = shoelace({{130, 65}, {82, 225}, {240, 272}, {290, 114}}) +
+                                  shoelace({{423, 247}, {265, 296}, {314, 456}, {472, 406}});
+        EXPECT_NEAR(mesh.repair.contacts.hidden_area, footprints, 1e-3 * footprints);
     }
 }
 
@@ -109,6 +124,11 @@ TEST(Patches, PatchCountFollowsTheTargetAndTheSize) {
     for (const std::size_t count : {1000u, 4000u, 16000u}) {
         PatchOptions options;
         options.target_count = count;
+        EXPECT_NEAR(double(make_patches(scene, options).patches.size()), double(count),
+                    0.01 * double(count));
+        // The spread by area is bisection's; the contact split adds pieces smaller than the
+        // patch size along the blocks' feet (the floor gets 2.1 x its share at 1000 patches).
+        options.contacts.enabled = false;
         const PatchMesh mesh = make_patches(scene, options);
         EXPECT_NEAR(double(mesh.patches.size()), double(count), 0.01 * double(count));
         // Spread by area: each wall's share of the patches is about its share of the area.
@@ -163,9 +183,12 @@ TEST(Patches, BisectionKeepsAnglesAtLeastHalfTheInputsSmallest) {
     }
     EXPECT_GE(worst, 0.5 * input_angle - 1e-6);
 
-    // Cornell box: aspect ratio longest^2 / (2 area) stays small (2 for half a square).
+    // Cornell box: aspect ratio longest^2 / (2 area) stays small (2 for half a square). This
+    // is about bisection of the input faces, so without the contact split, whose pieces near
+    // the blocks' corners can be thin (docs/radiosity.md, "Contacts and hidden parts").
     PatchOptions box;
     box.target_count = 4000;
+    box.contacts.enabled = false;
     const PatchMesh cornell = make_patches(cornell_box(), box);
     double worst_aspect = 0;
     for (const Patch& p : cornell.patches) {

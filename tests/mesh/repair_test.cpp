@@ -138,8 +138,11 @@ TEST(Repair, RemeshedCornellBoxReachesThePatchCountAndKeepsItsArea) {
     const PatchMesh mesh = make_patches(scene, options);
     EXPECT_EQ(mesh.repair.remeshed_objects, scene.meshes.size());
     EXPECT_NEAR(double(mesh.patches.size()), 2000.0, 20.0);
-    // The walls are not all planar quads (the red wall is bent), so allow 0.1%.
-    EXPECT_NEAR(mesh.total_area(), diffuse_area(scene), 1e-3 * diffuse_area(scene));
+    // The walls are not all planar quads (the red wall is bent), so allow 0.1%; the floor
+    // under the blocks is hidden (mesh/contacts.h).
+    EXPECT_GT(mesh.repair.contacts.hidden_area, 0.0);
+    EXPECT_NEAR(mesh.total_area() + mesh.repair.contacts.hidden_area, diffuse_area(scene),
+                1e-3 * diffuse_area(scene));
 }
 
 }  // namespace

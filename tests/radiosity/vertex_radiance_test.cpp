@@ -109,6 +109,21 @@ TEST(VertexRadiance, SplitsAtMaterialBoundaries) {
     EXPECT_EQ(v.positions.size(), 12u);
 }
 
+TEST(VertexRadiance, SplitsAtContactLinesLikeCreases) {
+    // One material, but the middle column (x = 1) is a contact line (a wall's foot): marked on
+    // the left squares' patches only (edge v+1 -> v+4 is corner 1 -> 2), which is enough.
+    mesh::PatchMesh m = flat_grid(0, 0);
+    const auto [b, indirect] = values(m.patches.size());
+    EXPECT_EQ(compute_vertex_radiance(m, b, indirect, 30.0f).positions.size(), 9u);
+    for (const std::size_t p : {0u, 4u}) m.patches[p].contact_edges = 1u << 1;
+    const VertexRadiance v = compute_vertex_radiance(m, b, indirect, 30.0f);
+    for (const std::uint32_t mid : {1u, 4u, 7u})
+        EXPECT_EQ(shading_vertices_at(v, m, mid).size(), 2u);
+    for (const std::uint32_t side : {0u, 3u, 2u, 8u})
+        EXPECT_EQ(shading_vertices_at(v, m, side).size(), 1u);
+    EXPECT_EQ(v.positions.size(), 12u);
+}
+
 TEST(VertexRadiance, IsContinuousInsideOneMaterialAndAreaWeighted) {
     const mesh::PatchMesh m = flat_grid();
     const auto [b, indirect] = values(m.patches.size());

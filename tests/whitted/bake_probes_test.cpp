@@ -151,7 +151,7 @@ TEST(BakeProbes, EachWallsMeanRadianceMatchesThePathTracerWithinTwoPercent) {
     const radiosity::Bake& bake = default_bake();
     const mesh::Scene& scene = cornell_box();
     const PatchLocator locator(bake.patches);
-    constexpr int k_points = 64, k_spp = 4096;
+    constexpr int k_points = 256, k_spp = 4096;
     for (std::size_t object = 0; object < scene.meshes.size(); ++object) {
         std::vector<std::size_t> patches;
         std::vector<double> cdf;
