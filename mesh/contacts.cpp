@@ -193,7 +193,9 @@ public:
     double eps() const { return m_eps; }
 
 private:
-    /// Two triangles of one surface sharing an edge are neighbours, not a contact.
+    /// Two triangles of one surface sharing an edge are neighbours, not a contact, unless they
+    /// are coplanar (a lintel's end against the wall beside the door shares the top edge and
+    /// overlaps it face to face; flat neighbours do not overlap and cost one overlap test).
     bool neighbours(std::uint32_t a, std::uint32_t b) const {
         const Frame& A = *m_frames[a];
         const Frame& B = *m_frames[b];
@@ -202,7 +204,11 @@ private:
         const auto& tb = m_surfaces[B.surface].triangles[B.index];
         int shared = 0;
         for (const auto x : ta) shared += std::count(tb.begin(), tb.end(), x) > 0;
-        return shared >= 2;
+        if (shared < 2) return false;
+        for (const Vec3d& p : B.p) {
+            if (std::abs((p - A.p[0]).dot(A.n)) > m_eps) return true;
+        }
+        return false;
     }
 
     /// Coplanar U overlaps T in an area (not just along an edge or at a point): U clipped to T

@@ -459,7 +459,7 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
         if (!s.triangles.empty()) surfaces.push_back(std::move(s));
     }
     ContactOptions contact_options = options.contacts;
-    if (contact_options.steiner_spacing == 0) contact_options.steiner_spacing = first_guess;
+    if (contact_options.steiner_spacing == 0) contact_options.steiner_spacing = 4 * first_guess;
     report.contacts = resolve_contacts(surfaces, contact_options);
     std::erase_if(surfaces, [](const Surface& s) { return s.triangles.empty(); });
     std::size_t diffuse_spheres = 0;
