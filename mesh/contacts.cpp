@@ -21,6 +21,7 @@
 #include <map>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace radbake::mesh {
 namespace {
@@ -121,6 +122,7 @@ public:
             }
         }
         m_first.push_back(static_cast<std::uint32_t>(m_frames.size()));
+        find_flat_edges();
     }
 
     std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_pairs() const {
@@ -167,7 +169,12 @@ public:
         if (pos == 0 && neg == 0) {
             if (!overlaps(T, U)) return;
             out.coplanar.push_back({o, T.n.dot(U.n) > 0});
-            for (int e = 0; e < 3; ++e) add_segment(T, T.to2(U.p[e]), T.to2(U.p[(e + 1) % 3]), out);
+            for (int e = 0; e < 3; ++e) {
+                // A quad's diagonal (an edge inside a flat part of U's surface) is no contact.
+                const auto& tu = m_surfaces[U.surface].triangles[U.index];
+                if (m_flat_edges[U.surface].count(edge_key(tu[e], tu[(e + 1) % 3]))) continue;
+                add_segment(T, T.to2(U.p[e]), T.to2(U.p[(e + 1) % 3]), out);
+            }
             out.contacts.push_back(o);
             return;
         }
@@ -321,6 +328,34 @@ private:
     double m_eps;
     std::vector<std::optional<Frame>> m_frames;
     std::vector<std::uint32_t> m_first;  // global index of each surface's first triangle
+    /// Per surface: edges shared by exactly two of its triangles lying in one plane.
+    std::vector<std::unordered_set<std::uint64_t>> m_flat_edges;
+
+    void find_flat_edges() {
+        m_flat_edges.resize(m_surfaces.size());
+        for (std::uint32_t s = 0; s < m_surfaces.size(); ++s) {
+            std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
+            const auto& tris = m_surfaces[s].triangles;
+            for (std::uint32_t i = 0; i < tris.size(); ++i) {
+                for (int c = 0; c < 3; ++c)
+                    uses.emplace_back(edge_key(tris[i][c], tris[i][(c + 1) % 3]), i);
+            }
+            std::sort(uses.begin(), uses.end());
+            for (std::size_t i = 0; i + 1 < uses.size(); ++i) {
+                if (uses[i].first != uses[i + 1].first) continue;
+                const bool pair = (i + 2 >= uses.size() || uses[i + 2].first != uses[i].first) &&
+                                  (i == 0 || uses[i - 1].first != uses[i].first);
+                if (!pair) continue;
+                const auto& a = m_frames[m_first[s] + uses[i].second];
+                const auto& b = m_frames[m_first[s] + uses[i + 1].second];
+                if (!a || !b || a->n.dot(b->n) < 1 - 1e-9) continue;
+                bool flat = true;
+                for (const Vec3d& p : b->p)
+                    flat = flat && std::abs((p - a->p[0]).dot(a->n)) <= m_eps;
+                if (flat) m_flat_edges[s].insert(uses[i].first);
+            }
+        }
+    }
 };
 
 /// Points and contact intervals on the edges of one surface, merged from every triangle.
@@ -718,7 +753,7 @@ void classify(const Frame& T, const Contacts& contacts, const PairResult& pairs,
     const std::uint32_t self = contacts.global(T.surface, T.index);
     for (const CoplanarWith& w : pairs.coplanar) {
         const Frame& U = *contacts.frame(w.other);
-        if (!(U.inside_margin(U.to2(c)) > 0)) continue;
+        if (!(U.inside_margin(U.to2(c)) > -1e-3 * contacts.eps())) continue;  // (on a diagonal too)
         if (!w.same) {
             piece.hidden = true;
             piece.why = Piece::Why::face_to_face;
@@ -734,7 +769,8 @@ void classify(const Frame& T, const Contacts& contacts, const PairResult& pairs,
     std::vector<std::int64_t> on_shell;
     for (const CoplanarWith& w : pairs.coplanar) {
         const Frame& U = *contacts.frame(w.other);
-        if (U.inside_margin(U.to2(c)) > 0) on_shell.push_back(solids.shell_of(U.surface, U.index));
+        if (U.inside_margin(U.to2(c)) > -1e-3 * contacts.eps())
+            on_shell.push_back(solids.shell_of(U.surface, U.index));
     }
     for (std::size_t k = 0; k < solids.size(); ++k) {
         if (std::int64_t(k) == own ||
