@@ -10,6 +10,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/box_intersection_d.h>
@@ -569,10 +570,15 @@ struct Piece {
 struct PointIndex {
     int index = -1;
 };
-using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<PointIndex, Kernel>;
-using FaceBase = CGAL::Constrained_triangulation_face_base_2<Kernel>;
+// Exact constructions for the split: crossings of cut lines are exact, so the triangulation
+// never disagrees with itself about a point on a constraint (with inexact crossings it did:
+// a constraint along a wall's head came out as a different edge).
+using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<PointIndex, ExactKernel>;
+using FaceBase = CGAL::Constrained_triangulation_face_base_2<ExactKernel>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
+using Cdt =
+    CGAL::Constrained_Delaunay_triangulation_2<ExactKernel, Tds, CGAL::Exact_intersections_tag>;
 
 bool in_intervals(const std::vector<std::pair<double, double>>& intervals, double t) {
     for (const auto& [a, b] : intervals) {
@@ -689,7 +695,7 @@ std::vector<Piece> split(const Frame& T, const std::array<std::uint32_t, 3>& tri
     Cdt cdt;
     std::vector<Cdt::Vertex_handle> handles;
     for (std::size_t i = 0; i < points.size(); ++i) {
-        const auto vh = cdt.insert(Kernel::Point_2(points[i].q.x(), points[i].q.y()));
+        const auto vh = cdt.insert(ExactKernel::Point_2(points[i].q.x(), points[i].q.y()));
         // Points that land on one vertex (equal in double) keep the first one's index.
         if (vh->info().index < 0) vh->info().index = int(i);
         handles.push_back(vh);
@@ -717,7 +723,10 @@ std::vector<Piece> split(const Frame& T, const std::array<std::uint32_t, 3>& tri
     std::vector<Piece> pieces;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         std::array<Vec2, 3> q;
-        for (int k = 0; k < 3; ++k) q[k] = {f->vertex(k)->point().x(), f->vertex(k)->point().y()};
+        for (int k = 0; k < 3; ++k) {
+            q[k] = {CGAL::to_double(f->vertex(k)->point().x()),
+                    CGAL::to_double(f->vertex(k)->point().y())};
+        }
         if (T.inside_margin((q[0] + q[1] + q[2]) / 3.0) <= 0) continue;
         // Drop slivers thinner than a thousandth of the tolerance (rounding along a straight
         // chain of edge points): the crack they leave is narrower still.
