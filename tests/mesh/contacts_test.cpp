@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "mesh/patches.h"
+#include "mesh/scene_loader.h"
 
 namespace radbake::mesh {
 namespace {
@@ -256,6 +257,25 @@ TEST(Contacts, DividerOnFloorAgainstBackWallAndCeiling) {
         }
         EXPECT_FALSE(left && right);
     }
+}
+
+TEST(Contacts, OfficeFloorHidesWhatItsGeometryGives) {
+    // data/scenes/floor-3x2 (scripts/make-floor.py defaults): 3 x 2 rooms of 4 x 3.5 m, walls
+    // 0.15 thick and 2.7 high, doorways 0.9 x 2.1 in the 7 interior walls, 6 desks on 4 legs of
+    // 0.05 x 0.05. Hidden, each contact counted on both faces:
+    const double t = 0.15, h = 2.7, length_x = 3 * 4.15 + t;
+    const double walls = 3 * length_x * t + 4 * 2 * 3.5 * t;  // the walls' footprint
+    const double doors = 7 * 0.9 * t;                         // no wall on the floor there
+    const double expected = 2 * (walls - doors)               // feet and the floor under them
+                            + 2 * walls                       // heads and the ceiling over them
+                            + 2 * 16 * t * h                  // 16 z-wall ends against x-walls
+                            + 2 * 14 * t * (h - 2.1)          // lintels' ends beside the doors
+                            + 2 * 2 * 24 * 0.05 * 0.05;       // legs on the floor, under the tops
+    const Scene scene = load_scene(RADBAKE_DATA_DIR "/scenes/floor-3x2/scene.json");
+    const PatchMesh m = patch(scene, 0.5f);
+    EXPECT_NEAR(m.repair.contacts.hidden_area, expected, 1e-3 * expected);
+    EXPECT_EQ(m.repair.contacts.coplanar_overlaps, 0u);
+    expect_area_balance(scene, m);
 }
 
 TEST(Contacts, ResolveLeavesSurfacesWithoutContactsAlone) {
