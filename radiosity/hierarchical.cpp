@@ -541,6 +541,8 @@ private:
             const Node& n = m_h.node(id);
             mesh::Patch p = m_faces.patches[n.root_face];
             p.vertices = n.vertices;
+            // The root's contact-line marks name its own edges; a leaf's are not tracked yet.
+            p.contact_edges = 0;
             p.area = n.area;
             p.centroid = (pm.positions[n.vertices[0]] + pm.positions[n.vertices[1]] +
                           pm.positions[n.vertices[2]]) /

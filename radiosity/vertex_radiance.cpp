@@ -45,6 +45,7 @@ struct DirectedUse {
     std::uint64_t key;  ///< (vertex << 32) | canonical far end
     std::uint32_t patch;
     std::uint8_t corner;
+    bool contact;  ///< the patch marks this edge as on a contact line
 };
 
 /// The far end of the coarsest edge from `v` through `w`: while w is the midpoint of an edge
@@ -165,10 +166,12 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
     for (std::size_t p = 0; p < n; ++p) {
         const auto& v = mesh.patches[p].vertices;
         for (std::uint8_t c = 0; c < 3; ++c) {
-            for (const std::uint32_t w : {v[(c + 1) % 3], v[(c + 2) % 3]}) {
+            // Edge c is (v[c], v[c + 1]); the edge to v[c + 2] is edge c + 2.
+            const std::uint8_t next = (c + 1) % 3, prev = (c + 2) % 3;
+            for (const auto& [w, edge] : {std::pair{v[next], c}, std::pair{v[prev], prev}}) {
                 const std::uint64_t far = canonical_end(mesh, v[c], w);
-                uses.push_back(
-                    {(std::uint64_t(v[c]) << 32) | far, static_cast<std::uint32_t>(p), c});
+                uses.push_back({(std::uint64_t(v[c]) << 32) | far, static_cast<std::uint32_t>(p), c,
+                                ((mesh.patches[p].contact_edges >> edge) & 1) != 0});
             }
         }
     }
@@ -176,9 +179,9 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
         return a.key != b.key ? a.key < b.key : a.patch < b.patch;
     });
 
-    // Join the corners of two patches that leave a vertex along the same edge, unless material
-    // or crease separates them. An edge used by more than two patches (non-manifold) joins
-    // nothing.
+    // Join the corners of two patches that leave a vertex along the same edge, unless material,
+    // crease or a contact line (mesh/contacts.h) separates them. An edge used by more than two
+    // patches (non-manifold) joins nothing.
     Corners corners(3 * n);
     for (std::size_t i = 0; i < uses.size();) {
         std::size_t j = i;
@@ -189,7 +192,8 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& mesh, float crease_a
             const mesh::Patch& pa = mesh.patches[a.patch];
             const mesh::Patch& pb = mesh.patches[b.patch];
             const double cos_angle = double(pa.normal.dot(pb.normal));
-            if (pa.material == pb.material && cos_angle >= cos_crease - 1e-6) {
+            if (pa.material == pb.material && cos_angle >= cos_crease - 1e-6 && !a.contact &&
+                !b.contact) {
                 corners.join(3 * a.patch + a.corner, 3 * b.patch + b.corner);
             }
         }
