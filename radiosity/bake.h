@@ -4,6 +4,7 @@
 // file formats: docs/bake-format.md.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,9 @@ struct Bake {
     std::vector<Rgb> indirect;   ///< per unknown, W/m^2: radiosity - emittance - direct
     VertexRadiance vertices;
     BakeStats stats;
+    /// The scene's camera, for baked.glb; when empty baked.glb has no camera. run_bake leaves it
+    /// empty (the caller that has the scene sets it); read_bake too, bake.bin does not keep it.
+    std::optional<mesh::Camera> camera;
 };
 
 /// Bakes `scene`. Progress goes through `progress` with phases "patching", "form factors" and
@@ -67,7 +71,7 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options,
               const ProgressFn& progress = {});
 
 /// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
-/// bake.json and bake.bin, each complete or not at all (write_atomically).
+/// baked.glb, bake.json and bake.bin, each complete or not at all (write_atomically).
 void write_bake(const Bake& bake, const std::filesystem::path& dir);
 
 /// Reads DIR/bake.bin (the renderer's data). `stats` holds only counts (patches, unknowns,

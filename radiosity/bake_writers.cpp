@@ -23,6 +23,7 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "radiosity/bake_file.h"
+#include "radiosity/gltf_writer.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -258,6 +259,7 @@ void write_bake(const Bake& bake, const std::filesystem::path& dir) {
     write_bake_file(bake, dir / "bake.bin");
     write_vtp(bake, dir / "radiosity.vtp");
     write_ply(bake, dir / "baked.ply");
+    write_gltf(bake, dir / "baked.glb");
     write_bake_json(bake, dir / "bake.json");
 }
 

@@ -11,7 +11,7 @@ foreach(src ${test_sources})
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE radbake_cli GTest::gtest_main
-                                        OpenEXR::OpenEXR ${VTK_LIBRARIES})
+                                        OpenEXR::OpenEXR TinyGLTF::TinyGLTF ${VTK_LIBRARIES})
   target_compile_definitions(${name} PRIVATE
     RADBAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     RADBAKE_BINARY="$<TARGET_FILE:radbake>"

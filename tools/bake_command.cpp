@@ -121,7 +121,8 @@ void run(const BakeCommandOptions& o, const CommonOptions& common) {
         it->second.draw(phase, done, total);
         if (done >= total) it->second.bar->finish();
     };
-    const radiosity::Bake bake = radiosity::run_bake(scene, options, progress);
+    radiosity::Bake bake = radiosity::run_bake(scene, options, progress);
+    bake.camera = scene.camera;  // for baked.glb
     patching.finish();
     gathering.finish();
     solving.finish();
@@ -155,7 +156,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     auto* cmd = app.add_subcommand(
         "bake",
         "Bake radiosity: cut the diffuse surfaces into patches, compute form factors with Embree\n"
-        "and solve B = E + rho F B; writes radiosity.vtp, baked.ply, bake.json and bake.bin");
+        "and solve B = E + rho F B; writes radiosity.vtp, baked.ply, baked.glb, bake.json and "
+        "bake.bin");
     cmd->add_option("scene", options->scene,
                     "Scene file (.json) or model (.obj, .ply, .off, .gltf, .glb)")
         ->required();

@@ -88,6 +88,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         bake = radiosity::run_bake(scene, radiosity::BakeOptions{}, bar.callback());
     }
     bake.scene_source = o.scene;
+    bake.camera = scene.camera;  // for baked.glb
     radiosity::write_bake(bake, bake_dir);
 
     // 2. Whitted renders on the bake: baked, and direct light at render time + baked indirect.
@@ -245,7 +246,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
     }
     std::printf("\nfiles in %s:\n", o.out.string().c_str());
     const char* files[][2] = {
-        {"bake/", "the bake: radiosity.vtp, baked.ply, bake.json, bake.bin"},
+        {"bake/", "the bake: radiosity.vtp, baked.ply, baked.glb, bake.json, bake.bin"},
         {"whitted.exr, whitted.png", "Whitted render on the bake (--gi baked)"},
         {"whitted-direct.exr, whitted-direct.png", "Whitted render, --gi direct+baked"},
         {"reference.exr, reference.png", "path-traced reference"},

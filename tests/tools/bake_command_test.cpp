@@ -54,7 +54,7 @@ TEST(BakeCommand, WritesEveryFileAndASummary) {
                                    " --patches 800 --rays-per-patch 64 --solver jacobi --seed 7");
     ASSERT_EQ(run.exit_code, 0) << run.output;
     EXPECT_NE(run.output.find("baked"), std::string::npos) << run.output;
-    for (const char* f : {"radiosity.vtp", "baked.ply", "bake.json", "bake.bin"}) {
+    for (const char* f : {"radiosity.vtp", "baked.ply", "baked.glb", "bake.json", "bake.bin"}) {
         EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
     }
     const radiosity::Bake bake = radiosity::read_bake(out);

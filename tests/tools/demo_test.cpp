@@ -27,9 +27,9 @@ TEST(Demo, WritesEveryFileAndTheSummary) {
     ASSERT_TRUE(WIFEXITED(status));
     ASSERT_EQ(WEXITSTATUS(status), 0) << output;
     for (const char* file :
-         {"bake/bake.bin", "bake/radiosity.vtp", "bake/bake.json", "bake/baked.ply", "whitted.exr",
-          "whitted.png", "whitted-direct.exr", "reference.exr", "reference.png",
-          "compare-whitted.png", "compare-whitted-direct.png"}) {
+         {"bake/bake.bin", "bake/radiosity.vtp", "bake/bake.json", "bake/baked.ply",
+          "bake/baked.glb", "whitted.exr", "whitted.png", "whitted-direct.exr", "reference.exr",
+          "reference.png", "compare-whitted.png", "compare-whitted-direct.png"}) {
         EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
     }
     const bool display = std::getenv("DISPLAY") != nullptr;

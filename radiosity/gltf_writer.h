@@ -1,0 +1,19 @@
+#pragma once
+// baked.glb: the bake as a glTF 2.0 binary for engines and DCC tools (Blender, three.js), with the
+// baked lighting as vertex colours shown unlit. tinygltf stays in gltf_writer.cpp. What each
+// attribute and extra means: docs/bake-format.md ("baked.glb").
+#include <filesystem>
+
+#include "radiosity/bake.h"
+
+namespace radbake::radiosity {
+
+/// Writes `file` atomically: one mesh of the bake's patches, one primitive per material, with
+/// per shading vertex POSITION (scene units), NORMAL (unit, area-weighted mean of its patches'
+/// normals), COLOR_0 (front radiance, linear Rec.709 W sr^-1 m^-2, clamped to [0, 1]) and
+/// _RADIANCE (the same, unclamped); materials unlit (KHR_materials_unlit, base colour 1) with the
+/// reflectance and emission in their extras; bake.camera, when set, as a perspective camera.
+/// Throws InputError naming the file when the camera is degenerate or the file cannot be written.
+void write_gltf(const Bake& bake, const std::filesystem::path& file);
+
+}  // namespace radbake::radiosity
