@@ -1,7 +1,8 @@
 // write_gltf (radiosity/gltf_writer.cpp): baked.glb read back with tinygltf gives the bake's
 // triangles, positions and clamped radiance; materials are unlit with the reflectance in extras;
 // the camera maps to glTF's convention (checked by transforming points with the node's rotation,
-// and through radbake's own glTF reader); the Khronos validator finds no error when installed.
+// through radbake's own glTF reader, and by the renderer's primary rays of the camera loaded back
+// as a scene); the Khronos validator finds no error when installed.
 #include "radiosity/gltf_writer.h"
 
 #include <gtest/gtest.h>
@@ -24,6 +25,7 @@
 #include "mesh/gltf_reader.h"
 #include "mesh/scene_loader.h"
 #include "scratch.h"
+#include "whitted/camera.h"  // the renderer's camera, to compare primary rays
 
 namespace radbake::radiosity {
 namespace {
@@ -243,6 +245,36 @@ void check_camera(const mesh::Camera& camera) {
 }
 
 TEST(GltfWriter, TheCornellCameraRoundTrips) { check_camera(cornell_box().camera); }
+
+// Loading baked.glb as a scene gives a camera whose primary rays are those of the scene's
+// camera at every corner and the centre of the film: the two render the same view.
+TEST(GltfWriter, BakedGlbLoadedAsASceneShootsTheSameRays) {
+    Bake bake = small_bake();
+    bake.camera->position = Point3(100, 350, -600);
+    bake.camera->up = Vec3(0.2f, 1, 0.1f);
+    bake.camera->width = 96;
+    bake.camera->height = 54;
+    const fs::path file = radbake_test::scratch_file("baked.glb");
+    write_gltf(bake, file);
+    mesh::LoadOptions load;
+    load.height = bake.camera->height;
+    const mesh::Scene back = mesh::load_scene(file, load);
+    ASSERT_EQ(back.camera.width, bake.camera->width);
+    ASSERT_EQ(back.camera.height, bake.camera->height);
+    const whitted::PinholeCamera original(*bake.camera), loaded(back.camera);
+    const float w = float(bake.camera->width), h = float(bake.camera->height);
+    // A hundredth of a pixel's angle. (The reader rebuilds look_at as position + a unit vector
+    // in float, which at |position| ~ 700 costs about 2e-5 radians of direction.)
+    const float tolerance =
+        0.01f * 2 * std::tan(0.5f * bake.camera->fov_y_degrees * k_pi / 180) / h;
+    for (const auto& [px, py] : std::vector<std::pair<float, float>>{
+             {0, 0}, {w, 0}, {0, h}, {w, h}, {w / 2, h / 2}, {0.5f, h - 0.5f}}) {
+        const radiosity::Ray a = original.generate_ray(px, py), b = loaded.generate_ray(px, py);
+        EXPECT_LT((a.origin - b.origin).norm(), 1e-3f) << px << ", " << py;
+        EXPECT_LT((a.direction.normalized() - b.direction.normalized()).norm(), tolerance)
+            << px << ", " << py;
+    }
+}
 
 TEST(GltfWriter, AnObliqueCameraWithATiltedUpRoundTrips) {
     mesh::Camera c;
