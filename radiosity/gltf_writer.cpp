@@ -266,6 +266,9 @@ void write_gltf(const Bake& bake, const std::filesystem::path& file) {
 
     BufferBuilder buffers(model);
     model.meshes.push_back(baked_mesh(bake, model, buffers));
+    if (model.meshes[0].primitives.empty()) {  // glTF meshes need at least one primitive
+        throw InputError(file.string() + ": the bake has no patches to write");
+    }
     tg::Node mesh_node;
     mesh_node.name = "bake";
     mesh_node.mesh = 0;

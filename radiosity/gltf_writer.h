@@ -13,7 +13,8 @@ namespace radbake::radiosity {
 /// normals), COLOR_0 (front radiance, linear Rec.709 W sr^-1 m^-2, clamped to [0, 1]) and
 /// _RADIANCE (the same, unclamped); materials unlit (KHR_materials_unlit, base colour 1) with the
 /// reflectance and emission in their extras; bake.camera, when set, as a perspective camera.
-/// Throws InputError naming the file when the camera is degenerate or the file cannot be written.
+/// Throws InputError naming the file when the bake has no patches, the camera is degenerate
+/// (look_at at the position, or up along the view) or the file cannot be written.
 void write_gltf(const Bake& bake, const std::filesystem::path& file);
 
 }  // namespace radbake::radiosity

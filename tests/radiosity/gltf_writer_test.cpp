@@ -287,7 +287,7 @@ TEST(GltfWriter, AnObliqueCameraWithATiltedUpRoundTrips) {
     check_camera(c);
 }
 
-TEST(GltfWriter, ADegenerateCameraOrAMissingFolderThrowsAndWritesNothing) {
+TEST(GltfWriter, ADegenerateCameraNoPatchesOrAMissingFolderThrowAndWriteNothing) {
     Bake bake = small_bake();
     bake.camera = mesh::Camera{};
     bake.camera->look_at = bake.camera->position;
@@ -297,6 +297,11 @@ TEST(GltfWriter, ADegenerateCameraOrAMissingFolderThrowsAndWritesNothing) {
     EXPECT_FALSE(fs::exists(file));
     EXPECT_THROW(write_gltf(small_bake(), radbake_test::scratch_dir() / "nowhere" / "b.glb"),
                  InputError);
+    bake.camera->look_at = Point3(0, 5, 0);  // along up
+    EXPECT_THROW(write_gltf(bake, file), InputError);
+    Bake empty;
+    EXPECT_THROW(write_gltf(empty, file), InputError);
+    EXPECT_FALSE(fs::exists(file));
 }
 
 TEST(GltfWriter, TheSameBakeGivesTheSameBytes) {
