@@ -125,6 +125,7 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
     Bake bake;
     bake.scene_hash = scene.content_hash();
     bake.scene_source = scene.source;
+    bake.camera = scene.camera;  // for baked.glb
     for (const mesh::Material& m : scene.materials) bake.material_names.push_back(m.name);
     BakeStats& stats = bake.stats;
     stats.options = options;

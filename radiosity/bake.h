@@ -4,6 +4,7 @@
 // file formats: docs/bake-format.md.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -71,6 +72,9 @@ struct Bake {
     std::vector<Rgb> indirect;   ///< per unknown, W/m^2: radiosity - emittance - direct
     VertexRadiance vertices;
     BakeStats stats;
+    /// The scene's camera, for baked.glb; when empty baked.glb has no camera. run_bake leaves it
+    /// empty (the caller that has the scene sets it); read_bake too, bake.bin does not keep it.
+    std::optional<mesh::Camera> camera;
 };
 
 /// Bakes `scene`. Progress goes through `progress` with phases "patching", "form factors" and
@@ -83,7 +87,7 @@ BakeMethod parse_bake_method(std::string_view name);
 std::string_view bake_method_name(BakeMethod method);
 
 /// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
-/// bake.json and bake.bin, each complete or not at all (write_atomically).
+/// baked.glb, bake.json and bake.bin, each complete or not at all (write_atomically).
 void write_bake(const Bake& bake, const std::filesystem::path& dir);
 
 /// Reads DIR/bake.bin (the renderer's data). `stats` holds only counts (patches, unknowns,

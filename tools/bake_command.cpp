@@ -245,7 +245,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     auto* cmd = app.add_subcommand(
         "bake",
         "Bake radiosity: cut the diffuse surfaces into patches, compute form factors with Embree\n"
-        "and solve B = E + rho F B; writes radiosity.vtp, baked.ply, bake.json and bake.bin");
+        "and solve B = E + rho F B; writes radiosity.vtp, baked.ply, baked.glb, bake.json and "
+        "bake.bin");
     cmd->add_option("scene", options->scene,
                     "Scene file (.json) or model (.obj, .ply, .off, .gltf, .glb)")
         ->required();
