@@ -261,7 +261,7 @@ TEST(GltfWriter, BakedGlbLoadedAsASceneShootsTheSameRays) {
     const mesh::Scene back = mesh::load_scene(file, load);
     ASSERT_EQ(back.camera.width, bake.camera->width);
     ASSERT_EQ(back.camera.height, bake.camera->height);
-    const whitted::PinholeCamera original(*bake.camera), loaded(back.camera);
+    const whitted::Camera original(*bake.camera), loaded(back.camera);
     const float w = float(bake.camera->width), h = float(bake.camera->height);
     // A hundredth of a pixel's angle. (The reader rebuilds look_at as position + a unit vector
     // in float, which at |position| ~ 700 costs about 2e-5 radians of direction.)
