@@ -63,9 +63,9 @@ TEST(Readme, UsageExamplesRun) {
     output << log.rdbuf();
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0) << output.str();
-    for (const char* file :
-         {"bake/radiosity.vtp", "bake/convergence.png", "whitted.png", "direct.exr",
-          "reference.png", "sheet.png", "heat.png", "view.png", "model.exr", "edges.png"}) {
+    for (const char* file : {"bake/radiosity.vtp", "hbake/bake.json", "bake/convergence.png",
+                             "whitted.png", "direct.exr", "reference.png", "sheet.png", "heat.png",
+                             "view.png", "model.exr", "edges.png"}) {
         EXPECT_TRUE(fs::exists(dir / file)) << file << "\n" << output.str();
     }
 }
