@@ -1,6 +1,7 @@
 // radbake bake: patches, form factors and the radiosity solve for one scene, and its files.
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -189,6 +190,15 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     }
     const mesh::Scene scene = mesh::load_scene(o.scene);
     print_warnings(scene);
+    if (options.method == radiosity::BakeMethod::hierarchical &&
+        std::any_of(scene.materials.begin(), scene.materials.end(), [](const mesh::Material& m) {
+            return m.type != mesh::MaterialType::diffuse;
+        })) {
+        std::fprintf(stderr,
+                     "radbake: warning: %s: --method hierarchical treats mirrors and glass as "
+                     "occluders only: no light reaches diffuse surfaces through them\n",
+                     o.scene.string().c_str());
+    }
     if (o.patch_size) {
         // The fewest patches that size allows: none holds more area than an equilateral
         // triangle of that edge, sqrt(3)/4 edge^2.
