@@ -8,7 +8,8 @@
 // - a *planar cluster* groups coplanar input faces of one orientation (a wall tessellated into
 //   many triangles); like an element it has a normal and two sides;
 // - a *volume cluster* groups planar nodes of different orientations; it has no normal, and its
-//   one radiosity is the mean over both sides of everything in it.
+//   one radiosity is the mean over both sides of everything in it. Links never end at volume
+//   clusters (hierarchical.cpp says why); they organise the planar roots.
 // Node ids are assigned in creation order, so a sequential refinement gives the same ids, and
 // the same bake, for any thread count.
 #include <array>
