@@ -101,6 +101,31 @@ void push_pull(const Hierarchy& h, std::uint32_t id, const Rgb& down_front, cons
     }
 }
 
+/// Contact-line marks of a leaf (Patch::contact_edges): its edges that lie along a marked edge
+/// of its input face.
+std::uint8_t leaf_contact_edges(const std::vector<Point3>& positions, const mesh::Patch& root,
+                                const Node& leaf) {
+    if (root.contact_edges == 0) return 0;
+    std::uint8_t marks = 0;
+    for (int e = 0; e < 3; ++e) {
+        const Point3& p = positions[leaf.vertices[e]];
+        const Point3& q = positions[leaf.vertices[(e + 1) % 3]];
+        for (int k = 0; k < 3; ++k) {
+            if (!((root.contact_edges >> k) & 1)) continue;
+            const Point3& a = positions[root.vertices[k]];
+            const Vec3 ab = positions[root.vertices[(k + 1) % 3]] - a;
+            const float len2 = ab.squaredNorm();
+            auto on_edge = [&](const Point3& x) {
+                const float t = (x - a).dot(ab) / len2;
+                return t > -1e-5f && t < 1 + 1e-5f &&
+                       (x - a - t * ab).squaredNorm() <= 1e-10f * len2;
+            };
+            if (len2 > 0 && on_edge(p) && on_edge(q)) marks |= std::uint8_t(1u << e);
+        }
+    }
+    return marks;
+}
+
 LinkCounts count_links(const Hierarchy& h, const std::vector<Link>& links) {
     LinkCounts c;
     for (const Link& l : links) {
@@ -541,8 +566,7 @@ private:
             const Node& n = m_h.node(id);
             mesh::Patch p = m_faces.patches[n.root_face];
             p.vertices = n.vertices;
-            // The root's contact-line marks name its own edges; a leaf's are not tracked yet.
-            p.contact_edges = 0;
+            p.contact_edges = leaf_contact_edges(pm.positions, m_faces.patches[n.root_face], n);
             p.area = n.area;
             p.centroid = (pm.positions[n.vertices[0]] + pm.positions[n.vertices[1]] +
                           pm.positions[n.vertices[2]]) /

@@ -305,3 +305,33 @@ TEST(Hierarchical, SmoothShadingIsContinuousAcrossTVertices) {
 
 }  // namespace
 }  // namespace radbake::radiosity
+
+namespace radbake::radiosity {
+namespace {
+
+// A contact line on an input face's edge stays marked on every leaf edge along it (smooth
+// shading does not cross it), and on no other leaf edge.
+TEST(Hierarchical, LeavesKeepTheContactLinesOfTheirInputFace) {
+    PatchBuilder b;
+    b.triangle({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, Rgb::Constant(0.5f));  // floor, +y
+    b.mesh.patches[0].contact_edges = 1;  // edge (v0, v1): the line x = 0, y = 0
+    b.quad({0.2f, 1, 0.2f}, {0.4f, 1, 0.2f}, {0.4f, 1, 0.4f}, {0.2f, 1, 0.4f}, 1,
+           Rgb::Constant(0.5f), Rgb(10, 10, 10));  // lamp, -y
+    const HierarchicalSolution h = hierarchical(b, 0.01f);
+    std::size_t marked = 0;
+    for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
+        const mesh::Patch& p = h.patches.patches[i];
+        if (p.emittance[0] > 0) continue;
+        for (int e = 0; e < 3; ++e) {
+            const Point3& a = h.patches.positions[p.vertices[e]];
+            const Point3& c = h.patches.positions[p.vertices[(e + 1) % 3]];
+            const bool on_line = std::fabs(a.x()) < 1e-6f && std::fabs(c.x()) < 1e-6f;
+            EXPECT_EQ(((p.contact_edges >> e) & 1) != 0, on_line) << "leaf " << i << " edge " << e;
+            marked += on_line;
+        }
+    }
+    EXPECT_GT(marked, 2u);  // the face was refined along the line
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
