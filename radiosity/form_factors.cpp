@@ -15,6 +15,7 @@
 #include "mesh/random.h"
 #include "mesh/sampling.h"
 #include "radiosity/ray_scene.h"
+#include "radiosity/specular_geometry.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -98,10 +99,7 @@ float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
 struct FormFactorScene {
     const mesh::PatchMesh& patches;
     std::vector<std::array<std::uint32_t, 3>> patch_triangles;
-    std::vector<Point3> specular_positions;
-    std::vector<std::array<std::uint32_t, 3>> specular_triangles;
-    std::vector<const mesh::Material*> specular_triangle_material;
-    std::vector<const mesh::Material*> specular_sphere_material;
+    SpecularGeometry specular;
     std::unique_ptr<RayScene> rays;
     std::vector<float> area;              ///< per unknown
     std::vector<std::uint8_t> emissive;   ///< per unknown
@@ -111,28 +109,11 @@ struct FormFactorScene {
     FormFactorScene(const mesh::Scene& scene, const mesh::PatchMesh& p) : patches(p) {
         patch_triangles.reserve(p.patches.size());
         for (const mesh::Patch& patch : p.patches) patch_triangles.push_back(patch.vertices);
-        for (const mesh::TriangleMesh& m : scene.meshes) {
-            for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-                const mesh::Material& mat = scene.materials.at(m.face_material.at(t));
-                if (mat.type == mesh::MaterialType::diffuse) continue;
-                const auto base = static_cast<std::uint32_t>(specular_positions.size());
-                for (int k = 0; k < 3; ++k)
-                    specular_positions.push_back(m.positions[m.triangles[t][k]]);
-                specular_triangles.push_back({base, base + 1, base + 2});
-                specular_triangle_material.push_back(&mat);
-            }
-        }
-        std::vector<SphereShape> spheres;
-        for (const mesh::Sphere& s : scene.spheres) {
-            const mesh::Material& mat = scene.materials.at(s.material);
-            if (mat.type == mesh::MaterialType::diffuse) continue;  // tessellated into patches
-            spheres.push_back({s.center, s.radius});
-            specular_sphere_material.push_back(&mat);
-        }
-        has_specular = !specular_triangles.empty() || !spheres.empty();
+        specular = collect_specular_geometry(scene);
+        has_specular = !specular.empty();
         const std::array<TriangleSet, 2> sets{TriangleSet{p.positions, patch_triangles},
-                                              TriangleSet{specular_positions, specular_triangles}};
-        rays = std::make_unique<RayScene>(sets, spheres);
+                                              TriangleSet{specular.positions, specular.triangles}};
+        rays = std::make_unique<RayScene>(sets, specular.spheres);
 
         area.resize(2 * p.patches.size());
         emissive.assign(2 * p.patches.size(), 0);
@@ -158,8 +139,8 @@ struct FormFactorScene {
     }
     /// Specular material hit, or nullptr for a patch.
     const mesh::Material* specular_material(const Hit& hit) const {
-        if (hit.geom_id == k_specular_geom) return specular_triangle_material[hit.prim_id];
-        if (hit.geom_id == rays->sphere_geom_id()) return specular_sphere_material[hit.prim_id];
+        if (hit.geom_id == k_specular_geom) return specular.triangle_material[hit.prim_id];
+        if (hit.geom_id == rays->sphere_geom_id()) return specular.sphere_material[hit.prim_id];
         return nullptr;
     }
 };

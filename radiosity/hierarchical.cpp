@@ -14,6 +14,7 @@
 #include "radiosity/hierarchy.h"
 #include "radiosity/links.h"
 #include "radiosity/ray_scene.h"
+#include "radiosity/specular_geometry.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -30,32 +31,14 @@ double seconds_since(Clock::time_point t) {
 
 /// The Embree scene every ray of the hierarchical bake sees: the input faces (mesh 0), the
 /// scene's mirror and glass triangles (mesh 1) and its mirror and glass spheres.
-RayScene make_occluders(const mesh::Scene& scene, const mesh::PatchMesh& faces,
+RayScene make_occluders(const mesh::PatchMesh& faces,
                         std::vector<std::array<std::uint32_t, 3>>& face_triangles,
-                        std::vector<Point3>& specular_positions,
-                        std::vector<std::array<std::uint32_t, 3>>& specular_triangles) {
+                        const SpecularGeometry& specular) {
     for (const mesh::Patch& p : faces.patches) face_triangles.push_back(p.vertices);
-    for (const mesh::TriangleMesh& m : scene.meshes) {
-        for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-            if (scene.materials.at(m.face_material.at(t)).type == mesh::MaterialType::diffuse)
-                continue;
-            const auto base = static_cast<std::uint32_t>(specular_positions.size());
-            for (int k = 0; k < 3; ++k)
-                specular_positions.push_back(m.positions[m.triangles[t][k]]);
-            specular_triangles.push_back({base, base + 1, base + 2});
-        }
-    }
-    std::vector<SphereShape> spheres;
-    for (const mesh::Sphere& s : scene.spheres) {
-        if (scene.materials.at(s.material).type != mesh::MaterialType::diffuse)
-            spheres.push_back({s.center, s.radius});
-    }
     const std::array<TriangleSet, 2> sets{TriangleSet{faces.positions, face_triangles},
-                                          TriangleSet{specular_positions, specular_triangles}};
-    return RayScene(sets, spheres);
+                                          TriangleSet{specular.positions, specular.triangles}};
+    return RayScene(sets, specular.spheres);
 }
-
-float lum(const Rgb& c) { return luminance(c); }
 
 /// Radiosity and irradiance of every node: three slots each (front, back, both sides).
 struct Field {
@@ -148,8 +131,8 @@ public:
            const SolverOptions& solver, const ProgressFn& progress)
         : m_faces(faces),
           m_h(faces),
-          m_rays(make_occluders(scene, faces, m_face_triangles, m_specular_positions,
-                                m_specular_triangles)),
+          m_specular(collect_specular_geometry(scene)),
+          m_rays(make_occluders(faces, m_face_triangles, m_specular)),
           m_estimator(m_h, m_rays, o.seed),
           m_options(o),
           m_solver(solver),
@@ -205,12 +188,12 @@ private:
         // Before any solve: the emitted power spread over all sides and reflected
         // 1 / (1 - rho) times, the ambient term of Cohen et al. 1988.
         const Node& root = m_h.node(m_h.root());
-        const double rho = std::min(0.95, double(lum(root.reflectance)));
+        const double rho = std::min(0.95, double(luminance(root.reflectance)));
         return luminance(m_emitted.cast<float>()) / (2.0 * m_area) / (1.0 - rho);
     }
     double solved_average() const {
         const Rgb b = m_field.radiosity[3 * m_h.root() + 2];
-        return std::max(double(lum(b)), 1e-30);
+        return std::max(double(luminance(b)), 1e-30);
     }
 
     /// The first links: every pair of planar roots (the coplanar groups of input faces). Links
@@ -332,8 +315,8 @@ private:
         // of that size carries, so that corners are not refined to the last element.
         const float wa = std::sqrt(m_h.node(l.a).area / m_root_area);
         const float wb = std::sqrt(m_h.node(l.b).area / m_root_area);
-        const float err_a = lum(m_h.node(l.a).reflectance) * lum(bb) * l.spread_a * wa;
-        const float err_b = lum(m_h.node(l.b).reflectance) * lum(ba) * l.spread_b * wb;
+        const float err_a = luminance(m_h.node(l.a).reflectance) * luminance(bb) * l.spread_a * wa;
+        const float err_b = luminance(m_h.node(l.b).reflectance) * luminance(ba) * l.spread_b * wb;
         // Two clusters exchange through the point-pair estimator, which is biased when they are
         // close (its kernel is kept finite): such links are refined until they are far apart
         // for their size or one end is an element (exact point-to-triangle factors).
@@ -501,7 +484,7 @@ private:
         std::vector<std::uint32_t> lit;
         for (const std::uint32_t id : leaves) {
             for (int s = 0; s < 2; ++s) {
-                if (lum(m_field.radiosity[3 * id + s]) > 0) lit.push_back(2 * id + s);
+                if (luminance(m_field.radiosity[3 * id + s]) > 0) lit.push_back(2 * id + s);
             }
         }
         if (lit.empty()) return {0, 0, 0};
@@ -617,8 +600,7 @@ private:
     const mesh::PatchMesh& m_faces;
     Hierarchy m_h;
     std::vector<std::array<std::uint32_t, 3>> m_face_triangles;
-    std::vector<Point3> m_specular_positions;
-    std::vector<std::array<std::uint32_t, 3>> m_specular_triangles;
+    SpecularGeometry m_specular;
     RayScene m_rays;
     LinkEstimator m_estimator;
     HierarchicalOptions m_options;
