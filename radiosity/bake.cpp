@@ -23,18 +23,15 @@ ProgressFn renamed(const ProgressFn& progress, std::string_view phase) {
 
 /// Diagonal of the bounding box of every mesh and sphere of the scene, scene units.
 float scene_diagonal(const mesh::Scene& scene) {
-    Point3 lo = Point3::Constant(k_infinity), hi = Point3::Constant(-k_infinity);
+    Eigen::AlignedBox3f box;
     for (const mesh::TriangleMesh& m : scene.meshes) {
-        for (const Point3& p : m.positions) {
-            lo = lo.cwiseMin(p);
-            hi = hi.cwiseMax(p);
-        }
+        for (const Point3& p : m.positions) box.extend(p);
     }
     for (const mesh::Sphere& s : scene.spheres) {
-        lo = lo.cwiseMin(s.center - Point3::Constant(s.radius));
-        hi = hi.cwiseMax(s.center + Point3::Constant(s.radius));
+        box.extend(s.center - Point3::Constant(s.radius));
+        box.extend(s.center + Point3::Constant(s.radius));
     }
-    return (hi - lo).allFinite() ? (hi - lo).norm() : 0.0f;
+    return box.isEmpty() ? 0.0f : box.diagonal().norm();
 }
 
 /// The flat method: patches of the requested size, the full matrix, one solve.

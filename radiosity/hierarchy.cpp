@@ -11,18 +11,12 @@
 namespace radbake::radiosity {
 namespace {
 
-struct Bounds {
-    Point3 lo = Point3::Constant(std::numeric_limits<float>::infinity());
-    Point3 hi = Point3::Constant(-std::numeric_limits<float>::infinity());
-    void add(const Point3& p) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
-    int longest_axis() const {
-        const Vec3 d = hi - lo;
-        return d.x() >= d.y() && d.x() >= d.z() ? 0 : (d.y() >= d.z() ? 1 : 2);
-    }
-};
+/// Axis of the largest extent of a box (the first of equal ones).
+int longest_axis(const Eigen::AlignedBox3f& box) {
+    int axis = 0;
+    box.diagonal().maxCoeff(&axis);
+    return axis;
+}
 
 float longest_edge(const Point3& a, const Point3& b, const Point3& c) {
     return std::sqrt(
@@ -37,12 +31,12 @@ Hierarchy::Hierarchy(const mesh::PatchMesh& faces) : m_faces(faces) {
     if (n >= k_no_node / 4) throw InputError("hierarchy: too many faces");
     m_positions = faces.positions;
     m_midpoint_of.assign(m_positions.size(), {k_no_node, k_no_node});
-    Bounds scene;
-    for (const Point3& p : m_positions) scene.add(p);
+    Eigen::AlignedBox3f scene;
+    for (const Point3& p : m_positions) scene.extend(p);
 
     // Planar groups: faces whose planes agree to within a quantum of normal and offset. Two
     // faces of one plane facing opposite ways are two groups (their sides are different).
-    const float size = std::max((scene.hi - scene.lo).norm(), 1e-30f);
+    const float size = std::max(scene.diagonal().norm(), 1e-30f);
     const double offset_quantum = 1e-5 * size;
     const double normal_quantum = 1e-3;
     std::map<std::tuple<long long, long long, long long, long long>, std::size_t> group_of;
@@ -112,13 +106,13 @@ void Hierarchy::combine(std::uint32_t id, NodeKind kind) {
         c.emittance = wa * ea + wb * eb;
     }
     ++m_clusters;
-    Bounds extent;
+    Eigen::AlignedBox3f extent;
     for (std::uint32_t i = c.face_begin; i < c.face_end; ++i) {
         for (const std::uint32_t v : m_faces.patches[m_face_order[i]].vertices)
-            extent.add(m_positions[v]);
+            extent.extend(m_positions[v]);
     }
-    c.longest_edge = (extent.hi - extent.lo).norm();
-    c.center = 0.5f * (extent.lo + extent.hi);
+    c.longest_edge = extent.diagonal().norm();
+    c.center = extent.center();
 }
 
 void Hierarchy::build_planar(std::size_t begin, std::size_t end, std::uint32_t slot) {
@@ -141,9 +135,9 @@ void Hierarchy::build_planar(std::size_t begin, std::size_t end, std::uint32_t s
         m_face_node[f] = slot;
         return;
     }
-    Bounds b;
-    for (std::size_t i = begin; i < end; ++i) b.add(m_faces.patches[m_face_order[i]].centroid);
-    const int axis = b.longest_axis();
+    Eigen::AlignedBox3f b;
+    for (std::size_t i = begin; i < end; ++i) b.extend(m_faces.patches[m_face_order[i]].centroid);
+    const int axis = longest_axis(b);
     const std::size_t mid = begin + (end - begin) / 2;
     std::nth_element(m_face_order.begin() + long(begin), m_face_order.begin() + long(mid),
                      m_face_order.begin() + long(end), [&](std::uint32_t x, std::uint32_t y) {
@@ -166,9 +160,9 @@ void Hierarchy::build_volume(std::vector<PlanarGroup>& groups, std::size_t begin
         build_planar(first, m_face_order.size(), slot);
         return;
     }
-    Bounds b;
-    for (std::size_t i = begin; i < end; ++i) b.add(groups[i].center);
-    const int axis = b.longest_axis();
+    Eigen::AlignedBox3f b;
+    for (std::size_t i = begin; i < end; ++i) b.extend(groups[i].center);
+    const int axis = longest_axis(b);
     const std::size_t mid = begin + (end - begin) / 2;
     std::nth_element(groups.begin() + long(begin), groups.begin() + long(mid),
                      groups.begin() + long(end), [&](const PlanarGroup& x, const PlanarGroup& y) {
