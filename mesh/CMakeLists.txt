@@ -1,4 +1,5 @@
-# radbake::mesh: scene loading (JSON, OBJ/MTL, PLY, OFF, glTF), materials, patches, sampling.
+# radbake::mesh: scene loading (JSON, OBJ/MTL, PLY, OFF, glTF), materials, patches, sampling,
+# and the vocabulary every layer shares (math, errors, images and their files).
 file(GLOB mesh_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER mesh_sources EXCLUDE REGEX "/(repair|contacts)\\.cpp$")
 add_library(radbake_mesh STATIC ${mesh_sources})
@@ -6,7 +7,8 @@ add_library(radbake::mesh ALIAS radbake_mesh)
 target_include_directories(radbake_mesh PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(radbake_mesh
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenMeshCore OpenMeshTools nlohmann_json::nlohmann_json TBB::tbb TinyGLTF::TinyGLTF)
+  PRIVATE OpenMeshCore OpenMeshTools nlohmann_json::nlohmann_json TBB::tbb TinyGLTF::TinyGLTF
+          OpenEXR::OpenEXR Imath::Imath PkgConfig::STB)
 # GCC 12 warns falsely inside OpenMesh's colour properties at -O2 (DEPS.md pitfall 5).
 target_compile_options(radbake_mesh PRIVATE -Wno-maybe-uninitialized)
 

@@ -4,11 +4,11 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "whitted/compare.h"
 #include "whitted/convolution.h"
-#include "whitted/image.h"
 
 namespace radbake::tools {
 namespace {
@@ -26,11 +26,11 @@ struct CompareCommandOptions {
 void run_compare(const CompareCommandOptions& o, const CommonOptions& common) {
     check_output_file(o.heatmap_path, "--heatmap", "");
     check_output_file(o.sheet_path, "--sheet", "");
-    whitted::Image test = whitted::read_exr(o.test_path);
-    whitted::Image reference = whitted::read_exr(o.reference_path);
+    radbake::Image test = radbake::read_exr(o.test_path);
+    radbake::Image reference = radbake::read_exr(o.reference_path);
     // A NaN or infinite pixel makes every metric NaN or infinite: say which file and pixel.
-    whitted::check_finite(test, o.test_path);
-    whitted::check_finite(reference, o.reference_path);
+    radbake::check_finite(test, o.test_path);
+    radbake::check_finite(reference, o.reference_path);
     if (test.width != reference.width || test.height != reference.height) {
         throw InputError(o.test_path + ": image is " + std::to_string(test.width) + "x" +
                          std::to_string(test.height) + ", the reference " + o.reference_path +
@@ -46,10 +46,10 @@ void run_compare(const CompareCommandOptions& o, const CommonOptions& common) {
     options.heatmap_max = o.heatmap_max;
     const whitted::ImageMetrics m = whitted::compare_images(test, reference, options);
     if (!o.heatmap_path.empty()) {
-        whitted::write_png(whitted::make_heatmap(test, reference, options), o.heatmap_path);
+        radbake::write_png(whitted::make_heatmap(test, reference, options), o.heatmap_path);
     }
     if (!o.sheet_path.empty()) {
-        whitted::write_png(
+        radbake::write_png(
             whitted::make_sheet(test, reference, m, options, o.test_path, o.reference_path),
             o.sheet_path);
     }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
 #include "tools/cli_support.h"
@@ -21,7 +22,6 @@
 #include "tools/view/plots.h"
 #include "tools/view/view.h"
 #include "whitted/compare.h"
-#include "whitted/image.h"
 #include "whitted/path_tracer.h"
 #include "whitted/whitted_renderer.h"
 
@@ -113,8 +113,8 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         ProgressBar bar(common.quiet, "samples");
         run.result = whitted_renderer.render_with_stats(w, bar.callback());
         bar.finish();
-        whitted::write_exr(run.result.image, o.out / (std::string(run.file) + ".exr"));
-        whitted::write_png(whitted::to_srgb(run.result.image, 0),
+        radbake::write_exr(run.result.image, o.out / (std::string(run.file) + ".exr"));
+        radbake::write_png(radbake::to_srgb(run.result.image, 0),
                            o.out / (std::string(run.file) + ".png"));
     }
 
@@ -142,15 +142,15 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         ProgressBar bar(common.quiet, "samples");
         reference = whitted::path_trace_with_stats(geometry, reference_options, bar.callback());
     }
-    whitted::write_exr(reference.image, o.out / "reference.exr");
-    whitted::write_png(whitted::to_srgb(reference.image, 0), o.out / "reference.png");
+    radbake::write_exr(reference.image, o.out / "reference.exr");
+    radbake::write_png(radbake::to_srgb(reference.image, 0), o.out / "reference.png");
 
     // 4. Comparison sheets and metrics.
     std::vector<whitted::ImageMetrics> whitted_metrics;
     for (const WhittedRun& run : whitted_runs) {
         const whitted::ImageMetrics m = whitted::compare_images(run.result.image, reference.image);
         whitted_metrics.push_back(m);
-        whitted::write_png(
+        radbake::write_png(
             whitted::make_sheet(run.result.image, reference.image, m, {},
                                 std::string("Whitted --gi ") + run.name,
                                 "path tracer, " + std::to_string(reference_spp) + " spp"),

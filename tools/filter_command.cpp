@@ -5,10 +5,10 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "whitted/convolution.h"
-#include "whitted/image.h"
 
 namespace radbake::tools {
 namespace {
@@ -68,21 +68,21 @@ void run_filter(const FilterCommandOptions& o, const CommonOptions& common) {
     check_output_file(o.output_path, "output", "");
     int width = 0, height = 0;
     if (in == Format::png) {
-        const whitted::Picture picture = whitted::read_png(o.input_path);
+        const radbake::Picture picture = radbake::read_png(o.input_path);
         width = picture.width;
         height = picture.height;
-        whitted::write_png(whitted::filter_picture(picture, filter, border), o.output_path);
+        radbake::write_png(whitted::filter_picture(picture, filter, border), o.output_path);
     } else {
-        const whitted::Image image = whitted::read_exr(o.input_path);
+        const radbake::Image image = radbake::read_exr(o.input_path);
         // A NaN or infinite pixel would spread over its kernel's footprint: say which pixel.
-        whitted::check_finite(image, o.input_path);
+        radbake::check_finite(image, o.input_path);
         width = image.width;
         height = image.height;
-        const whitted::Image result = whitted::filter_image(image, filter, border);
+        const radbake::Image result = whitted::filter_image(image, filter, border);
         if (out == Format::exr) {
-            whitted::write_exr(result, o.output_path);
+            radbake::write_exr(result, o.output_path);
         } else {
-            whitted::write_png(whitted::to_srgb(result, 0.0f), o.output_path);
+            radbake::write_png(radbake::to_srgb(result, 0.0f), o.output_path);
         }
     }
     if (!common.quiet) {

@@ -10,12 +10,12 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
-#include "whitted/image.h"
 #include "whitted/path_tracer.h"
 #include "whitted/whitted_renderer.h"
 
@@ -46,10 +46,10 @@ struct RenderCommandOptions {
     int gather_samples = whitted::WhittedOptions{}.gather_samples;
 };
 
-void write_outputs(const whitted::Image& image, const RenderCommandOptions& options) {
-    whitted::write_exr(image, options.output);
+void write_outputs(const radbake::Image& image, const RenderCommandOptions& options) {
+    radbake::write_exr(image, options.output);
     if (!options.png.empty()) {
-        whitted::write_png(whitted::to_srgb(image, options.exposure_ev), options.png);
+        radbake::write_png(radbake::to_srgb(image, options.exposure_ev), options.png);
     }
 }
 

@@ -4,7 +4,7 @@
 #include <array>
 #include <string>
 
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake::whitted {
 

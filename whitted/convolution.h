@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake::whitted {
 

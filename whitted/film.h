@@ -5,8 +5,8 @@
 // (the caller's, by tile index) and divides each pixel's weighted sum by its sum of weights.
 #include <vector>
 
+#include "mesh/image.h"
 #include "mesh/math.h"
-#include "whitted/image.h"
 #include "whitted/pixel_filter.h"
 
 namespace radbake::whitted {

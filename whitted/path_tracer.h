@@ -3,9 +3,9 @@
 // importance sampling (power heuristic, Veach 1997) between light and BSDF sampling.
 #include <cstdint>
 
+#include "mesh/image.h"
 #include "mesh/progress.h"
 #include "mesh/scene.h"
-#include "whitted/image.h"
 #include "whitted/render_options.h"
 #include "whitted/scene_geometry.h"
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake::whitted {
 

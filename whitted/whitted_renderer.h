@@ -7,10 +7,10 @@
 #include <string>
 #include <string_view>
 
+#include "mesh/image.h"
 #include "mesh/progress.h"
 #include "mesh/scene.h"
 #include "radiosity/bake.h"
-#include "whitted/image.h"
 #include "whitted/pixel_filter.h"
 
 namespace radbake::whitted {

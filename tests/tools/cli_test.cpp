@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake {
 namespace {
@@ -108,7 +108,7 @@ TEST(Cli, ScenesAtTheCoordinateBoundBakeAndRender) {
     EXPECT_EQ(run_radbake("bake far.json --patches 100 -o far -q").exit_code, 0);
     EXPECT_EQ(run_radbake("render far.json --integrator whitted --bake far -o w.exr -q").exit_code,
               0);
-    const whitted::Image image = whitted::read_exr(scratch_dir() / "w.exr");
+    const radbake::Image image = radbake::read_exr(scratch_dir() / "w.exr");
     for (const Rgb& p : image.pixels) EXPECT_TRUE(p.allFinite());
 }
 

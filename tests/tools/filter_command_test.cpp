@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "cli.h"
+#include "mesh/image.h"
 #include "tests/whitted/convolution_reference.h"
-#include "whitted/image.h"
 
 namespace radbake {
 namespace {
@@ -59,13 +59,13 @@ const char* const k_borders[] = {"clamp", "zero", "wrap"};
 TEST(FilterCommand, PngOutputEqualsTheReferenceBitForBit) {
     std::mt19937 rng(5);
     std::uniform_int_distribution<int> u(0, 255);
-    whitted::Picture picture;
+    radbake::Picture picture;
     picture.width = 11;
     picture.height = 7;
     picture.rgb.resize(3 * 11 * 7);
     for (auto& v : picture.rgb) v = static_cast<std::uint8_t>(u(rng));
     const fs::path in = radbake_test::scratch_file("in.png");
-    whitted::write_png(picture, in);
+    radbake::write_png(picture, in);
     int compared = 0;
     for (const Case& c : all_cases()) {
         for (const char* border : k_borders) {
@@ -73,7 +73,7 @@ TEST(FilterCommand, PngOutputEqualsTheReferenceBitForBit) {
             const auto run = run_radbake("--quiet filter " + quoted(in) + " " + quoted(out) + " " +
                                          c.arguments + " --border " + border);
             ASSERT_EQ(run.exit_code, 0) << c.arguments << "\n" << run.err;
-            const whitted::Picture got = whitted::read_png(out);
+            const radbake::Picture got = radbake::read_png(out);
             ASSERT_EQ(got.width, picture.width);
             ASSERT_EQ(got.height, picture.height);
             for (int ch = 0; ch < 3; ++ch) {
@@ -94,10 +94,10 @@ TEST(FilterCommand, PngOutputEqualsTheReferenceBitForBit) {
 TEST(FilterCommand, ExrOutputEqualsTheReferenceTo1e6) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> u(0.0f, 20.0f);
-    whitted::Image image(10, 6);
+    radbake::Image image(10, 6);
     for (auto& p : image.pixels) p = Rgb(u(rng), u(rng), u(rng));
     const fs::path in = radbake_test::scratch_file("in.exr");
-    whitted::write_exr(image, in);
+    radbake::write_exr(image, in);
     double worst = 0;
     for (const Case& c : all_cases()) {
         for (const char* border : k_borders) {
@@ -105,7 +105,7 @@ TEST(FilterCommand, ExrOutputEqualsTheReferenceTo1e6) {
             const auto run = run_radbake("--quiet filter " + quoted(in) + " " + quoted(out) + " " +
                                          c.arguments + " --border " + border);
             ASSERT_EQ(run.exit_code, 0) << c.arguments << "\n" << run.err;
-            const whitted::Image got = whitted::read_exr(out);
+            const radbake::Image got = radbake::read_exr(out);
             ASSERT_EQ(got.width, image.width);
             for (int ch = 0; ch < 3; ++ch) {
                 const auto ref = radbake_test::reference_filter(radbake_test::channel(image, ch),
@@ -124,16 +124,16 @@ TEST(FilterCommand, ExrOutputEqualsTheReferenceTo1e6) {
 }
 
 TEST(FilterCommand, ExrToPngIsToneMappedLikeRender) {
-    whitted::Image image(4, 4);
+    radbake::Image image(4, 4);
     for (auto& p : image.pixels) p = Rgb(0.2f, 0.5f, 2.0f);
     const fs::path in = radbake_test::scratch_file("flat.exr");
     const fs::path out = radbake_test::scratch_file("flat.png");
-    whitted::write_exr(image, in);
+    radbake::write_exr(image, in);
     const auto run = run_radbake("filter " + quoted(in) + " " + quoted(out) + " --kernel gaussian");
     ASSERT_EQ(run.exit_code, 0) << run.err;
     EXPECT_NE(run.out.find("gaussian"), std::string::npos) << run.out;
-    const whitted::Picture got = whitted::read_png(out);
-    const whitted::Picture expected = whitted::to_srgb(image, 0.0f);
+    const radbake::Picture got = radbake::read_png(out);
+    const radbake::Picture expected = radbake::to_srgb(image, 0.0f);
     EXPECT_EQ(got.rgb, expected.rgb);
 }
 
@@ -147,12 +147,12 @@ TEST(FilterCommand, HelpNamesTheKernelsAndBorders) {
 }
 
 TEST(FilterCommand, BadInputExitsTwoWithOneLineAndWritesNothing) {
-    whitted::Picture picture;
+    radbake::Picture picture;
     picture.width = 3;
     picture.height = 3;
     picture.rgb.assign(27, 100);
     const fs::path png = radbake_test::scratch_file("ok.png");
-    whitted::write_png(picture, png);
+    radbake::write_png(picture, png);
     const fs::path text_png = radbake_test::scratch_file("text.png");
     std::ofstream(text_png) << "not a picture\n";
     const fs::path out = radbake_test::scratch_file("never.png");
@@ -205,13 +205,13 @@ double relmse_of(const std::string& json_text) {
 TEST(CompareEdges, ABlurredShadowEdgeShowsAsANumber) {
     // A lit floor (1.0) with a sharp shadow (0.1) on its right half, and the same edge blurred
     // over a few pixels as a coarse bake would draw it.
-    whitted::Image sharp(32, 16);
+    radbake::Image sharp(32, 16);
     for (int y = 0; y < 16; ++y) {
         for (int x = 0; x < 32; ++x) sharp.at(x, y) = Rgb::Constant(x < 16 ? 1.0f : 0.1f);
     }
     const fs::path sharp_path = radbake_test::scratch_file("sharp.exr");
     const fs::path blurred_path = radbake_test::scratch_file("blurred.exr");
-    whitted::write_exr(sharp, sharp_path);
+    radbake::write_exr(sharp, sharp_path);
     ASSERT_EQ(run_radbake("-q filter " + quoted(sharp_path) + " " + quoted(blurred_path) +
                           " --kernel gaussian:2")
                   .exit_code,

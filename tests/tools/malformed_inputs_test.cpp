@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "cli.h"
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake {
 namespace {
@@ -163,20 +163,20 @@ const std::string k_whitted = "render room.json --integrator whitted --bake bake
 
 // --- images ------------------------------------------------------------------------------------
 
-std::function<void()> images(const whitted::Image& a, const whitted::Image& b) {
+std::function<void()> images(const radbake::Image& a, const radbake::Image& b) {
     return [a, b] {
-        whitted::write_exr(a, scratch_dir() / "a.exr");
-        whitted::write_exr(b, scratch_dir() / "b.exr");
+        radbake::write_exr(a, scratch_dir() / "a.exr");
+        radbake::write_exr(b, scratch_dir() / "b.exr");
     };
 }
 
-whitted::Image grey(int w, int h) {
-    whitted::Image image(w, h);
+radbake::Image grey(int w, int h) {
+    radbake::Image image(w, h);
     for (Rgb& p : image.pixels) p = Rgb::Constant(0.5f);
     return image;
 }
 
-whitted::Image with_pixel(whitted::Image image, int x, int y, float v) {
+radbake::Image with_pixel(radbake::Image image, int x, int y, float v) {
     image.at(x, y) = Rgb(0.5f, v, 0.5f);
     return image;
 }

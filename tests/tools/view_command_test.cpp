@@ -125,7 +125,7 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
     EXPECT_LT(lamp.brightest_outside, 0.9 * lamp.dimmest_inside);
 
     // The view is what the renderer shows: a flat-shaded Whitted render of the same bake (each
-    // patch's radiosity / pi through whitted::to_srgb) agrees pixel for pixel except where the
+    // patch's radiosity / pi through radbake::to_srgb) agrees pixel for pixel except where the
     // render's 4 samples per pixel blend patch boundaries and silhouettes, and at the border,
     // where the view's background is grey. Measured: 90% of inner pixels within 2 of 255.
     const fs::path render_png = scratch("cornell_flat.png");

@@ -13,10 +13,10 @@
 #include <iterator>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "scratch.h"
 #include "view_fixture.h"
 #include "view_png.h"
-#include "whitted/image.h"
 
 namespace fs = std::filesystem;
 using radbake::Point3;
@@ -100,9 +100,9 @@ radbake::mesh::Camera camera_at(Point3 position, int width, int height, float fo
 }
 
 std::array<int, 3> expected_srgb(const Rgb& radiance, float exposure_ev) {
-    radbake::whitted::Image one(1, 1);
+    radbake::Image one(1, 1);
     one.pixels[0] = radiance;
-    const auto p = radbake::whitted::to_srgb(one, exposure_ev);
+    const auto p = radbake::to_srgb(one, exposure_ev);
     return {p.rgb[0], p.rgb[1], p.rgb[2]};
 }
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "whitted/compare.h"
-#include "whitted/image.h"
 #include "whitted/path_tracer.h"
 
 namespace radbake::whitted {

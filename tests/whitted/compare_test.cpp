@@ -11,8 +11,8 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "scratch.h"
-#include "whitted/image.h"
 
 namespace radbake::whitted {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake_test {
 
@@ -112,14 +112,14 @@ inline std::vector<double> reference_filter(const std::vector<double>& plane, in
 }
 
 /// Channel c of an image as doubles.
-inline std::vector<double> channel(const radbake::whitted::Image& image, int c) {
+inline std::vector<double> channel(const radbake::Image& image, int c) {
     std::vector<double> plane(image.pixels.size());
     for (std::size_t p = 0; p < plane.size(); ++p) plane[p] = image.pixels[p][c];
     return plane;
 }
 
 /// Channel c of a picture's stored 8-bit values as doubles.
-inline std::vector<double> channel(const radbake::whitted::Picture& picture, int c) {
+inline std::vector<double> channel(const radbake::Picture& picture, int c) {
     std::vector<double> plane(picture.rgb.size() / 3);
     for (std::size_t p = 0; p < plane.size(); ++p) plane[p] = picture.rgb[3 * p + c];
     return plane;

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "cli.h"
+#include "mesh/image.h"
 #include "whitted/compare.h"
-#include "whitted/image.h"
 
 namespace radbake {
 namespace {
@@ -23,7 +23,7 @@ const fs::path k_box = fs::path(RADBAKE_DATA_DIR) / "cornell-box";
 // --quiet prints nothing on stdout; warnings still go to stderr, as for every command. A scene
 // that `warns` (Blender's export names material extensions radbake drops) prints only warnings;
 // any other prints nothing at all.
-whitted::Image render(const fs::path& scene, const std::string& name, bool warns = false) {
+radbake::Image render(const fs::path& scene, const std::string& name, bool warns = false) {
     const fs::path exr = radbake_test::scratch_file(name + ".exr");
     const auto r =
         radbake_test::run_radbake("--quiet render " + scene.string() +
@@ -37,12 +37,12 @@ whitted::Image render(const fs::path& scene, const std::string& name, bool warns
     for (std::string line; std::getline(lines, line);) {
         EXPECT_EQ(line.rfind("radbake: warning: ", 0), 0u) << line;
     }
-    return whitted::read_exr(exr);
+    return radbake::read_exr(exr);
 }
 
 TEST(GltfRender, CornellBoxExportRendersLikeTheJsonScene) {
-    const whitted::Image json = render(k_box / "scene.json", "json");
-    const whitted::Image gltf = render(k_box / "cornell-box.gltf", "gltf");
+    const radbake::Image json = render(k_box / "scene.json", "json");
+    const radbake::Image gltf = render(k_box / "cornell-box.gltf", "gltf");
     const whitted::ImageMetrics m = whitted::compare_images(gltf, json);
     EXPECT_LE(m.relmse, 1e-4);
     EXPECT_GT(m.reference_mean[0], 0.0);  // a lit image, not two black ones
@@ -56,8 +56,8 @@ TEST(GltfRender, CornellBoxExportRendersLikeTheJsonScene) {
 TEST(GltfRender, BlendersExportRendersLikeTheJsonScene) {
     // Blender 3.4's export (scripts/blender-export-cornell.py): its own vertex order, float32
     // factors and a camera quaternion whose w is 4e-8 rather than 0; the bound holds.
-    const whitted::Image json = render(k_box / "scene.json", "json");
-    const whitted::Image blender = render(k_box / "cornell-box-blender.glb", "blender", true);
+    const radbake::Image json = render(k_box / "scene.json", "json");
+    const radbake::Image blender = render(k_box / "cornell-box-blender.glb", "blender", true);
     EXPECT_LE(whitted::compare_images(blender, json).relmse, 1e-4);
 }
 

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "scratch.h"
 #include "tests/whitted/scene_fixtures.h"
-#include "whitted/image.h"
 
 namespace radbake::whitted {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "cli.h"
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 namespace radbake {
 namespace {
@@ -80,7 +80,7 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("samples/s"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("rays/s"), std::string::npos) << r.out;
-    const whitted::Image image = whitted::read_exr(exr);
+    const radbake::Image image = radbake::read_exr(exr);
     EXPECT_EQ(image.width, 24);
     EXPECT_EQ(image.height, 16);
     EXPECT_TRUE(fs::exists(png));
@@ -89,7 +89,7 @@ TEST(RenderCli, RendersExrAndPngAndPrintsASummary) {
     ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
     EXPECT_EQ(quiet.out, "");
     EXPECT_EQ(quiet.err, "");
-    EXPECT_EQ(whitted::read_exr(exr).width, 8);
+    EXPECT_EQ(radbake::read_exr(exr).width, 8);
     // A bare model renders too, with the camera the loader frames it with.
     const auto model = radbake_test::run_radbake("--quiet render " + (dir() / "box.obj").string() +
                                                  " --spp 2 -o " + exr.string());

@@ -5,10 +5,10 @@
 
 #include <filesystem>
 
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
 #include "whitted/compare.h"
-#include "whitted/image.h"
 #include "whitted/whitted_renderer.h"
 
 namespace radbake::whitted {

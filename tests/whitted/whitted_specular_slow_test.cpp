@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
 #include "whitted/camera.h"
 #include "whitted/compare.h"
-#include "whitted/image.h"
 #include "whitted/path_tracer.h"
 #include "whitted/scene_geometry.h"
 #include "whitted/whitted_renderer.h"

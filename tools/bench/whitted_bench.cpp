@@ -9,10 +9,10 @@
 #include <cstdlib>
 #include <memory>
 
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
 #include "whitted/compare.h"
-#include "whitted/image.h"
 #include "whitted/path_tracer.h"
 #include "whitted/whitted_renderer.h"
 
@@ -23,7 +23,7 @@ using namespace radbake;
 struct Fixture {
     mesh::Scene scene;
     radiosity::Bake bake;
-    whitted::Image reference;
+    radbake::Image reference;
 
     Fixture() {
         mesh::LoadOptions load;
@@ -31,7 +31,7 @@ struct Fixture {
         scene = mesh::load_scene(std::string(RADBAKE_DATA_DIR) + "/cornell-box/scene.json", load);
         bake = radiosity::run_bake(scene, radiosity::BakeOptions{});
         if (const char* path = std::getenv("RADBAKE_BENCH_REFERENCE")) {
-            reference = whitted::read_exr(path);
+            reference = radbake::read_exr(path);
         } else {
             whitted::RenderOptions options;
             options.samples_per_pixel = 1024;
@@ -57,7 +57,7 @@ void BM_WhittedOnBake(benchmark::State& state) {
     const Fixture& f = fixture();
     const whitted::WhittedRenderer renderer(f.scene, f.bake);
     const whitted::WhittedOptions options = whitted_options(static_cast<int>(state.range(0)));
-    whitted::Image image;
+    radbake::Image image;
     for (auto _ : state) {
         image = renderer.render(options);
         benchmark::DoNotOptimize(image.pixels.data());

@@ -36,9 +36,9 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "tools/view/display.h"
 #include "tools/view/vtk_output.h"
-#include "whitted/image.h"
 
 namespace radbake::tools {
 
@@ -347,8 +347,8 @@ private:
             have_back ? SideSource{back, false, k_inv_pi} : SideSource{radiance, false, 1.0}};
         const vtkIdType n = radiance->GetNumberOfTuples();
         for (int side = 0; side < 2; ++side) {
-            // whitted::to_srgb on a one-row image, so the view's colours are the renders' colours.
-            whitted::Image row(static_cast<int>(n), 1);
+            // radbake::to_srgb on a one-row image, so the view's colours are the renders' colours.
+            radbake::Image row(static_cast<int>(n), 1);
             for (vtkIdType i = 0; i < n; ++i) {
                 double v[3];
                 sources[side].array->GetTuple(i, v);
@@ -357,7 +357,7 @@ private:
                         static_cast<float>(v[2])) *
                     static_cast<float>(sources[side].scale);
             }
-            const whitted::Picture srgb = whitted::to_srgb(row, m_options.exposure_ev);
+            const radbake::Picture srgb = radbake::to_srgb(row, m_options.exposure_ev);
             auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
             colours->SetName("radbake true colour");
             colours->SetNumberOfComponents(3);

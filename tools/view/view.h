@@ -12,7 +12,7 @@
 namespace radbake::tools {
 
 enum class ViewColouring {
-    true_colour,   ///< cell `radiance` * 2^exposure, clamped, sRGB-encoded (whitted::to_srgb)
+    true_colour,   ///< cell `radiance` * 2^exposure, clamped, sRGB-encoded (radbake::to_srgb)
     false_colour,  ///< luminance of `ViewOptions::array` through a colour map, with a scalar bar
 };
 

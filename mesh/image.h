@@ -1,12 +1,12 @@
 #pragma once
-// HDR images of radiance (W sr^-1 m^-2 per channel, linear Rec.709) and their files.
+// HDR images (linear Rec.709: radiance, textures) and their files; shared by every layer.
 #include <cstdint>
 #include <filesystem>
 #include <vector>
 
 #include "mesh/math.h"
 
-namespace radbake::whitted {
+namespace radbake {
 
 struct Image {
     int width = 0;
@@ -42,4 +42,4 @@ void write_png(const Picture& picture, const std::filesystem::path& path);
 /// dropped. Throws InputError naming the file when it is missing, not a PNG, or 16-bit.
 Picture read_png(const std::filesystem::path& path);
 
-}  // namespace radbake::whitted
+}  // namespace radbake

@@ -1,4 +1,4 @@
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -18,7 +18,7 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 
-namespace radbake::whitted {
+namespace radbake {
 namespace {
 
 static_assert(sizeof(Rgb) == 3 * sizeof(float), "Image pixels are packed float triples");
@@ -181,4 +181,4 @@ Picture read_png(const std::filesystem::path& path) {
     return picture;
 }
 
-}  // namespace radbake::whitted
+}  // namespace radbake

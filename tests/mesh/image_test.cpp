@@ -1,4 +1,4 @@
-#include "whitted/image.h"
+#include "mesh/image.h"
 
 #include <gtest/gtest.h>
 #include <stb/stb_image.h>
@@ -12,7 +12,7 @@
 #include "mesh/random.h"
 #include "scratch.h"
 
-namespace radbake::whitted {
+namespace radbake {
 namespace {
 
 std::filesystem::path tmp(const char* name) {
@@ -136,4 +136,4 @@ TEST(Image, ReadPngRefusesMissingAndForeignFiles) {
 }
 
 }  // namespace
-}  // namespace radbake::whitted
+}  // namespace radbake
