@@ -37,6 +37,10 @@ double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x
 // of a corner at a shallow angle meets the grown triangle over a few tolerances.
 constexpr double k_corner_snap = 4.0;
 
+// Near occluders are at most 45 degrees from parallel to the face they shadow: a steeper face
+// (a wall's side above the floor) projects to a sliver along a line that is a contact already.
+constexpr double k_near_parallel = 0.7071;
+
 /// A triangle with its plane frame: 2D coordinates (x along u, y along v = n x u) in which the
 /// triangle is counter-clockwise, so f_e(p) > 0 inside for all three edges.
 struct Frame {
@@ -107,6 +111,7 @@ struct PairResult {
     std::vector<EdgeMark> marks;
     std::vector<CoplanarWith> coplanar;
     std::vector<std::uint32_t> contacts;  ///< partners that touched it
+    std::vector<std::uint32_t> near;      ///< partners close in front whose outline cut it
 };
 
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
@@ -115,7 +120,8 @@ std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
 
 class Contacts {
 public:
-    Contacts(std::vector<ContactSurface>& surfaces, double eps) : m_surfaces(surfaces), m_eps(eps) {
+    Contacts(std::vector<ContactSurface>& surfaces, double eps, double near)
+        : m_surfaces(surfaces), m_eps(eps), m_near(std::max(near, 0.0)) {
         for (std::uint32_t s = 0; s < surfaces.size(); ++s) {
             m_first.push_back(static_cast<std::uint32_t>(m_frames.size()));
             for (std::uint32_t i = 0; i < surfaces[s].triangles.size(); ++i) {
@@ -129,16 +135,18 @@ public:
     std::vector<std::pair<std::uint32_t, std::uint32_t>> candidate_pairs() const {
         using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t>;
         std::vector<Box> boxes;
+        // Grown by half the near distance each, so pairs that far apart meet too.
+        const double grow = std::max(m_eps, 0.5 * m_near);
         for (std::uint32_t g = 0; g < m_frames.size(); ++g) {
             if (!m_frames[g]) continue;
             double lo[3], hi[3];
             for (int k = 0; k < 3; ++k) {
                 lo[k] =
                     std::min({m_frames[g]->p[0][k], m_frames[g]->p[1][k], m_frames[g]->p[2][k]}) -
-                    m_eps;
+                    grow;
                 hi[k] =
                     std::max({m_frames[g]->p[0][k], m_frames[g]->p[1][k], m_frames[g]->p[2][k]}) +
-                    m_eps;
+                    grow;
             }
             boxes.emplace_back(lo, hi, g);
         }
@@ -165,17 +173,22 @@ public:
             pos += d[c] > 0;
             neg += d[c] < 0;
         }
-        if (pos == 3 || neg == 3) return;
         const std::size_t before = out.cuts.size() + out.marks.size();
+        if (pos == 3) {
+            // U floats in front of T: when close and about parallel, its outline projected on
+            // T is where its shadow edge falls, sharper than a patch can follow.
+            if (m_near > 0 && std::max({d[0], d[1], d[2]}) <= m_near &&
+                std::abs(T.n.dot(U.n)) >= k_near_parallel) {
+                add_outline(T, U, out);
+                if (out.cuts.size() + out.marks.size() > before) out.near.push_back(o);
+            }
+            return;
+        }
+        if (neg == 3) return;
         if (pos == 0 && neg == 0) {
             if (!overlaps(T, U)) return;
             out.coplanar.push_back({o, T.n.dot(U.n) > 0});
-            for (int e = 0; e < 3; ++e) {
-                // A quad's diagonal (an edge inside a flat part of U's surface) is no contact.
-                const auto& tu = m_surfaces[U.surface].triangles[U.index];
-                if (m_flat_edges[U.surface].count(edge_key(tu[e], tu[(e + 1) % 3]))) continue;
-                add_segment(T, T.to2(U.p[e]), T.to2(U.p[(e + 1) % 3]), out);
-            }
+            add_outline(T, U, out);
             out.contacts.push_back(o);
             return;
         }
@@ -201,6 +214,16 @@ public:
     double eps() const { return m_eps; }
 
 private:
+    /// U's edges on T's plane (projected along T's normal), clipped to T, as cut lines; not an
+    /// edge inside a flat part of U's surface (a quad's diagonal), which is no outline.
+    void add_outline(const Frame& T, const Frame& U, PairResult& out) const {
+        const auto& tu = m_surfaces[U.surface].triangles[U.index];
+        for (int e = 0; e < 3; ++e) {
+            if (m_flat_edges[U.surface].count(edge_key(tu[e], tu[(e + 1) % 3]))) continue;
+            add_segment(T, T.to2(U.p[e]), T.to2(U.p[(e + 1) % 3]), out);
+        }
+    }
+
     /// Two triangles of one surface sharing an edge are neighbours, not a contact, unless they
     /// are coplanar (a lintel's end against the wall beside the door shares the top edge and
     /// overlaps it face to face; flat neighbours do not overlap and cost one overlap test).
@@ -327,6 +350,7 @@ private:
 
     std::vector<ContactSurface>& m_surfaces;
     double m_eps;
+    double m_near;
     std::vector<std::optional<Frame>> m_frames;
     std::vector<std::uint32_t> m_first;  // global index of each surface's first triangle
     /// Per surface: edges shared by exactly two of its triangles lying in one plane.
@@ -819,7 +843,7 @@ ContactReport resolve_contacts(std::vector<ContactSurface>& surfaces,
     if (!(eps > 0)) return report;
     const double spacing = options.steiner_spacing > 0 ? options.steiner_spacing : 0.0;
 
-    const Contacts contacts(surfaces, eps);
+    const Contacts contacts(surfaces, eps, options.near_distance);
     const auto pairs = contacts.candidate_pairs();
     report.candidate_pairs = pairs.size();
     std::vector<std::vector<std::uint32_t>> partners(contacts.size());
@@ -841,6 +865,8 @@ ContactReport resolve_contacts(std::vector<ContactSurface>& surfaces,
     }
     std::sort(touching.begin(), touching.end());
     report.contact_pairs = std::unique(touching.begin(), touching.end()) - touching.begin();
+    report.near_distance = options.near_distance > 0 ? options.near_distance : 0.0;
+    for (const PairResult& r : results) report.near_pairs += r.near.size();
 
     // Edge points and intervals, merged per surface edge in triangle order (deterministic).
     std::vector<EdgeTable> tables(surfaces.size());

@@ -21,6 +21,12 @@ struct ContactOptions {
     bool enabled = true;
     /// Absolute tolerance in scene units; 0: k_contact_relative_tolerance x the diagonal.
     double tolerance = 0;
+    /// Near occluders: a triangle lying wholly in front of a face, within this distance (scene
+    /// units) of its plane and within 45 degrees of parallel to it, cuts the face along its
+    /// outline projected onto it, where its shadow edge falls (a lamp hung just below a
+    /// ceiling). The pieces are not hidden. make_patches passes a quarter of its first patch
+    /// size; 0: off.
+    double near_distance = 0;
     /// Cut triangles get Steiner points this far apart (scene units) on their edges and inside,
     /// so their pieces are well shaped (make_patches passes its first patch size); 0: none.
     double steiner_spacing = 0;
@@ -32,6 +38,8 @@ struct ContactReport {
     double tolerance = 0;             ///< scene units, as used
     std::size_t candidate_pairs = 0;  ///< triangle pairs whose boxes (grown by the tolerance) meet
     std::size_t contact_pairs = 0;    ///< pairs that touch or cross along a line or an area
+    double near_distance = 0;         ///< scene units, as used (0: near occluders off)
+    std::size_t near_pairs = 0;       ///< (face, near occluder) pairs whose outline cut the face
     std::size_t faces_split = 0;      ///< input triangles cut into pieces
     std::size_t pieces = 0;           ///< triangles those were cut into
     std::size_t hidden_faces = 0;     ///< triangles (pieces or whole) left out as hidden
@@ -62,6 +70,8 @@ struct ContactSurface {
 ///   surface (or later triangle) goes, the first stays;
 /// - inside: the piece lies inside another surface that is closed (every edge shared by an even
 ///   number of its triangles), by ray parity.
+/// Faces are also cut, not hidden, along the projected outlines of near occluders
+/// (ContactOptions::near_distance).
 /// Winding, materials and source faces are kept; new vertices on an edge shared by two
 /// triangles of a surface are the same vertex in both, so surfaces stay conforming.
 /// Deterministic for any thread count.

@@ -4,8 +4,10 @@
 #include <OpenMesh/Core/System/omstream.hh>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <queue>
+#include <stdexcept>
 #include <string>
 
 #include "mesh/errors.h"
@@ -21,7 +23,6 @@ using OmMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 // to half the patch size, because longest-edge bisection never makes angles worse than half the
 // smallest input angle (Rivara 1984) and cuts the long edge of a cap-shaped sliver.
 constexpr double k_sliver_ratio = 8.0;
-constexpr std::size_t k_default_patch_count = 10000;
 // Edge of the icosahedron inscribed in the unit sphere: 1 / sin(2 pi / 5).
 constexpr double k_icosahedron_edge = 1.0514622242382672;
 
@@ -76,6 +77,10 @@ public:
         }
         ::omerr().enable();
     }
+
+    /// Per input triangle, a tighter bound on the squared longest edge of its pieces (0: the
+    /// surface's own); set before run().
+    void set_face_limits(std::vector<double> limit2) { m_face_limit2 = std::move(limit2); }
 
     void run() {
         // New faces are appended, so this loop also visits every piece; a face split later as
@@ -156,6 +161,10 @@ private:
     bool needs_split(OmMesh::FaceHandle fh) const {
         const double l2 = length2(longest(fh));
         if (l2 > m_max_edge2) return true;
+        if (!m_face_limit2.empty()) {
+            const double limit2 = m_face_limit2[m_mesh.property(m_origin, fh)];
+            if (limit2 > 0 && l2 > limit2) return true;
+        }
         return l2 > 0.25 * m_max_edge2 && l2 > k_sliver_ratio * area2(fh);
     }
 
@@ -188,6 +197,7 @@ private:
     OpenMesh::FPropHandleT<std::uint32_t> m_origin;  // index of the input triangle it came from
     OpenMesh::EPropHandleT<bool> m_contact;          // the edge lies on a contact line
     double m_max_edge2;
+    std::vector<double> m_face_limit2;  // per input triangle; empty: none
 };
 
 /// Geodesic sphere: each icosahedron face cut into n^2 triangles, points pushed onto the sphere.
@@ -460,6 +470,8 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
     }
     ContactOptions contact_options = options.contacts;
     if (contact_options.steiner_spacing == 0) contact_options.steiner_spacing = 4 * first_guess;
+    // An occluder closer than a quarter patch casts a shadow edge that a patch cannot follow.
+    if (contact_options.near_distance == 0) contact_options.near_distance = 0.25 * first_guess;
     report.contacts = resolve_contacts(surfaces, contact_options);
     std::erase_if(surfaces, [](const Surface& s) { return s.triangles.empty(); });
     std::size_t diffuse_spheres = 0;
@@ -502,6 +514,74 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
     out.max_edge = static_cast<float>(std::sqrt(longest2));
     fill_patch_records(scene, out);
     out.repair = report;
+    return out;
+}
+
+}  // namespace radbake::mesh
+
+namespace radbake::mesh {
+
+PatchMesh refine_patches(const Scene& scene, const PatchMesh& in,
+                         const std::vector<float>& max_edge) {
+    if (max_edge.size() != in.patches.size()) {
+        throw std::invalid_argument("refine_patches: one bound per patch expected");
+    }
+    const std::uint32_t first_sphere = static_cast<std::uint32_t>(scene.meshes.size());
+    PatchMesh out;
+    out.repair = in.repair;
+    out.max_edge = in.max_edge;
+    // Patches come grouped by object (surfaces first, then spheres); each surface is rebuilt
+    // from its patches, on their shared vertices, and bisected again.
+    std::size_t i = 0;
+    while (i < in.patches.size()) {
+        const std::uint32_t object = in.patches[i].object;
+        std::size_t end = i;
+        while (end < in.patches.size() && in.patches[end].object == object) ++end;
+        bool refine = false;
+        for (std::size_t k = i; k < end; ++k) refine |= max_edge[k] > 0;
+        if (object >= first_sphere || !refine) {
+            // Spheres stay geodesic (a bisected chord would leave the sphere); untouched
+            // objects are copied.
+            std::map<std::uint32_t, std::uint32_t> local;
+            for (std::size_t k = i; k < end; ++k) {
+                Patch p = in.patches[k];
+                for (std::uint32_t& v : p.vertices) {
+                    const auto [it, fresh] =
+                        local.try_emplace(v, static_cast<std::uint32_t>(out.positions.size()));
+                    if (fresh) out.positions.push_back(in.positions[v]);
+                    v = it->second;
+                }
+                out.patches.push_back(p);
+            }
+            i = end;
+            continue;
+        }
+        Surface surface;
+        surface.object = object;
+        std::map<std::uint32_t, std::uint32_t> local;
+        std::vector<double> limit2;
+        for (std::size_t k = i; k < end; ++k) {
+            const Patch& p = in.patches[k];
+            std::array<std::uint32_t, 3> t{};
+            for (int c = 0; c < 3; ++c) {
+                const auto [it, fresh] = local.try_emplace(
+                    p.vertices[c], static_cast<std::uint32_t>(surface.positions.size()));
+                if (fresh) surface.positions.push_back(in.positions[p.vertices[c]]);
+                t[c] = it->second;
+            }
+            surface.triangles.push_back(t);
+            surface.face_material.push_back(p.material);
+            surface.source_face.push_back(p.source_face);
+            surface.contact_edges.push_back(p.contact_edges);
+            limit2.push_back(max_edge[k] > 0 ? double(max_edge[k]) * max_edge[k] : 0.0);
+        }
+        Bisection cut(surface, in.max_edge > 0 ? in.max_edge : std::numeric_limits<float>::max());
+        cut.set_face_limits(std::move(limit2));
+        cut.run();
+        cut.append_to(surface, out);
+        i = end;
+    }
+    fill_patch_records(scene, out);
     return out;
 }
 

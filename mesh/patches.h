@@ -13,6 +13,9 @@
 
 namespace radbake::mesh {
 
+/// Patches in all when PatchOptions asks for neither a size nor a count.
+inline constexpr std::size_t k_default_patch_count = 10000;
+
 struct PatchOptions {
     float max_edge = 0.0f;         ///< longest patch edge in scene units; 0: use target_count
     std::size_t target_count = 0;  ///< about this many patches in all, spread by area; 0: default
@@ -82,5 +85,13 @@ float patch_size_for_count(double diffuse_area, std::size_t count);
 /// or non-finite size).
 PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
                        const ProgressFn& progress = {});
+
+/// Bisects patches of `in` further, conformingly (longest-edge propagation, as make_patches
+/// does): patch i until its pieces' longest edges are at most max_edge[i] (0: left as it is,
+/// unless a neighbour's split reaches it). Object, source face, material and contact edges are
+/// kept; spheres are not refined. For a second pass after a first solve (docs/radiosity.md,
+/// "Contrast refinement"). Throws std::invalid_argument unless max_edge has one entry per patch.
+PatchMesh refine_patches(const Scene& scene, const PatchMesh& in,
+                         const std::vector<float>& max_edge);
 
 }  // namespace radbake::mesh

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <string>
 
 #include "mesh/errors.h"
+#include "radiosity/contrast.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -34,32 +36,82 @@ float scene_diagonal(const mesh::Scene& scene) {
     return box.isEmpty() ? 0.0f : box.diagonal().norm();
 }
 
-/// The flat method: patches of the requested size, the full matrix, one solve.
-RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options,
-                            const ProgressFn& progress, Bake& bake) {
-    BakeStats& stats = bake.stats;
+/// Form factors and solve on `patches`: the flat method's one pass.
+RadiositySolution solve_flat(const mesh::Scene& scene, const mesh::PatchMesh& patches,
+                             const BakeOptions& options, const ProgressFn& progress,
+                             BakeStats& stats) {
     auto phase = std::chrono::steady_clock::now();
-    bake.patches = mesh::make_patches(scene, options.patches, renamed(progress, "patching"));
-    stats.seconds.patching = seconds_since(phase);
-    if (bake.patches.patches.empty()) {
-        throw InputError(scene.source.string() + ": no diffuse surface to bake");
-    }
-    phase = std::chrono::steady_clock::now();
-    const FormFactors form_factors = compute_form_factors(scene, bake.patches, options.form_factors,
+    const FormFactors form_factors = compute_form_factors(scene, patches, options.form_factors,
                                                           renamed(progress, "form factors"));
-    stats.seconds.form_factors = seconds_since(phase);
+    stats.seconds.form_factors += seconds_since(phase);
     stats.form_factors = form_factors.stats();
 
     phase = std::chrono::steady_clock::now();
     RadiositySolution solution =
-        solve(bake.patches, form_factors, options.solver, renamed(progress, "solve"));
-    stats.seconds.solve = seconds_since(phase);
+        solve(patches, form_factors, options.solver, renamed(progress, "solve"));
+    stats.seconds.solve += seconds_since(phase);
     // The solver counts against its iteration cap; close the phase at what it took.
     if (progress) {
         const auto sweeps = static_cast<std::uint64_t>(std::max(solution.iterations, 1));
         progress("solve", sweeps, sweeps);
     }
     return solution;
+}
+
+/// The flat method: patches of the requested size, the full matrix, one solve. With contrast
+/// refinement, a first pass on half the patches (or at the patch size asked for) finds where
+/// radiosity changes sharply, those patches are cut finer with the other half of the budget
+/// (or as many patches again), and the bake is solved again.
+RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options,
+                            const ProgressFn& progress, Bake& bake) {
+    BakeStats& stats = bake.stats;
+    if (!(options.contrast >= 0) || !std::isfinite(options.contrast)) {
+        throw InputError("contrast must be >= 0, got " + std::to_string(options.contrast));
+    }
+    mesh::PatchOptions first = options.patches;
+    const bool refine = options.contrast > 0;
+    std::size_t total = 0;
+    // A count is split in halves between the passes; a size is kept by the first pass (it is a
+    // bound on every patch), and the second may double the count.
+    if (refine && first.max_edge == 0) {
+        total = first.target_count > 0 ? first.target_count : mesh::k_default_patch_count;
+        first.target_count = std::max<std::size_t>(1, total / 2);
+    }
+    auto phase = std::chrono::steady_clock::now();
+    bake.patches = mesh::make_patches(scene, first, renamed(progress, "patching"));
+    stats.seconds.patching = seconds_since(phase);
+    if (bake.patches.patches.empty()) {
+        throw InputError(scene.source.string() + ": no diffuse surface to bake");
+    }
+    RadiositySolution solution = solve_flat(scene, bake.patches, options, progress, stats);
+    if (!refine) return solution;
+
+    // The most contrasted patches that the other half of the budget can cut (the count is
+    // not linear in the marks, since cuts propagate to neighbours: a bisection over them).
+    phase = std::chrono::steady_clock::now();
+    const std::size_t limit = total > 0 ? total : 2 * bake.patches.patches.size();
+    const ContrastMarks marks = mark_contrast(bake.patches, solution.radiosity, options.contrast);
+    const auto refined = [&](std::size_t k) {
+        return mesh::refine_patches(scene, bake.patches, marks.bounds(k));
+    };
+    std::size_t marked = marks.order.size();
+    mesh::PatchMesh fine = refined(marked);
+    if (fine.patches.size() > limit) {
+        std::size_t lo = 0, hi = marked;  // refined(lo) fits, refined(hi) does not
+        while (hi - lo > 1) {
+            const std::size_t mid = lo + (hi - lo) / 2;
+            (refined(mid).patches.size() <= limit ? lo : hi) = mid;
+        }
+        marked = lo;
+        fine = refined(marked);
+    }
+    stats.contrast.first_pass_patches = bake.patches.patches.size();
+    stats.contrast.over_threshold = marks.order.size();
+    stats.contrast.marked = marked;
+    stats.seconds.patching += seconds_since(phase);
+    if (marked == 0) return solution;
+    bake.patches = std::move(fine);
+    return solve_flat(scene, bake.patches, options, progress, stats);
 }
 
 /// The hierarchical method: the input faces are the roots; elements, clusters and links are

@@ -32,6 +32,10 @@ struct BakeOptions {
     HierarchicalOptions hierarchical;
     SolverOptions solver;
     float crease_angle_degrees = 30;  ///< shading vertices split where normals differ by more
+    /// Flat method: contrast refinement threshold (radiosity/contrast.h): a first pass on half
+    /// the patches, the most contrasted of those at or above it cut finer within the other
+    /// half; 0: one pass on all of them.
+    float contrast = 0.1f;
 };
 
 /// Wall time of each phase of run_bake, seconds.
@@ -61,6 +65,12 @@ struct BakeStats {
     std::vector<ResidualSample> history;
     EnergyBalance energy;
     PhaseSeconds seconds;
+    /// Flat method with contrast refinement: what the first pass found.
+    struct Contrast {
+        std::size_t first_pass_patches = 0;
+        std::size_t over_threshold = 0;  ///< patches at or above the threshold
+        std::size_t marked = 0;          ///< of those, refined within the budget
+    } contrast;
 };
 
 struct Bake {

@@ -276,6 +276,8 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
                      {"tolerance", c.tolerance},
                      {"candidate_pairs", c.candidate_pairs},
                      {"contact_pairs", c.contact_pairs},
+                     {"near_distance", c.near_distance},
+                     {"near_pairs", c.near_pairs},
                      {"faces_split", c.faces_split},
                      {"pieces", c.pieces},
                      {"hidden_faces", c.hidden_faces},
@@ -317,6 +319,12 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
                    {"escaped_rays", rgb_json(s.energy.escaped_rays)},
                    {"relative_imbalance", rgb_json(imbalance)}};
     if (s.method == BakeMethod::hierarchical) j["hierarchy"] = hierarchy_json(s.hierarchy);
+    if (s.method == BakeMethod::flat && o.contrast > 0) {
+        j["contrast"] = {{"threshold", o.contrast},
+                         {"first_pass_patches", s.contrast.first_pass_patches},
+                         {"over_threshold", s.contrast.over_threshold},
+                         {"refined", s.contrast.marked}};
+    }
     j["seconds"] = {{"patching", s.seconds.patching},
                     {"form_factors", s.seconds.form_factors},
                     {"solve", s.seconds.solve},

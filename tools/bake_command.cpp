@@ -29,6 +29,7 @@ struct BakeCommandOptions {
     std::optional<long long> patches;
     bool remesh = false;
     bool no_contacts = false;
+    std::optional<double> contrast;
     std::optional<long long> rays_per_patch;
     std::string solver = "gauss-seidel";
     double tolerance = 1e-4;
@@ -45,8 +46,8 @@ struct BakeCommandOptions {
 radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_options_given) {
     if (o.method == "hierarchical" && flat_options_given) {
         throw InputError(
-            "--patches, --patch-size, --remesh, --rays-per-patch, --solver and --specular-paths "
-            "belong to --method flat");
+            "--patches, --patch-size, --remesh, --rays-per-patch, --solver, --specular-paths and "
+            "--contrast belong to --method flat");
     }
     radiosity::BakeOptions options;
     try {
@@ -96,6 +97,13 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
     }
     options.patches.remesh = o.remesh;
     options.patches.contacts.enabled = !o.no_contacts;
+    if (o.contrast) {
+        if (!(*o.contrast >= 0) || !std::isfinite(*o.contrast)) {
+            throw InputError("--contrast must be a number >= 0, got " +
+                             std::to_string(*o.contrast));
+        }
+        options.contrast = static_cast<float>(*o.contrast);
+    }
     if (o.rays_per_patch) {
         if (*o.rays_per_patch < 1 || *o.rays_per_patch > (1 << 24)) {
             throw InputError("--rays-per-patch must be in [1, 16777216], got " +
@@ -281,6 +289,11 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
                   "Isotropic remeshing (CGAL) to the patch size before cutting");
     cmd->add_flag("--no-contacts", options->no_contacts,
                   "Do not split faces along contact lines nor drop hidden parts");
+    cmd->add_option("--contrast", options->contrast,
+                    "Flat: after a first solve on half the patches (or at --patch-size), cut the "
+                    "patches across whose "
+                    "edges radiosity changes by more than this fraction finer with the other "
+                    "half, and solve again (default 0.1; 0: one pass)");
     cmd->add_option("--rays-per-patch", options->rays_per_patch,
                     "Form-factor rays per patch side (default 576)");
     cmd->add_option("--solver", options->solver, "jacobi, gauss-seidel (default) or progressive");
@@ -298,7 +311,7 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->callback([options, &common, cmd] {
         bool flat = false;
         for (const char* name : {"--patch-size", "--patches", "--remesh", "--rays-per-patch",
-                                 "--solver", "--specular-paths"})
+                                 "--solver", "--specular-paths", "--contrast"})
             flat = flat || cmd->count(name) > 0;
         run(*options, common, flat);
     });

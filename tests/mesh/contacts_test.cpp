@@ -278,6 +278,52 @@ TEST(Contacts, OfficeFloorHidesWhatItsGeometryGives) {
     expect_area_balance(scene, m);
 }
 
+TEST(Contacts, PanelJustBelowACeilingCutsItAlongItsOutline) {
+    // A 1.3 x 1.05 panel 0.01 below a 6 x 6 ceiling, both facing down (the Cornell lamp): the
+    // ceiling above the panel is dark and the rest is lit, so no ceiling patch may straddle the
+    // panel's outline, whose edges are contact edges; nothing is hidden (the gap is open).
+    const float y = 3.0f, gap = 0.01f;
+    const float x0 = 2.1f, x1 = 3.4f, z0 = 2.3f, z1 = 3.35f;
+    const Scene scene = scene_of({floor_quad("ceiling", 0, 0, 6, 6, y, false),
+                                  floor_quad("panel", x0, z0, x1, z1, y - gap, false)});
+    const PatchMesh m = patch(scene, 0.4f);
+    const ContactReport& r = m.repair.contacts;
+    EXPECT_GT(r.near_pairs, 0u);
+    EXPECT_EQ(r.hidden_faces, 0u);
+    EXPECT_NEAR(area_of_object(m, 0), 36.0, 1e-4);
+    const std::vector<Eigen::Vector2d> outline = {{x0, z0}, {x1, z0}, {x1, z1}, {x0, z1}};
+    const double tol = 1e-4;
+    std::size_t inside = 0, marked = 0;
+    for (const Patch& p : m.patches) {
+        if (p.object != 0) continue;
+        bool in = false, out = false;
+        for (const std::uint32_t v : p.vertices) {
+            const double d =
+                signed_distance_inside(outline, {m.positions[v].x(), m.positions[v].z()});
+            in |= d > tol;
+            out |= d < -tol;
+        }
+        EXPECT_FALSE(in && out) << "a ceiling patch straddles the panel's outline";
+        inside += in;
+        for (int e = 0; e < 3; ++e) {
+            if (!(p.contact_edges & (1u << e))) continue;
+            const Point3& a = m.positions[p.vertices[e]];
+            const Point3& b = m.positions[p.vertices[(e + 1) % 3]];
+            const Point3 mid = 0.5f * (a + b);
+            EXPECT_NEAR(signed_distance_inside(outline, {mid.x(), mid.z()}), 0.0, tol)
+                << "a contact edge off the outline";
+            ++marked;
+        }
+    }
+    EXPECT_GT(inside, 0u);
+    EXPECT_GT(marked, 0u);
+
+    // The same panel a metre down is no near occluder: the ceiling is not cut.
+    const Scene far = scene_of({floor_quad("ceiling", 0, 0, 6, 6, y, false),
+                                floor_quad("panel", x0, z0, x1, z1, y - 1.0f, false)});
+    EXPECT_EQ(patch(far, 0.4f).repair.contacts.near_pairs, 0u);
+}
+
 TEST(Contacts, ResolveLeavesSurfacesWithoutContactsAlone) {
     std::vector<ContactSurface> surfaces(1);
     surfaces[0].positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};

@@ -219,6 +219,49 @@ TEST(Patches, SubdividedClosedMeshKeepsItsEulerCharacteristic) {
     EXPECT_EQ(euler_characteristic(sphere), 2);
 }
 
+TEST(Patches, RefinementCutsTheMarkedPatchesAndKeepsTheMeshClosed) {
+    // A closed cube at 0.5 (Euler characteristic 2): the patches of the +x face (centroid
+    // x = 1) are asked for half their longest edge. They get it, the others stay within the old
+    // bound, the cube stays closed and conforming (V - E + F = 2), and area is kept.
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    scene.meshes.push_back(cube(1.0f));
+    PatchOptions options;
+    options.max_edge = 0.5f;
+    const PatchMesh coarse = make_patches(scene, options);
+    std::vector<float> bound(coarse.patches.size(), 0.0f);
+    std::size_t marked = 0;
+    for (std::size_t i = 0; i < coarse.patches.size(); ++i) {
+        if (coarse.patches[i].centroid.x() > 1.0f - 1e-4f) {
+            bound[i] = float(0.5 * longest_edge(coarse, coarse.patches[i]));
+            ++marked;
+        }
+    }
+    ASSERT_GT(marked, 0u);
+    const PatchMesh fine = refine_patches(scene, coarse, bound);
+    EXPECT_EQ(euler_characteristic(fine), 2);
+    EXPECT_NEAR(fine.total_area(), 6.0, 1e-5);
+    EXPECT_GE(fine.patches.size(), coarse.patches.size() + 3 * marked);
+    double coarse_longest = 0;
+    for (const Patch& p : coarse.patches)
+        coarse_longest = std::max(coarse_longest, longest_edge(coarse, p));
+    double marked_area = 0;
+    for (const Patch& p : fine.patches) {
+        EXPECT_LE(longest_edge(fine, p), coarse_longest + 1e-6);
+        if (p.centroid.x() > 1.0f - 1e-4f) {
+            EXPECT_LE(longest_edge(fine, p), 0.5 * coarse_longest + 1e-6);
+            marked_area += p.area;
+        }
+        EXPECT_EQ(p.material, 0u);
+    }
+    EXPECT_NEAR(marked_area, 1.0, 1e-5);
+    // Nothing asked: the same patches.
+    const PatchMesh same =
+        refine_patches(scene, coarse, std::vector<float>(coarse.patches.size(), 0.0f));
+    EXPECT_EQ(same.patches.size(), coarse.patches.size());
+    EXPECT_THROW(refine_patches(scene, coarse, {}), std::invalid_argument);
+}
+
 TEST(Patches, RecordsCarryNormalMaterialAndEmittance) {
     const Scene scene = cornell_box();
     PatchOptions options;
