@@ -71,4 +71,14 @@ void write_file_bytes(const fs::path& file, std::string_view bytes, const fs::pa
     if (::close(fd) != 0) fail(errno);
 }
 
+void sync_to_disk(const fs::path& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || ::fsync(fd) != 0) {
+        const int error = errno;
+        if (fd >= 0) ::close(fd);
+        throw InputError(path.string() + ": cannot write (" + std::strerror(error) + ")");
+    }
+    ::close(fd);
+}
+
 }  // namespace radbake

@@ -18,4 +18,8 @@ void write_atomically(const std::filesystem::path& target,
 void write_file_bytes(const std::filesystem::path& file, std::string_view bytes,
                       const std::filesystem::path& name);
 
+/// fsync(2) of a file or folder (a folder: its entries, so that renames in it are durable).
+/// Throws InputError "`path`: cannot write (<reason>)" on failure.
+void sync_to_disk(const std::filesystem::path& path);
+
 }  // namespace radbake

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "radiosity/checkpoint.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -36,7 +37,7 @@ float scene_diagonal(const mesh::Scene& scene) {
 
 /// The flat method: patches of the requested size, the full matrix, one solve.
 RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options,
-                            const ProgressFn& progress, Bake& bake) {
+                            const ProgressFn& progress, BakeCheckpoint* checkpoint, Bake& bake) {
     BakeStats& stats = bake.stats;
     auto phase = std::chrono::steady_clock::now();
     bake.patches = mesh::make_patches(scene, options.patches, renamed(progress, "patching"));
@@ -45,14 +46,30 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
         throw InputError(scene.source.string() + ": no diffuse surface to bake");
     }
     phase = std::chrono::steady_clock::now();
-    const FormFactors form_factors = compute_form_factors(scene, bake.patches, options.form_factors,
-                                                          renamed(progress, "form factors"));
+    const FormFactors form_factors = compute_form_factors(
+        scene, bake.patches, options.form_factors, renamed(progress, "form factors"), checkpoint);
     stats.seconds.form_factors = seconds_since(phase);
     stats.form_factors = form_factors.stats();
 
     phase = std::chrono::steady_clock::now();
+    // Progressive refinement keeps no checkpoint of its own: it restarts after the form factors.
+    SolverOptions solver = options.solver;
+    const bool keeps_state = checkpoint && solver.method != SolverMethod::progressive;
+    if (keeps_state) {
+        solver.start = checkpoint->solver_state();
+        solver.on_sweep = [checkpoint](int it, std::span<const Rgb> b,
+                                       std::span<const ResidualSample> history) {
+            checkpoint->sweep(it, b, history);
+        };
+    }
     RadiositySolution solution =
-        solve(bake.patches, form_factors, options.solver, renamed(progress, "solve"));
+        solve(bake.patches, form_factors, solver, renamed(progress, "solve"));
+    if (keeps_state) {
+        const std::size_t before = std::min<std::size_t>(
+            solution.history.size(), static_cast<std::size_t>(solution.iterations));
+        checkpoint->solved(solution.iterations, solution.radiosity,
+                           std::span(solution.history).first(before));
+    }
     stats.seconds.solve = seconds_since(phase);
     // The solver counts against its iteration cap; close the phase at what it took.
     if (progress) {
@@ -112,7 +129,8 @@ std::string_view bake_method_name(BakeMethod method) {
     return "flat";
 }
 
-Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress) {
+Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress,
+              BakeCheckpoint* checkpoint) {
     using clock = std::chrono::steady_clock;
     if (!(options.crease_angle_degrees >= 0.0f && options.crease_angle_degrees <= 180.0f)) {
         throw InputError("--crease-angle must be in [0, 180] degrees, got " +
@@ -129,7 +147,7 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
 
     stats.method = options.method;
     RadiositySolution solution = stats.method == BakeMethod::flat
-                                     ? bake_flat(scene, options, progress, bake)
+                                     ? bake_flat(scene, options, progress, checkpoint, bake)
                                      : bake_hierarchical(scene, options, progress, bake);
 
     auto phase = clock::now();

@@ -13,6 +13,7 @@
 #include "mesh/patches.h"
 #include "mesh/progress.h"
 #include "mesh/scene.h"
+#include "radiosity/bake_folder.h"
 #include "radiosity/form_factors.h"
 #include "radiosity/hierarchical.h"
 #include "radiosity/solvers.h"
@@ -77,20 +78,27 @@ struct Bake {
     std::optional<mesh::Camera> camera;
 };
 
+class BakeCheckpoint;
+
 /// Bakes `scene`. Progress goes through `progress` with phases "patching", "form factors" and
-/// "solve". Throws InputError on bad options or when the scene has no diffuse surface.
-Bake run_bake(const mesh::Scene& scene, const BakeOptions& options,
-              const ProgressFn& progress = {});
+/// "solve". With a `checkpoint` (flat method only; the hierarchical method ignores it) the
+/// form-factor rows and solver states it holds are used and new ones are written to it, so the
+/// result is the same bytes as a bake without one. Throws InputError on bad options or when the
+/// scene has no diffuse surface.
+Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress = {},
+              BakeCheckpoint* checkpoint = nullptr);
 
 /// "flat", "hierarchical"; InputError on other names.
 BakeMethod parse_bake_method(std::string_view name);
 std::string_view bake_method_name(BakeMethod method);
 
 /// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
-/// baked.glb, bake.json and bake.bin, each complete or not at all (write_atomically).
-void write_bake(const Bake& bake, const std::filesystem::path& dir);
+/// baked.glb, bake.json and bake.bin, replaced as one unit (commit_bake_files): a kill at any
+/// moment leaves the old bake or the new one. The caller holds the folder's BakeFolderLock.
+void write_bake(const Bake& bake, const std::filesystem::path& dir, const BakeEventFn& event = {});
 
-/// Reads DIR/bake.bin (the renderer's data). `stats` holds only counts (patches, unknowns,
+/// Reads DIR/bake.bin (the renderer's data; the new one while a commit is in progress, see
+/// resolve_bake_file). `stats` holds only counts (patches, unknowns,
 /// shading vertices, patch size). Throws InputError naming the file when it is missing, of
 /// another format or version, truncated or corrupt (checksum).
 Bake read_bake(const std::filesystem::path& dir);

@@ -10,6 +10,7 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "mesh/fnv1a.h"
+#include "radiosity/bake_folder.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -270,6 +271,16 @@ Bake read_bake_file(const std::filesystem::path& file) {
     return bake;
 }
 
-Bake read_bake(const std::filesystem::path& dir) { return read_bake_file(dir / "bake.bin"); }
+Bake read_bake(const std::filesystem::path& dir) {
+    try {
+        return read_bake_file(resolve_bake_file(dir, "bake.bin"));
+    } catch (const InputError&) {
+        // A commit may have moved the staged file into place between resolving and opening it.
+        if (resolve_bake_file(dir, "bake.bin") == dir / "bake.bin" &&
+            std::filesystem::exists(dir / "bake.bin"))
+            return read_bake_file(dir / "bake.bin");
+        throw;
+    }
+}
 
 }  // namespace radbake::radiosity

@@ -24,6 +24,7 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "radiosity/bake_file.h"
+#include "radiosity/bake_folder.h"
 #include "radiosity/gltf_writer.h"
 
 namespace radbake::radiosity {
@@ -328,15 +329,16 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
     });
 }
 
-void write_bake(const Bake& bake, const std::filesystem::path& dir) {
-    if (!std::filesystem::is_directory(dir)) {
-        throw InputError(dir.string() + ": output folder does not exist");
-    }
-    write_bake_file(bake, dir / "bake.bin");
-    write_vtp(bake, dir / "radiosity.vtp");
-    write_ply(bake, dir / "baked.ply");
-    write_gltf(bake, dir / "baked.glb");
-    write_bake_json(bake, dir / "bake.json");
+void write_bake(const Bake& bake, const std::filesystem::path& dir, const BakeEventFn& event) {
+    // bake.bin last: it is what render reads, so a partial commit (never visible to readers,
+    // see bake_folder.h) would at least keep the renderer's file of one bake.
+    commit_bake_files(dir,
+                      {{"radiosity.vtp", [&](const auto& f) { write_vtp(bake, f); }},
+                       {"baked.ply", [&](const auto& f) { write_ply(bake, f); }},
+                       {"baked.glb", [&](const auto& f) { write_gltf(bake, f); }},
+                       {"bake.json", [&](const auto& f) { write_bake_json(bake, f); }},
+                       {"bake.bin", [&](const auto& f) { write_bake_file(bake, f); }}},
+                      event);
 }
 
 }  // namespace radbake::radiosity

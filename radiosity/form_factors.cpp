@@ -177,14 +177,7 @@ bool scatter_specular(const mesh::Material& mat, const Hit& hit, Ray& ray, Rgb& 
     return true;
 }
 
-struct RowData {
-    std::vector<std::uint32_t> columns;
-    std::vector<float> values;
-    std::vector<std::uint32_t> rgb_columns;
-    std::vector<Rgb> rgb_values;
-    float lost = 0.0f;
-    std::uint64_t rays = 0, lost_rays = 0, shadow_rays = 0, specular_rays = 0;
-};
+using RowData = FormFactorRow;
 
 /// Sorts (column, value) pairs by column and sums duplicates in their generated order.
 template <class T>
@@ -627,7 +620,8 @@ std::vector<Ray> gathering_rays(const mesh::PatchMesh& patches, const FormFactor
 }
 
 FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh& patches,
-                                 const FormFactorOptions& options, const ProgressFn& progress) {
+                                 const FormFactorOptions& options, const ProgressFn& progress,
+                                 FormFactorRowStore* store) {
     check_options(options);
     const auto start = std::chrono::steady_clock::now();
     const FormFactorScene fs(scene, patches);
@@ -649,7 +643,10 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
 
     std::vector<RowData> rows(unknowns);
     const std::uint64_t total = unknowns + (res.shoot_from_emitters ? fs.emitters.size() : 0);
-    for (std::size_t begin = 0; begin < unknowns; begin += k_rows_per_report) {
+    const std::size_t restored = store ? store->restore(rows) : 0;
+    if (restored > unknowns) throw InputError("form factors: more rows restored than unknowns");
+    if (progress && restored > 0) progress("form factors", restored, total);
+    for (std::size_t begin = restored; begin < unknowns; begin += k_rows_per_report) {
         const std::size_t end = std::min(unknowns, begin + k_rows_per_report);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, k_row_grain),
                           [&](const tbb::blocked_range<std::size_t>& r) {
@@ -659,8 +656,10 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
                                       compute_row(fs, options, res, static_cast<std::uint32_t>(u));
                               }
                           });
+        if (store) store->computed(begin, std::span(rows).subspan(begin, end - begin));
         if (progress) progress("form factors", end, total);
     }
+    if (store) store->finished();
 
     std::vector<ShotData> shots(res.shoot_from_emitters ? fs.emitters.size() : 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, shots.size(), 1),

@@ -59,10 +59,37 @@ struct FormFactorStats {
     double seconds = 0.0;      ///< wall time of compute_form_factors
 };
 
+/// One gathering row of F as compute_form_factors computes it: entries sorted by column and the
+/// counts of its rays. A row depends only on the options, the patches and its index (each row
+/// draws from its own random stream), so a row computed by another run is the same bytes.
+struct FormFactorRow {
+    std::vector<std::uint32_t> columns;
+    std::vector<float> values;
+    std::vector<std::uint32_t> rgb_columns;
+    std::vector<Rgb> rgb_values;
+    float lost = 0.0f;  ///< fraction of the row's rays that left the scene
+    std::uint64_t rays = 0, lost_rays = 0, shadow_rays = 0, specular_rays = 0;
+};
+
+/// Keeps gathering rows across runs, so that an interrupted computation continues where it
+/// stopped (a bake's checkpoint, checkpoint.h).
+class FormFactorRowStore {
+public:
+    virtual ~FormFactorRowStore() = default;
+    /// Rows computed by an earlier run: fills rows[0, n) (rows is sized to the unknowns) and
+    /// returns n.
+    virtual std::size_t restore(std::vector<FormFactorRow>& rows) = 0;
+    /// Rows [first, first + rows.size()) have just been computed, in increasing order.
+    virtual void computed(std::size_t first, std::span<const FormFactorRow> rows) = 0;
+    /// Every row is computed.
+    virtual void finished() = 0;
+};
+
 class FormFactors;
 struct FormFactorOptions;
 FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh& patches,
-                                 const FormFactorOptions& options, const ProgressFn& progress);
+                                 const FormFactorOptions& options, const ProgressFn& progress,
+                                 FormFactorRowStore* store);
 
 /// One entry of F: row `to` (the receiving side) gathers from column `from`.
 struct FormFactorEntry {
@@ -132,7 +159,8 @@ public:
 
 private:
     friend FormFactors compute_form_factors(const mesh::Scene&, const mesh::PatchMesh&,
-                                            const FormFactorOptions&, const ProgressFn&);
+                                            const FormFactorOptions&, const ProgressFn&,
+                                            FormFactorRowStore*);
     /// Derives the unreceived fractions and the size statistics from the rows.
     void finish();
 
@@ -150,9 +178,11 @@ private:
 
 /// Estimates F for every patch side of `patches` (made from `scene`, whose mirror and dielectric
 /// meshes and spheres take part as specular surfaces and occluders). Results are the same bytes
-/// for any thread count. Throws InputError on bad options (rays_per_patch < 0, ...).
+/// for any thread count. With a `store`, rows it restores are not computed again and every row
+/// computed is handed to it. Throws InputError on bad options (rays_per_patch < 0, ...).
 FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh& patches,
-                                 const FormFactorOptions& options, const ProgressFn& progress = {});
+                                 const FormFactorOptions& options, const ProgressFn& progress = {},
+                                 FormFactorRowStore* store = nullptr);
 
 /// The first rays of the gathering rows [first, first + count), exactly as compute_form_factors
 /// casts them (the same points, directions and origins), row after row; for benchmarks that

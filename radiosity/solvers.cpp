@@ -93,7 +93,20 @@ void iterate(const System& sys, const SolverOptions& options, std::vector<Rgb>& 
              RadiositySolution& out, Clock::time_point start, const ProgressFn& progress,
              Sweep&& sweep) {
     std::vector<Rgbd> h;
-    for (int it = 0; it < options.max_iterations; ++it) {
+    int first = 0;
+    if (options.start != nullptr) {
+        if (options.start->radiosity.size() != b.size() ||
+            options.start->history.size() != static_cast<std::size_t>(options.start->iteration) ||
+            options.start->iteration < 0) {
+            throw InputError("solver start state: sizes do not match the system");
+        }
+        first = options.start->iteration;
+        b = options.start->radiosity;
+        out.history = options.start->history;
+        out.iterations = first;
+    }
+    for (int it = first; it < options.max_iterations; ++it) {
+        if (options.on_sweep) options.on_sweep(it, b, out.history);
         const auto res = residual_and_irradiance(sys, b, h);
         out.history.push_back(
             {it, std::chrono::duration<double>(Clock::now() - start).count(), res});

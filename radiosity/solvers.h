@@ -20,6 +20,24 @@ enum class SolverMethod { jacobi, gauss_seidel, progressive };
 /// refinement the estimate includes the ambient term (Cohen et al. 1988).
 using IntermediateFn = std::function<void(int iteration, std::span<const Rgb> radiosity)>;
 
+struct ResidualSample {
+    int iteration;
+    double seconds;                  ///< since the solve started
+    std::array<double, 3> residual;  ///< relative, per channel
+};
+
+/// A Jacobi or Gauss-Seidel solve after `iteration` sweeps, enough to continue it to the same
+/// bytes: the estimate and the residual history of the sweeps before (a bake's checkpoint).
+struct SolverState {
+    int iteration = 0;
+    std::vector<Rgb> radiosity;  ///< per unknown, W/m^2
+    std::vector<ResidualSample> history;
+};
+
+/// Called before each sweep's residual with the sweeps done, the estimate and the history so far.
+using SweepFn = std::function<void(int iteration, std::span<const Rgb> radiosity,
+                                   std::span<const ResidualSample> history)>;
+
 struct SolverOptions {
     SolverMethod method = SolverMethod::gauss_seidel;
     /// Stop when every channel's relative residual sum_u A_u |E_u + rho_u H_u - B_u| /
@@ -29,12 +47,10 @@ struct SolverOptions {
     /// shots as there are unknowns.
     int max_iterations = 10000;
     IntermediateFn intermediate;
-};
-
-struct ResidualSample {
-    int iteration;
-    double seconds;                  ///< since the solve started
-    std::array<double, 3> residual;  ///< relative, per channel
+    /// Jacobi and Gauss-Seidel only (progressive refinement ignores both): continue from this
+    /// state instead of from B = E, and report the state before each sweep.
+    const SolverState* start = nullptr;
+    SweepFn on_sweep;
 };
 
 /// Watts (scene units^2 * W/m^2), per channel. emitted = absorbed + escaped up to the solver's

@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "radiosity/checkpoint.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
@@ -40,6 +43,8 @@ struct BakeCommandOptions {
     std::optional<double> error;
     std::optional<double> min_patch_size;
     std::optional<long long> link_samples;
+    double checkpoint_interval = 30;
+    bool resume = false;
 };
 
 radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_options_given) {
@@ -168,12 +173,48 @@ std::uint64_t bake_bytes(std::uint64_t patches, const radiosity::BakeOptions& op
     return patches > UINT64_MAX / per_patch ? UINT64_MAX : patches * per_patch;
 }
 
+/// Test-only hook (docs/cli.md, "Testing hooks"): with RADBAKE_TEST_STOP_AT=EVENT[@N] in the
+/// environment the bake stops itself (SIGSTOP) at the N-th (default first) bake event named
+/// EVENT, so that a test can kill it at a known moment or run a second bake beside it.
+radiosity::BakeEventFn test_stop_hook() {
+    const char* spec = std::getenv("RADBAKE_TEST_STOP_AT");
+    if (spec == nullptr || *spec == '\0') return {};
+    std::string name = spec;
+    long count = 1;
+    if (const auto at = name.rfind('@'); at != std::string::npos) {
+        count = std::max(1L, std::strtol(name.c_str() + at + 1, nullptr, 10));
+        name.resize(at);
+    }
+    auto seen = std::make_shared<long>(0);
+    return [name, count, seen](std::string_view event) {
+        if (event == name && ++*seen == count) std::raise(SIGSTOP);
+    };
+}
+
 std::string bake_plan(std::uint64_t patches) {
     return "a bake of at least " + std::to_string(patches) + " patches";
 }
 
+/// Refuses checkpoint options that cannot work, before any work.
+void check_checkpoint_options(const BakeCommandOptions& o, const radiosity::BakeOptions& options) {
+    if (!(o.checkpoint_interval >= 0) || !std::isfinite(o.checkpoint_interval)) {
+        throw InputError("--checkpoint-interval must be a number of seconds >= 0, got " +
+                         std::to_string(o.checkpoint_interval));
+    }
+    if (!o.resume) return;
+    if (options.method != radiosity::BakeMethod::flat) {
+        throw InputError(
+            "--resume works with --method flat only: the hierarchical method writes no "
+            "checkpoint");
+    }
+    if (o.checkpoint_interval == 0) {
+        throw InputError("--resume needs checkpoints: --checkpoint-interval 0 turns them off");
+    }
+}
+
 void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_options_given) {
     const radiosity::BakeOptions options = to_bake_options(o, flat_options_given);
+    check_checkpoint_options(o, options);
     std::unique_ptr<tbb::global_control> threads;
     if (common.threads > 0) {
         threads = std::make_unique<tbb::global_control>(
@@ -214,6 +255,35 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
                           std::string("--patch-size ") + size + ": " + bake_plan(count), common);
     }
     make_output_folder(o.out, "-o");
+    // One bake per folder at a time; then a commit a kill interrupted is finished first and the
+    // leftovers of uncommitted bakes are removed.
+    const radiosity::BakeFolderLock lock(o.out);
+    if (lock.stale_owner()) {
+        std::fprintf(stderr,
+                     "radbake: warning: %s: taking over the lock of process %ld, which is no "
+                     "longer running\n",
+                     lock.file().string().c_str(), *lock.stale_owner());
+    }
+    radiosity::recover_bake_folder(o.out);
+    const radiosity::BakeEventFn event = test_stop_hook();
+    std::optional<radiosity::BakeCheckpoint> checkpoint;
+    if (options.method == radiosity::BakeMethod::flat && o.checkpoint_interval > 0) {
+        try {
+            checkpoint.emplace(o.out, scene.content_hash(),
+                               radiosity::checkpoint_fingerprint(options), o.checkpoint_interval,
+                               o.resume, event);
+        } catch (const InputError& e) {
+            if (!o.resume) throw;
+            throw InputError(std::string("--resume: ") + e.what() +
+                             "; bake without --resume to start over");
+        }
+        if (o.resume && !checkpoint->resumed()) {
+            std::fprintf(stderr,
+                         "radbake: warning: --resume: no checkpoint in %s; baking from the "
+                         "start\n",
+                         o.out.string().c_str());
+        }
+    }
 
     // One bar per phase, each counting its own unit; a phase's line ends when it is done.
     ProgressBar patching(common.quiet, "objects"), gathering(common.quiet, "rows"),
@@ -236,16 +306,28 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
         it->second.draw(phase, done, total);
         if (done >= total) it->second.bar->finish();
     };
-    const radiosity::Bake bake = radiosity::run_bake(scene, options, progress);
+    const radiosity::Bake bake =
+        radiosity::run_bake(scene, options, progress, checkpoint ? &*checkpoint : nullptr);
     for (ProgressBar* bar : {&patching, &gathering, &solving, &refining, &sweeping}) bar->finish();
 
-    radiosity::write_bake(bake, o.out);
+    radiosity::write_bake(bake, o.out, event);
+    const bool resumed = checkpoint && checkpoint->resumed();
+    const std::size_t rows_restored = checkpoint ? checkpoint->rows_restored() : 0;
+    checkpoint.reset();
+    radiosity::BakeCheckpoint::remove(o.out);  // the bake is committed: nothing to resume
     if (!o.plot.empty())
         write_residual_plot(bake.stats.history,
                             radiosity::solver_method_name(bake.stats.options.solver.method),
                             o.plot);
 
-    if (!common.quiet) print_summary(bake.stats, o);
+    if (!common.quiet) {
+        if (resumed) {
+            std::printf("resumed from %s/%s: %zu of %zu form-factor rows were done\n",
+                        o.out.string().c_str(), radiosity::k_checkpoint_folder_name, rows_restored,
+                        bake.stats.unknowns);
+        }
+        print_summary(bake.stats, o);
+    }
 }
 
 }  // namespace
@@ -295,6 +377,14 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
         "--plot", options->plot,
         "Write the solver's residual per iteration to this PNG, and per second of solver time "
         "to <name>-time.png beside it (needs a display: refused before the bake without one)");
+    cmd->add_option("--checkpoint-interval", options->checkpoint_interval,
+                    "Seconds between checkpoints written to <out>/checkpoint (form-factor rows "
+                    "done, solver state; also at the end of each phase), removed when the bake "
+                    "is complete; 0: none (default 30; the hierarchical method writes none)");
+    cmd->add_flag("--resume", options->resume,
+                  "Continue the interrupted bake of the same scene and options from its "
+                  "checkpoint in the output folder; the result is the same bake.bin bytes as an "
+                  "uninterrupted bake (a checkpoint of another scene or options is refused)");
     cmd->callback([options, &common, cmd] {
         bool flat = false;
         for (const char* name : {"--patch-size", "--patches", "--remesh", "--rays-per-patch",

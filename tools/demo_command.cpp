@@ -90,7 +90,11 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         bake = radiosity::run_bake(scene, radiosity::BakeOptions{}, bar.callback());
     }
     bake.scene_source = o.scene;
-    radiosity::write_bake(bake, bake_dir);
+    {
+        const radiosity::BakeFolderLock lock(bake_dir);
+        radiosity::recover_bake_folder(bake_dir);
+        radiosity::write_bake(bake, bake_dir);
+    }
 
     // 2. Whitted renders on the bake: baked, and direct light at render time + baked indirect.
     const whitted::WhittedRenderer whitted_renderer(scene, bake);

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "mesh/scene_loader.h"
+#include "radiosity/bake_folder.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/view/view.h"
@@ -21,8 +22,10 @@ struct ViewCommandOptions {
 
 void run_view(ViewCommandOptions& o, const CommonOptions& common) {
     ViewOptions view = o.view;
-    // A bake folder stands for the radiosity.vtp inside it.
-    view.vtp = std::filesystem::is_directory(o.input) ? o.input / "radiosity.vtp" : o.input;
+    // A bake folder stands for the radiosity.vtp inside it (the new one while a bake commits).
+    view.vtp = std::filesystem::is_directory(o.input)
+                   ? radiosity::resolve_bake_file(o.input, "radiosity.vtp")
+                   : o.input;
     check_output_file(o.png, "-o", "");
     if (!o.png.empty()) view.png = o.png;
     if (o.array_given || view.log_scale) view.colouring = ViewColouring::false_colour;

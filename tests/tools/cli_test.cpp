@@ -247,12 +247,21 @@ TEST(Cli, AFullDiskLeavesNoOutputAndNoTemporary) {
         EXPECT_NE(r.err.find("out.png: cannot write (File too large)"), std::string::npos) << r.err;
         EXPECT_FALSE(fs::exists(scratch_dir() / "out.png"));
     }
-    // A bake: bake.bin of 200 patches is larger than 1 KiB.
-    const auto bake =
+    // A bake's checkpoint is written first: its rows for 200 patches are larger than 1 KiB.
+    const auto checkpointed =
         run_radbake("bake " + scene.string() + " --patches 200 -o full", k_small_disk);
+    EXPECT_EQ(checkpointed.exit_code, 2) << checkpointed.err;
+    EXPECT_EQ(radbake_test::line_count(checkpointed.err), 1) << checkpointed.err;
+    EXPECT_NE(checkpointed.err.find("full/checkpoint/rows.bin: cannot write (File too large)"),
+              std::string::npos)
+        << checkpointed.err;
+    // Without checkpoints, the bake's files: radiosity.vtp (staged first) of 200 patches is
+    // larger than 1 KiB; the message names the file in the folder, not its staged copy.
+    const auto bake = run_radbake(
+        "bake " + scene.string() + " --patches 200 --checkpoint-interval 0 -o full", k_small_disk);
     EXPECT_EQ(bake.exit_code, 2) << bake.err;
     EXPECT_EQ(radbake_test::line_count(bake.err), 1) << bake.err;
-    EXPECT_NE(bake.err.find("bake.bin: cannot write (File too large)"), std::string::npos)
+    EXPECT_NE(bake.err.find("radbake: error: full/radiosity.vtp: cannot write"), std::string::npos)
         << bake.err;
     EXPECT_FALSE(fs::exists(scratch_dir() / "full" / "bake.bin"));
     EXPECT_TRUE(no_temporaries());
