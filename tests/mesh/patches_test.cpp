@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
 #include <utility>
+#include <vector>
 
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
@@ -93,8 +95,37 @@ TEST(Patches, EveryPatchEdgeIsAtMostMaxEdge) {
 TEST(Patches, AreasSumToTheDiffuseAreaOfTheScene) {
     const Scene scene = cornell_box();
     const double area = diffuse_area(scene);
-    // The box's own numbers: the floor alone is about 556 x 559 mm.
-    EXPECT_GT(area, 1.5e6);
+    // Every surface of the box is diffuse (the lamp too): its area by hand from the published
+    // corners (docs/design.md), each quad as two triangles.
+    using Quad = std::array<std::array<double, 3>, 4>;
+    const std::vector<Quad> quads = {
+        {{{552.8, 0, 0}, {0, 0, 0}, {0, 0, 559.2}, {549.6, 0, 559.2}}},
+        {{{556, 548.8, 0}, {556, 548.8, 559.2}, {0, 548.8, 559.2}, {0, 548.8, 0}}},
+        {{{549.6, 0, 559.2}, {0, 0, 559.2}, {0, 548.8, 559.2}, {556, 548.8, 559.2}}},
+        {{{0, 0, 559.2}, {0, 0, 0}, {0, 548.8, 0}, {0, 548.8, 559.2}}},
+        {{{552.8, 0, 0}, {549.6, 0, 559.2}, {556, 548.8, 559.2}, {556, 548.8, 0}}},
+        {{{343, 548.7, 227}, {343, 548.7, 332}, {213, 548.7, 332}, {213, 548.7, 227}}},
+        {{{130, 165, 65}, {82, 165, 225}, {240, 165, 272}, {290, 165, 114}}},
+        {{{290, 0, 114}, {290, 165, 114}, {240, 165, 272}, {240, 0, 272}}},
+        {{{130, 0, 65}, {130, 165, 65}, {290, 165, 114}, {290, 0, 114}}},
+        {{{82, 0, 225}, {82, 165, 225}, {130, 165, 65}, {130, 0, 65}}},
+        {{{240, 0, 272}, {240, 165, 272}, {82, 165, 225}, {82, 0, 225}}},
+        {{{423, 330, 247}, {265, 330, 296}, {314, 330, 456}, {472, 330, 406}}},
+        {{{423, 0, 247}, {423, 330, 247}, {472, 330, 406}, {472, 0, 406}}},
+        {{{472, 0, 406}, {472, 330, 406}, {314, 330, 456}, {314, 0, 456}}},
+        {{{314, 0, 456}, {314, 330, 456}, {265, 330, 296}, {265, 0, 296}}},
+        {{{265, 0, 296}, {265, 330, 296}, {423, 330, 247}, {423, 0, 247}}}};
+    const auto triangle = [](const std::array<double, 3>& a, const std::array<double, 3>& b,
+                             const std::array<double, 3>& c) {
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
+                     z = u[0] * v[1] - u[1] * v[0];
+        return 0.5 * std::sqrt(x * x + y * y + z * z);
+    };
+    double by_hand = 0;
+    for (const Quad& q : quads) by_hand += triangle(q[0], q[1], q[2]) + triangle(q[0], q[2], q[3]);
+    EXPECT_NEAR(area, by_hand, 1e-4 * by_hand);
     for (const std::size_t count : {300u, 3000u}) {
         PatchOptions options;
         options.target_count = count;

@@ -91,10 +91,16 @@ TEST(Bake, RunsEveryPhaseAndFillsTheStats) {
         EXPECT_GE(t, 0.0);
         EXPECT_LE(t, s.seconds.total);
     }
-    // Emitted power is absorbed or escapes (the solver's own balance, to its tolerance).
+    // The report carries the solver's balance: emitted = absorbed + escaped to the solver's
+    // tolerance. It holds by construction (`escaped` comes from the column sums of the same F),
+    // so it only checks that the report is filled in; the escape itself is checked against the
+    // opening's analytic form factor in energy_test.cpp and against the lost rays in
+    // form_factors_cornell_slow_test.cpp (at 64 rays per patch the lamp's few rays make the
+    // lost-ray estimate 4-6% noisy here).
     for (int c = 0; c < 3; ++c) {
         const auto& e = s.energy;
         EXPECT_NEAR(e.absorbed[c] + e.escaped[c], e.emitted[c], 1e-3 * e.emitted[c]);
+        EXPECT_GT(e.escaped[c], 0.2 * e.emitted[c]);  // the open front lets a good part out
     }
 }
 

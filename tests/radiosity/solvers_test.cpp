@@ -143,7 +143,24 @@ TEST(Solvers, ResidualHistoryFallsAndIsTimed) {
                 EXPECT_LT(s.history[k].residual[c], s.history[k - 1].residual[c]);
             }
         }
-        EXPECT_DOUBLE_EQ(s.history.front().residual[0], s.history.front().residual[0]);
+        // The first sample is the residual of the start B = E, computed here from F by hand:
+        // sum_u A_u rho_u |(F E)_u| / sum_u A_u E_u per channel (F, rho and E are >= 0).
+        const std::vector<Rgb> e = unknown_emittance(b.mesh), rho = unknown_reflectance(b.mesh);
+        for (int c = 0; c < 3; ++c) {
+            double residual = 0.0, emitted = 0.0;
+            for (std::size_t u = 0; u < ff.unknowns(); ++u) {
+                double h = 0.0;
+                for (std::size_t v = 0; v < ff.unknowns(); ++v) {
+                    if (e[v][c] > 0.0f) h += double(ff.at(u, v)[c]) * e[v][c];
+                }
+                residual += double(ff.area(u)) * rho[u][c] * h;
+                emitted += double(ff.area(u)) * e[u][c];
+            }
+            EXPECT_NEAR(s.history.front().residual[static_cast<std::size_t>(c)], residual / emitted,
+                        1e-6 * residual / emitted)
+                << solver_method_name(m) << " channel " << c;
+            EXPECT_GT(residual / emitted, 0.1);  // the lamp lights the room: far from solved
+        }
     }
     // Stopping early is reported, not hidden.
     SolverOptions few = method(SolverMethod::jacobi, 1e-8);

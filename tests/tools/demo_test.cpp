@@ -32,16 +32,21 @@ TEST(Demo, WritesEveryFileAndTheSummary) {
           "reference.png", "compare-whitted.png", "compare-whitted-direct.png"}) {
         EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
     }
-    const bool display = std::getenv("DISPLAY") != nullptr;
-    for (const char* file :
-         {"view.png", "convergence.png", "convergence-time.png", "error-vs-time.png"}) {
-        if (display) {
-            EXPECT_TRUE(std::filesystem::exists(out / file)) << file << "\n" << output;
-        }
-    }
     for (const char* text :
          {"bake:", "Whitted --gi baked", "path tracer, 16 spp", "relMSE", "files in"}) {
         EXPECT_NE(output.find(text), std::string::npos) << text << "\n" << output;
+    }
+    // The pictures that need an X display: without one the demo skips them (and says so), and so
+    // does this test, visibly.
+    if (!radbake_test::has_display()) {
+        EXPECT_FALSE(std::filesystem::exists(out / "view.png"));
+        GTEST_SKIP() << "no X display: view.png and the plots were not checked (run under "
+                        "xvfb-run -a)";
+    }
+    for (const char* file :
+         {"view.png", "convergence.png", "convergence-time.png", "error-vs-time.png"}) {
+        EXPECT_TRUE(std::filesystem::exists(out / file)) << file << "\n" << output;
+        EXPECT_GT(std::filesystem::file_size(out / file), 1000u) << file;
     }
 }
 

@@ -80,7 +80,10 @@ const fs::path& cornell_bake() {
         fs::create_directories(d);
         const Outcome run =
             run_radbake("-q bake " + quoted(k_scene) + " -o " + quoted(d) + " --patches 1500");
-        if (run.exit_code != 0) return fs::path();
+        if (run.exit_code != 0) {
+            ADD_FAILURE() << "the helper bake failed: " << run.err;
+            return fs::path();
+        }
         return d;
     }();
     return dir;
@@ -186,7 +189,8 @@ TEST(ViewCommand, MalformedVtpExitsTwoNamingTheFile) {
     std::ofstream(garbage) << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\"><PolyData>\n";
     std::vector<fs::path> bad = {garbage};
     // A real bake's .vtp (appended, compressed binary) cut short.
-    if (!cornell_bake().empty()) {
+    ASSERT_FALSE(cornell_bake().empty()) << "radbake bake failed";
+    {
         std::ifstream in(cornell_bake() / "radiosity.vtp", std::ios::binary);
         const std::string bytes((std::istreambuf_iterator<char>(in)),
                                 std::istreambuf_iterator<char>());

@@ -324,12 +324,15 @@ TEST(View, WindowKeysSwitchColouringEdgesAndScale) {
         const Rgb8Image got = render(k, "keys.png");
         EXPECT_EQ(count_differing(got, *c.expected), 0u) << "keys \"" << c.keys << "\"";
     }
-    // 'l' where nothing is positive keeps the linear scale rather than failing.
+    // 'l' where nothing is positive keeps the linear scale rather than failing: the picture is
+    // the linear one, pixel for pixel.
     ViewOptions k = cornell_options();
     k.colouring = ViewColouring::false_colour;
     k.array = "radiosity_back";
+    const Rgb8Image zero_linear = render(k, "keys_zero_linear.png");
     k.keys = "l";
-    EXPECT_NO_THROW(render(k, "keys_zero.png"));
+    EXPECT_EQ(count_differing(render(k, "keys_zero.png"), zero_linear), 0u);
+    EXPECT_GT(count_differing(zero_linear, false_linear), 0u);  // another array is shown
     k.keys = "x";
     EXPECT_THROW(render(k, "keys_bad.png"), radbake::InputError);
 }

@@ -118,13 +118,36 @@ TEST(PathTracer, MaxDepthZeroShowsOnlyEmitters) {
     options.samples_per_pixel = 4;
     options.max_depth = 0;
     const Image image = path_trace(scene, options);
-    int lit = 0;
-    for (const Rgb& p : image.pixels) {
-        if (p.maxCoeff() > 0.0f) ++lit;
-        EXPECT_LE(p[0], 18.387f * 1.0001f);
+    // Without bounces a camera path sees emission only: each of a pixel's 4 paths (box filter:
+    // their mean) carries the lamp's L_e or exactly 0, so every pixel is k/4 L_e, k in 0..4, the
+    // same k in every channel.
+    const Rgb le(18.387f, 13.9873f, 6.75357f);
+    int inside = 0, edge = 0, dark = 0;
+    for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+        const Rgb& p = image.pixels[i];
+        const float k = std::round(p[0] / le[0] * 4.0f);
+        ASSERT_GE(k, 0.0f);
+        ASSERT_LE(k, 4.0f);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(p[c], k / 4.0f * le[c], 1e-5f * le[c]) << "pixel " << i << " channel " << c;
+        }
+        (k == 4.0f ? inside : k == 0.0f ? dark : edge) += 1;
+        if (k == 0.0f) {
+            EXPECT_EQ(p.maxCoeff(), 0.0f) << "pixel " << i;
+        }
     }
-    EXPECT_GT(lit, 0);
-    EXPECT_LT(lit, 32 * 4);  // the lamp is a small patch near the top
+    // The lamp (130 x 105 mm, 0.1 mm below the ceiling) is seen nearly edge-on from the camera
+    // 275 mm below it: a thin band near the top of the image, some pixels wholly on it.
+    EXPECT_GT(inside, 0);
+    EXPECT_GT(dark, 32 * 32 * 9 / 10);
+    for (int y = 16; y < 32; ++y) {
+        for (int x = 0; x < 32; ++x) {
+            EXPECT_EQ(image.pixels[static_cast<std::size_t>(y * 32 + x)].maxCoeff(), 0.0f)
+                << "lower half, pixel " << x << ", " << y;
+        }
+    }
+    RecordProperty("lamp_pixels",
+                   std::to_string(inside) + " inside, " + std::to_string(edge) + " on its edge");
 }
 
 std::string file_bytes(const std::filesystem::path& path) {

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <string>
 
+#include "whitted/image.h"
+
 namespace {
 
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
@@ -52,9 +54,28 @@ TEST_F(WhittedCli, RendersOnTheBake) {
                             "--fresnel schlick --max-depth 3 -o " +
                             out.string() + " --png " + png.string());
     EXPECT_EQ(r.code, 0) << r.output;
-    EXPECT_TRUE(std::filesystem::exists(out));
     EXPECT_TRUE(std::filesystem::exists(png));
     EXPECT_NE(r.output.find("64x48"), std::string::npos) << r.output;
+    // The render agrees with a second estimator, the path tracer, on the mean radiance of the
+    // image per channel: within 5% (measured: 0.7% or less at 2,000 patches).
+    const std::filesystem::path path_out = k_tmp / "path.exr";
+    ASSERT_EQ(run("-q render " + scene + " --integrator path --spp 256 --width 64 --height 48 -o " +
+                  path_out.string())
+                  .code,
+              0);
+    const radbake::whitted::Image whitted = radbake::whitted::read_exr(out);
+    const radbake::whitted::Image path = radbake::whitted::read_exr(path_out);
+    ASSERT_EQ(whitted.width, 64);
+    ASSERT_EQ(whitted.height, 48);
+    for (int c = 0; c < 3; ++c) {
+        double w = 0, p = 0;
+        for (std::size_t i = 0; i < whitted.pixels.size(); ++i) {
+            w += whitted.pixels[i][c];
+            p += path.pixels[i][c];
+        }
+        RecordProperty("mean_ratio_" + std::to_string(c), std::to_string(w / p));
+        EXPECT_NEAR(w / p, 1.0, 0.05) << "channel " << c;
+    }
 }
 
 TEST_F(WhittedCli, BakeOfAnotherSceneExitsTwo) {

@@ -249,10 +249,13 @@ TEST(WhittedRenderer, GlassInAUniformEnclosureConservesRadiance) {
 }
 
 TEST(WhittedRenderer, FresnelModesDifferOnGlassOverACheckerboard) {
-    // Same scene with a non-uniform wall: exact and Schlick weights give different images.
+    // Same scene with a non-uniform wall: each face of the box has radiance 1 + its index, so
+    // the face behind the camera (z = -5) has 1 and the one ahead (z = 5) has 2. Exact and
+    // Schlick weights give different images, and the same value at the centre.
     mesh::Scene scene;
     const auto white = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f));
     const auto glass = add_material(scene, MaterialType::dielectric, Rgb::Constant(1.0f));
+    scene.materials[glass].ior = 1.5f;
     add_inward_box(scene, Point3(-5, -5, -5), Point3(5, 5, 5), white);
     scene.spheres.push_back({"glass ball", Point3(0, 0, 0), 1.0f, glass});
     scene.camera = camera_at(Point3(0, 0, -4), Point3(0, 0, 0), 30, 12);
@@ -267,6 +270,18 @@ TEST(WhittedRenderer, FresnelModesDifferOnGlassOverACheckerboard) {
     for (std::size_t i = 0; i < exact.pixels.size(); ++i)
         diff += std::fabs(exact.pixels[i][0] - schlick.pixels[i][0]);
     EXPECT_GT(diff, 1e-3);
+    // Near the centre the rays meet both surfaces of the ball almost head on (within about 5
+    // degrees), where both modes give R = ((n - 1) / (n + 1))^2 = 0.04: the ball reflects
+    // 2R / (1 + R) of the face behind (the first reflection plus every internal bounce) and
+    // transmits (1 - R) / (1 + R) of the face ahead.
+    const double r = 0.04;
+    const double expected = 2 * r / (1 + r) * 1.0 + (1 - r) / (1 + r) * 2.0;  // 1.9231
+    for (const Image* image : {&exact, &schlick}) {
+        for (const auto& [x, y] :
+             {std::pair{5, 5}, std::pair{6, 5}, std::pair{5, 6}, std::pair{6, 6}}) {
+            EXPECT_NEAR(image->at(x, y)[0], expected, 2e-3 * expected) << x << ", " << y;
+        }
+    }
 }
 
 // Form factor from a point to a parallel a x b rectangle at distance c, the point under one of

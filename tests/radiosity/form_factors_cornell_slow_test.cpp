@@ -69,8 +69,10 @@ TEST(FormFactorsCornell, EnergyBalanceAndDirectLight) {
     EXPECT_TRUE(s.converged);
     for (std::size_t ch = 0; ch < 3; ++ch) {
         const EnergyBalance& e = s.energy;
+        // The balance holds by construction (escaped is from the column sums of the same F);
+        // the independent check is the escape estimated row by row from the rays that left.
         EXPECT_NEAR(e.absorbed[ch] + e.escaped[ch], e.emitted[ch], 1e-3 * e.emitted[ch]);
-        EXPECT_GT(e.escaped[ch], 0.2 * e.emitted[ch]);
+        EXPECT_GT(e.escaped_rays[ch], 0.2 * e.emitted[ch]);
         EXPECT_NEAR(e.escaped_rays[ch], e.escaped[ch], 0.01 * e.escaped[ch]);
     }
     std::size_t ceiling = c.scene.meshes.size();
