@@ -156,8 +156,11 @@ TEST(WhittedSpecular, FloorUnderGlassIsLitOnlyWithSpecularPaths) {
     const double lum_on = 0.2126 * a[0] + 0.7152 * a[1] + 0.0722 * a[2];
     const double lum_off = 0.2126 * b[0] + 0.7152 * b[1] + 0.0722 * b[2];
     const double lum_ref = 0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2];
-    EXPECT_GT(lum_on, 1.1 * lum_off);
-    EXPECT_LT(std::fabs(lum_on - lum_ref), std::fabs(lum_off - lum_ref));
+    // Values, not only an ordering: under the sphere the floor is lit only through the glass,
+    // so without specular paths it is black (measured 1e-4 of the reference), and with them it
+    // has the path tracer's luminance within 15% (measured 2.98 against 3.30, 10% low).
+    EXPECT_LT(lum_off, 0.01 * lum_ref);
+    EXPECT_NEAR(lum_on, lum_ref, 0.15 * lum_ref);
     EXPECT_LT(masked_relmse(on, reference, mask), masked_relmse(off, reference, mask));
     RecordProperty("glass_luminance_on", std::to_string(lum_on));
     RecordProperty("glass_luminance_off", std::to_string(lum_off));
