@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mesh/errors.h"
+#include "radiosity/checkpoint.h"
 #include "radiosity/contrast.h"
 
 namespace radbake::radiosity {
@@ -36,19 +37,36 @@ float scene_diagonal(const mesh::Scene& scene) {
     return box.isEmpty() ? 0.0f : box.diagonal().norm();
 }
 
-/// Form factors and solve on `patches`: the flat method's one pass.
+/// Form factors and solve on `patches`: one pass of the flat method, checkpointed as pass
+/// `pass` when there is a checkpoint.
 RadiositySolution solve_flat(const mesh::Scene& scene, const mesh::PatchMesh& patches,
                              const BakeOptions& options, const ProgressFn& progress,
-                             BakeStats& stats) {
+                             BakeCheckpoint* checkpoint, int pass, BakeStats& stats) {
+    if (checkpoint) checkpoint->begin_pass(pass);
     auto phase = std::chrono::steady_clock::now();
-    const FormFactors form_factors = compute_form_factors(scene, patches, options.form_factors,
-                                                          renamed(progress, "form factors"));
+    const FormFactors form_factors = compute_form_factors(
+        scene, patches, options.form_factors, renamed(progress, "form factors"), checkpoint);
     stats.seconds.form_factors += seconds_since(phase);
     stats.form_factors = form_factors.stats();
 
     phase = std::chrono::steady_clock::now();
-    RadiositySolution solution =
-        solve(patches, form_factors, options.solver, renamed(progress, "solve"));
+    // Progressive refinement keeps no checkpoint of its own: it restarts after the form factors.
+    SolverOptions solver = options.solver;
+    const bool keeps_state = checkpoint && solver.method != SolverMethod::progressive;
+    if (keeps_state) {
+        solver.start = checkpoint->solver_state();
+        solver.on_sweep = [checkpoint](int it, std::span<const Rgb> b,
+                                       std::span<const ResidualSample> history) {
+            checkpoint->sweep(it, b, history);
+        };
+    }
+    RadiositySolution solution = solve(patches, form_factors, solver, renamed(progress, "solve"));
+    if (keeps_state) {
+        const std::size_t before = std::min<std::size_t>(
+            solution.history.size(), static_cast<std::size_t>(solution.iterations));
+        checkpoint->solved(solution.iterations, solution.radiosity,
+                           std::span(solution.history).first(before));
+    }
     stats.seconds.solve += seconds_since(phase);
     // The solver counts against its iteration cap; close the phase at what it took.
     if (progress) {
@@ -63,7 +81,7 @@ RadiositySolution solve_flat(const mesh::Scene& scene, const mesh::PatchMesh& pa
 /// radiosity changes sharply, those patches are cut finer with the other half of the budget
 /// (or as many patches again), and the bake is solved again.
 RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options,
-                            const ProgressFn& progress, Bake& bake) {
+                            const ProgressFn& progress, BakeCheckpoint* checkpoint, Bake& bake) {
     BakeStats& stats = bake.stats;
     if (!(options.contrast >= 0) || !std::isfinite(options.contrast)) {
         throw InputError("contrast must be >= 0, got " + std::to_string(options.contrast));
@@ -83,7 +101,8 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
     if (bake.patches.patches.empty()) {
         throw InputError(scene.source.string() + ": no diffuse surface to bake");
     }
-    RadiositySolution solution = solve_flat(scene, bake.patches, options, progress, stats);
+    RadiositySolution solution =
+        solve_flat(scene, bake.patches, options, progress, checkpoint, 0, stats);
     if (!refine) return solution;
 
     // The most contrasted patches that the other half of the budget can cut (the count is
@@ -111,7 +130,7 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
     stats.seconds.patching += seconds_since(phase);
     if (marked == 0) return solution;
     bake.patches = std::move(fine);
-    return solve_flat(scene, bake.patches, options, progress, stats);
+    return solve_flat(scene, bake.patches, options, progress, checkpoint, 1, stats);
 }
 
 /// The hierarchical method: the input faces are the roots; elements, clusters and links are
@@ -164,7 +183,8 @@ std::string_view bake_method_name(BakeMethod method) {
     return "flat";
 }
 
-Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress) {
+Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const ProgressFn& progress,
+              BakeCheckpoint* checkpoint) {
     using clock = std::chrono::steady_clock;
     if (!(options.crease_angle_degrees >= 0.0f && options.crease_angle_degrees <= 180.0f)) {
         throw InputError("--crease-angle must be in [0, 180] degrees, got " +
@@ -181,7 +201,7 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
 
     stats.method = options.method;
     RadiositySolution solution = stats.method == BakeMethod::flat
-                                     ? bake_flat(scene, options, progress, bake)
+                                     ? bake_flat(scene, options, progress, checkpoint, bake)
                                      : bake_hierarchical(scene, options, progress, bake);
 
     auto phase = clock::now();
