@@ -47,6 +47,17 @@ std::uint64_t Scene::content_hash() const {
         hash.value(s.radius);
         hash.value(s.material);
     }
+    // The sky lights the bake; a scene without one hashes as it did before skies existed.
+    if (sky.present()) {
+        hash.value(sky.kind);
+        for (int c = 0; c < 3; ++c) hash.value(sky.radiance[c]);
+        hash.value(sky.rotate_y_degrees);
+        hash.value(sky.scale);
+        hash.value(sky.map.width);
+        hash.value(sky.map.height);
+        if (!sky.map.pixels.empty())
+            hash.bytes(sky.map.pixels.data(), sky.map.pixels.size() * sizeof(Rgb));
+    }
     return hash.fnv.value;
 }
 

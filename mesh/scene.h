@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mesh/math.h"
+#include "mesh/sky.h"
 
 namespace radbake::mesh {
 
@@ -78,10 +79,11 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<TriangleMesh> meshes;
     std::vector<Sphere> spheres;
+    Sky sky;                            ///< what rays leaving the scene see (none by default)
     std::vector<std::string> warnings;  ///< one line each: dropped faces, no emitter, ...
 
-    /// Hash of geometry and materials (not the camera): a bake belongs to a scene with the same
-    /// hash.
+    /// Hash of geometry, materials and sky (not the camera): a bake belongs to a scene with the
+    /// same hash.
     std::uint64_t content_hash() const;
     std::size_t triangle_count() const;
 };

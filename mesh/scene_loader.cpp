@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "mesh/json_reader.h"
 #include "mesh/line_reader.h"
 #include "mesh/model_loader.h"
@@ -91,6 +92,56 @@ CameraType parse_camera_type(const JsonChecker& in, const Json& j) {
     if (type == "orthographic") return CameraType::orthographic;
     in.fail("camera.type", "unknown camera type " + in_quotes(type) +
                                " (expected pinhole, thin-lens or orthographic)");
+}
+
+// "sky": {"radiance": [r, g, b]} or {"texture": "sky.exr", "rotate_y": degrees}, both with an
+// optional "scale" (docs/sky.md). The map is read here, relative to the scene file.
+Sky parse_sky(const JsonChecker& in, const Json& j, const std::filesystem::path& scene_dir) {
+    const std::string key = "sky";
+    in.expect_object(j, key);
+    in.check_keys(j, key, {"radiance", "texture", "rotate_y", "scale"});
+    Sky sky;
+    if (j.contains("radiance") == j.contains("texture")) {
+        in.fail(key, "give exactly one of \"radiance\" or \"texture\"");
+    }
+    if (j.contains("scale")) {
+        sky.scale = static_cast<float>(in.number(j["scale"], "sky.scale"));
+        if (!(sky.scale >= 0.0f)) in.fail("sky.scale", "must be zero or more");
+    }
+    if (j.contains("radiance")) {
+        if (j.contains("rotate_y")) in.fail("sky.rotate_y", "only a \"texture\" sky turns");
+        sky.kind = Sky::Kind::constant;
+        sky.radiance = in.rgb(j["radiance"], "sky.radiance");
+        if ((sky.radiance < 0.0f).any()) {
+            in.fail("sky.radiance", "radiance " + format_rgb(sky.radiance) + " is negative");
+        }
+        return sky;
+    }
+    sky.kind = Sky::Kind::map;
+    if (j.contains("rotate_y")) {
+        sky.rotate_y_degrees = static_cast<float>(in.number(j["rotate_y"], "sky.rotate_y"));
+    }
+    const std::string file = in.string(j["texture"], "sky.texture");
+    sky.file = scene_dir / file;
+    if (sky.file.extension() != ".exr") {
+        in.fail("sky.texture", in_quotes(file) + " is not an OpenEXR file (.exr)");
+    }
+    try {
+        sky.map = read_exr(sky.file);
+    } catch (const InputError& e) {
+        in.fail("sky.texture", e.what());
+    }
+    for (int y = 0; y < sky.map.height; ++y) {
+        for (int x = 0; x < sky.map.width; ++x) {
+            const Rgb& p = sky.map.at(x, y);
+            if (!p.isFinite().all() || (p < 0.0f).any()) {
+                in.fail("sky.texture", sky.file.string() + ": pixel (" + std::to_string(x) + ", " +
+                                           std::to_string(y) + ") is " + format_rgb(p) +
+                                           ", not a finite radiance >= 0");
+            }
+        }
+    }
+    return sky;
 }
 
 // A number of the camera record that must be positive (or, with zero_allowed, not negative),
@@ -217,7 +268,7 @@ public:
 
     void load() {
         const Json root = read_json_file(m_path);
-        m_in.check_keys(root, "", {"camera", "materials", "objects"});
+        m_in.check_keys(root, "", {"camera", "materials", "objects", "sky"});
         if (root.contains("materials")) {
             const Json& materials = root["materials"];
             m_in.expect_object(materials, "materials");
@@ -232,6 +283,7 @@ public:
             m_scene.camera = parse_camera(m_in, root["camera"]);
             m_has_camera = true;
         }
+        if (root.contains("sky")) m_scene.sky = parse_sky(m_in, root["sky"], m_path.parent_path());
     }
 
     bool has_camera() const { return m_has_camera; }
@@ -449,7 +501,7 @@ Scene load_scene(const std::filesystem::path& path, const LoadOptions& options) 
     }
     if (options.width) scene.camera.width = *options.width;
     if (options.height) scene.camera.height = *options.height;
-    if (!uses_emitter(scene)) {
+    if (!uses_emitter(scene) && !scene.sky.present()) {
         scene.warnings.push_back(path.string() +
                                  ": no emitter (no surface uses an emissive material); the "
                                  "render will be black");

@@ -566,7 +566,7 @@ TEST(SceneLoader, BadScenesNameFileAndKey) {
     };
     // Unknown keys anywhere.
     EXPECT_EQ(scene_error(R"({"objects": [], "lights": []})"),
-              "bad.json: lights: unknown key (expected one of: camera, materials, objects)");
+              "bad.json: lights: unknown key (expected one of: camera, materials, objects, sky)");
     EXPECT_EQ(
         with_camera(R"({"position": [0, 0, 0], "look_at": [0, 0, 1], "fov_y": 40, "fov": 3})"),
         "bad.json: camera.fov: unknown key (expected one of: type, position, look_at, up, fov_y, "
