@@ -101,6 +101,9 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     // bounce on Russian roulette.
     const Vec2 u_light = path.sampler.next_2d();
     const Vec2 u_bsdf = path.sampler.next_2d();
+    // Drawn only when the scene has a sky to sample, so other scenes keep their streams.
+    const SkyLight& sky = geometry.sky();
+    const Vec2 u_sky = sky.can_sample() ? path.sampler.next_2d() : Vec2(0.5f, 0.5f);
 
     const mesh::Material& material = geometry.material(hit.material);
     const Vec3 wo = -ray.direction;
@@ -122,6 +125,19 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
             buffers.shadow_rays.push_back(shadow);
             buffers.shadow_queries.push_back(
                 {index, path.throughput * f * light->radiance * (weight / light->pdf)});
+        }
+        if (const std::optional<SkySample> from_sky = sky.sample(u_sky);
+            from_sky && from_sky->direction.dot(n_wo) > 0.0f) {
+            const Rgb f = eval_bsdf_cos(material, wo, from_sky->direction, n);
+            radiosity::Ray shadow;
+            shadow.origin = origin_wo;
+            shadow.direction = from_sky->direction;
+            shadow.t_far = radiosity::k_infinity;
+            const float weight =
+                power_heuristic(from_sky->pdf, bsdf_pdf(material, wo, from_sky->direction, n));
+            buffers.shadow_rays.push_back(shadow);
+            buffers.shadow_queries.push_back(
+                {index, path.throughput * f * from_sky->radiance * (weight / from_sky->pdf)});
         }
     }
 
@@ -151,6 +167,16 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     return true;
 }
 
+/// A path whose ray left the scene ends with the sky's radiance, weighted by MIS against the
+/// sky sample of the diffuse bounce that chose the ray.
+void add_sky(const SkyLight& sky, Path& path) {
+    if (!sky.present()) return;
+    const Vec3& d = path.ray.direction;
+    Rgb radiance = sky.radiance(d);
+    if (!path.specular_bounce) radiance *= power_heuristic(path.previous_pdf, sky.pdf(d));
+    path.radiance += path.throughput * radiance;
+}
+
 /// Traces every path of a wave to its end, one bounce of all live paths at a time: their rays
 /// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
 /// where one path's chain of dependent operations would stall it. Each path draws the same
@@ -176,7 +202,10 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         for (std::size_t i = 0; i < active.size(); ++i) {
             const std::optional<SurfaceHit> hit =
                 geometry.surface_hit(buffers.rays[i], buffers.hits[i]);
-            if (!hit) continue;  // no environment light: the path ends with nothing more
+            if (!hit) {
+                add_sky(geometry.sky(), paths[active[i]]);
+                continue;
+            }
             if (scatter(geometry, *hit, max_depth, paths[active[i]], active[i], buffers)) {
                 buffers.next.push_back(active[i]);
             }

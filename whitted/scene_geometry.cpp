@@ -29,7 +29,7 @@ float uniform_cone_pdf(float cos_theta_max) {
 }
 
 SceneGeometry::SceneGeometry(const mesh::Scene& scene)
-    : m_scene(&scene), m_rays(build_rays(scene)) {
+    : m_scene(&scene), m_rays(build_rays(scene)), m_sky(scene.sky) {
     std::uint32_t first = 0;
     for (std::size_t mi = 0; mi < scene.meshes.size(); ++mi) {
         const mesh::TriangleMesh& m = scene.meshes[mi];

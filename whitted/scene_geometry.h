@@ -9,6 +9,7 @@
 #include "mesh/math.h"
 #include "mesh/scene.h"
 #include "radiosity/ray_scene.h"
+#include "whitted/sky_light.h"
 
 namespace radbake::whitted {
 
@@ -70,6 +71,8 @@ public:
     bool occluded(const radiosity::Ray& ray) const { return m_rays.occluded(ray); }
 
     std::span<const Emitter> emitters() const { return m_emitters; }
+    /// The scene's sky (possibly none) with its sampling tables.
+    const SkyLight& sky() const { return m_sky; }
     /// Sum over emitters of area * luminance(L_e): the weight of light selection.
     double total_emitter_power() const { return m_total_power; }
     /// Probability that sample_light picks emitter i (proportional to area * luminance(L_e)).
@@ -103,6 +106,7 @@ private:
     std::vector<float> m_selection_cdf;  ///< inclusive, last entry 1
     std::vector<float> m_selection_pdf;
     double m_total_power = 0.0;
+    SkyLight m_sky;
 };
 
 /// Solid-angle density of a direction chosen uniformly in the cone of half-angle theta_max

@@ -288,7 +288,9 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float wei
                                  SampleKey& key, TileCounters& counters) const {
     ++counters.rays;
     const radiosity::Hit hit = rays->intersect(ray);
-    if (!hit.valid()) return Rgb::Zero();
+    // A ray that leaves the scene sees the sky; in a gather that is light the bake's direct
+    // term does not hold (the sky is part of its indirect light, docs/sky.md).
+    if (!hit.valid()) return scene->sky.radiance_from(ray.direction.normalized());
     if (hit.geom_id == 0) {
         return shade_patch(hit, ray, first_diffuse, after_specular, o, key, counters, depth);
     }
