@@ -308,10 +308,11 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
                    {"history", history}};
     std::array<double, 3> imbalance{};
     for (int c = 0; c < 3; ++c) {
-        const double e = s.energy.emitted[c];
+        const double e = s.energy.emitted[c] + s.energy.sky_received[c];
         imbalance[c] = e > 0 ? (e - s.energy.absorbed[c] - s.energy.escaped[c]) / e : 0.0;
     }
     j["energy"] = {{"emitted", rgb_json(s.energy.emitted)},
+                   {"sky_received", rgb_json(s.energy.sky_received)},
                    {"absorbed", rgb_json(s.energy.absorbed)},
                    {"escaped", rgb_json(s.energy.escaped)},
                    {"escaped_rays", rgb_json(s.energy.escaped_rays)},

@@ -105,8 +105,10 @@ struct FormFactorScene {
     std::vector<std::uint8_t> emissive;   ///< per unknown
     std::vector<std::uint32_t> emitters;  ///< emitting unknowns, ascending
     bool has_specular = false;
+    const mesh::Sky* sky;
 
-    FormFactorScene(const mesh::Scene& scene, const mesh::PatchMesh& p) : patches(p) {
+    FormFactorScene(const mesh::Scene& scene, const mesh::PatchMesh& p)
+        : patches(p), sky(&scene.sky) {
         patch_triangles.reserve(p.patches.size());
         for (const mesh::Patch& patch : p.patches) patch_triangles.push_back(patch.vertices);
         specular = collect_specular_geometry(scene);
@@ -183,6 +185,7 @@ struct RowData {
     std::vector<std::uint32_t> rgb_columns;
     std::vector<Rgb> rgb_values;
     float lost = 0.0f;
+    Rgb sky = Rgb::Zero();  ///< sky irradiance gathered by the escaping rays, W/m^2
     std::uint64_t rays = 0, lost_rays = 0, shadow_rays = 0, specular_rays = 0;
 };
 
@@ -217,7 +220,8 @@ struct Resolved {
 };
 
 /// Traces a batch of rays through mirrors and glass; `land` is called for every ray that ends on
-/// a patch side (unknown, throughput, depth), `lose` for every ray that leaves the scene.
+/// a patch side (unknown, throughput, depth), `lose` for every ray that leaves the scene (with
+/// its state and the ray, whose direction says where on the sky it goes).
 template <class Land, class Lose>
 void trace_paths(const FormFactorScene& fs, const FormFactorOptions& options,
                  std::vector<Ray>& rays, std::vector<PathState>& states, std::vector<Hit>& hits,
@@ -234,7 +238,7 @@ void trace_paths(const FormFactorScene& fs, const FormFactorOptions& options,
             const PathState& s = states[i];
             if (s.depth > 0) ++stats.specular_rays;
             if (!hit.valid()) {
-                lose(s);
+                lose(s, rays[i]);
                 continue;
             }
             if (hit.geom_id == k_patch_geom) {
@@ -396,6 +400,7 @@ RowData compute_row(const FormFactorScene& fs, const FormFactorOptions& options,
     plain.clear();
     colored.clear();
     double lost = 0.0;
+    Eigen::Array3d sky = Eigen::Array3d::Zero();
     trace_paths(
         fs, options, rays, states, scratch.hits, scratch.next_rays, scratch.next_states, rng, row,
         [&](std::uint32_t v, const PathState& s) {
@@ -409,12 +414,18 @@ RowData compute_row(const FormFactorScene& fs, const FormFactorOptions& options,
                 colored.emplace_back(v, s.throughput);
             }
         },
-        [&](const PathState& s) {
+        [&](const PathState& s, const Ray& ray) {
             ++row.lost_rays;
             lost += s.depth == 0 ? 1.0 : static_cast<double>(s.throughput.mean());
+            if (fs.sky->present()) {
+                sky += (s.throughput * fs.sky->radiance_from(ray.direction.normalized()))
+                           .cast<double>();
+            }
         });
     const float inv_k = 1.0f / static_cast<float>(count);
     row.lost = static_cast<float>(lost / count);
+    // Cosine-distributed rays: irradiance = pi x the mean radiance they bring.
+    row.sky = (sky * (k_pi / count)).cast<float>();
 
     auto& scalar = scratch.scalar;
     scalar.clear();
@@ -466,7 +477,7 @@ ShotData shoot_emitter(const FormFactorScene& fs, const FormFactorOptions& optio
             shot.specular += luminance(s.throughput);
             if (fs.area[v] > 0.0f) landed.emplace_back(v, s.throughput * (scale / fs.area[v]));
         },
-        [](const PathState&) {});
+        [](const PathState&, const Ray&) {});
     std::vector<std::uint32_t> cols;
     std::vector<Rgb> vals;
     merge_sorted(landed, cols, vals);
@@ -698,6 +709,7 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
     FormFactors ff;
     ff.m_area = fs.area;
     ff.m_lost.resize(unknowns);
+    if (scene.sky.present()) ff.m_sky.resize(unknowns, Rgb::Zero());
     ff.m_row_start.assign(unknowns + 1, 0);
     ff.m_rgb_row_start.assign(unknowns + 1, 0);
     std::uint64_t nnz = 0, rgb_nnz = 0;
@@ -717,6 +729,7 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
     for (std::size_t u = 0; u < unknowns; ++u) {
         RowData& r = rows[u];
         ff.m_lost[u] = r.lost;
+        if (!ff.m_sky.empty()) ff.m_sky[u] = r.sky;
         ff.m_columns.insert(ff.m_columns.end(), r.columns.begin(), r.columns.end());
         ff.m_values.insert(ff.m_values.end(), r.values.begin(), r.values.end());
         ff.m_row_start[u + 1] = ff.m_columns.size();

@@ -119,6 +119,11 @@ public:
     /// absorption by mirrors); in expectation it equals the lost rays' share plus the specular
     /// absorption, but it closes the energy balance of the solved system exactly.
     const Rgb& unreceived_fraction(std::size_t u) const { return m_unreceived[u]; }
+    /// Irradiance (W/m^2) that u's gathering rays collect from the sky: pi times the mean of
+    /// sky radiance x specular throughput over the rays that leave the scene (zero without a
+    /// sky). It enters the system as B_u = E_u + rho_u (S_u + sum_v F_uv B_v).
+    Rgb sky_irradiance(std::size_t u) const { return m_sky.empty() ? Rgb::Zero() : m_sky[u]; }
+    bool has_sky() const { return !m_sky.empty(); }
 
     const FormFactorStats& stats() const { return m_stats; }
 
@@ -145,6 +150,7 @@ private:
     std::vector<float> m_area;
     std::vector<float> m_lost;
     std::vector<Rgb> m_unreceived;
+    std::vector<Rgb> m_sky;  ///< per unknown, empty when the scene has no sky
     FormFactorStats m_stats;
 };
 

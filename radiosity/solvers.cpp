@@ -336,13 +336,23 @@ RadiositySolution solve(const mesh::PatchMesh& patches, const FormFactors& form_
     }
     const auto start = Clock::now();
     System sys{form_factors, unknown_emittance(patches), unknown_reflectance(patches), {}, {}};
+    // The sky's light, reflected once, is a source like emittance: the system solved is
+    // B = (E + rho S) + rho F B (form_factors.h). E alone stays for the direct part and the
+    // energy report.
+    const std::vector<Rgb> emittance = sys.emittance;
+    if (form_factors.has_sky()) {
+        for (std::size_t u = 0; u < n; ++u) {
+            sys.emittance[u] += sys.reflectance[u] * form_factors.sky_irradiance(u);
+        }
+    }
     sys.area.resize(n);
-    Rgbd emitted = Rgbd::Zero();
+    Rgbd emitted = Rgbd::Zero(), source = Rgbd::Zero();
     for (std::size_t u = 0; u < n; ++u) {
         sys.area[u] = form_factors.area(u);
-        emitted += sys.area[u] * sys.emittance[u].cast<double>();
+        emitted += sys.area[u] * emittance[u].cast<double>();
+        source += sys.area[u] * sys.emittance[u].cast<double>();
     }
-    sys.norm = (emitted > 0.0).select(emitted, Rgbd::Ones());
+    sys.norm = (source > 0.0).select(source, Rgbd::Ones());
 
     RadiositySolution out;
     std::vector<Rgb> b = sys.emittance;
@@ -365,15 +375,18 @@ RadiositySolution solve(const mesh::PatchMesh& patches, const FormFactors& form_
     out.converged = out.final_residual <= options.tolerance;
     out.direct.assign(n, Rgb::Zero());
     Rgbd absorbed = Rgbd::Zero(), escaped = Rgbd::Zero(), escaped_rays = Rgbd::Zero();
+    Rgbd sky_received = Rgbd::Zero();
     for (std::size_t u = 0; u < n; ++u) {
         const auto cols = form_factors.columns(u);
         const auto vals = form_factors.values(u);
         Rgbd direct = Rgbd::Zero();
         for (std::size_t k = 0; k < cols.size(); ++k) {
-            direct += static_cast<double>(vals[k]) * sys.emittance[cols[k]].cast<double>();
+            direct += static_cast<double>(vals[k]) * emittance[cols[k]].cast<double>();
         }
         out.direct[u] = (sys.reflectance[u].cast<double>() * direct).cast<float>();
-        absorbed += sys.area[u] * (1.0 - sys.reflectance[u].cast<double>()) * h[u];
+        const Rgbd sky = form_factors.sky_irradiance(u).cast<double>();
+        sky_received += sys.area[u] * sky;
+        absorbed += sys.area[u] * (1.0 - sys.reflectance[u].cast<double>()) * (h[u] + sky);
         escaped +=
             sys.area[u] * b[u].cast<double>() * form_factors.unreceived_fraction(u).cast<double>();
         escaped_rays +=
@@ -384,6 +397,7 @@ RadiositySolution solve(const mesh::PatchMesh& patches, const FormFactors& form_
         out.energy.absorbed[static_cast<std::size_t>(c)] = absorbed[c];
         out.energy.escaped[static_cast<std::size_t>(c)] = escaped[c];
         out.energy.escaped_rays[static_cast<std::size_t>(c)] = escaped_rays[c];
+        out.energy.sky_received[static_cast<std::size_t>(c)] = sky_received[c];
     }
     out.radiosity = std::move(b);
     return out;

@@ -37,10 +37,13 @@ struct ResidualSample {
     std::array<double, 3> residual;  ///< relative, per channel
 };
 
-/// Watts (scene units^2 * W/m^2), per channel. emitted = absorbed + escaped up to the solver's
-/// residual (times the emitted power).
+/// Watts (scene units^2 * W/m^2), per channel. emitted + sky_received = absorbed + escaped up to
+/// the solver's residual (times the source power).
 struct EnergyBalance {
-    std::array<double, 3> emitted{};   ///< sum_u E_u A_u
+    std::array<double, 3> emitted{};  ///< sum_u E_u A_u
+    /// Sky power arriving at diffuse sides straight or through mirrors and glass: sum_u S_u A_u
+    /// (FormFactors::sky_irradiance); zero without a sky.
+    std::array<double, 3> sky_received{};
     std::array<double, 3> absorbed{};  ///< by diffuse sides: sum_u (1 - rho_u) H_u A_u
     /// Power that no diffuse side receives: sum_u B_u A_u FormFactors::unreceived_fraction(u),
     /// the lost rays' share plus what mirrors absorb, as the discrete system sees it.

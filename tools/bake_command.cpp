@@ -199,6 +199,12 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
                      "occluders only: no light reaches diffuse surfaces through them\n",
                      o.scene.string().c_str());
     }
+    if (options.method == radiosity::BakeMethod::hierarchical && scene.sky.present()) {
+        std::fprintf(stderr,
+                     "radbake: warning: %s: --method hierarchical does not gather the sky: "
+                     "surfaces get no sky light (bake with --method flat)\n",
+                     o.scene.string().c_str());
+    }
     if (o.patch_size) {
         // The fewest patches that size allows: none holds more area than an equilateral
         // triangle of that edge, sqrt(3)/4 edge^2.
