@@ -269,7 +269,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
     cmd->add_option("--method", options->method,
                     "flat (default: fixed patches, one matrix row per patch side) or hierarchical "
-                    "(experimental: adaptive elements and links; mirrors and glass only occlude)");
+                    "(experimental: adaptive elements and links; mirrors and glass only occlude, "
+                    "the sky is not gathered)");
     cmd->add_option("--error", options->error,
                     "Hierarchical: refine links whose estimated error exceeds this times the "
                     "scene's average radiosity (default 0.1)");
