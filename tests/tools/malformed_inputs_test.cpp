@@ -277,6 +277,21 @@ std::vector<Case> cases() {
          scene_text(std::string("{\"camera\": {\"position\": [0, 0, 3], \"look_at\": [0, 0, 0], "
                                 "\"fov_y\": 180}, \"objects\": []}")),
          render, "scene.json: camera.fov_y"},
+        {"SkyNegativeRadiance",
+         scene_text(std::string("{") + k_camera +
+                    R"(, "sky": {"radiance": [1, -1, 1]}, "objects": []})"),
+         render, "scene.json: sky.radiance"},
+        {"SkyMissingMap",
+         scene_text(std::string("{") + k_camera +
+                    R"(, "sky": {"texture": "nowhere.exr"}, "objects": []})"),
+         render, "scene.json: sky.texture: "},
+        {"SkyMapNotExr",
+         [] {
+             write_file("sky.exr", "not an exr");
+             write_file("scene.json", std::string("{") + k_camera +
+                                          R"(, "sky": {"texture": "sky.exr"}, "objects": []})");
+         },
+         render, "scene.json: sky.texture: "},
         // OBJ.
         {"ObjFaceIndexOutOfRange", model("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"), render,
          "m.obj:4:"},
