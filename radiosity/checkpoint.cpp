@@ -22,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* k_state_magic = "radbake checkpoint 1";
+constexpr const char* k_state_magic = "radbake checkpoint 2";
 constexpr std::uint32_t k_rows_magic = 0x57524252;   // "RBRW" little-endian
 constexpr std::uint32_t k_solve_magic = 0x56534252;  // "RBSV"
 
@@ -102,6 +102,7 @@ std::string read_text(const fs::path& file) {
 
 void serialise_row(const FormFactorRow& r, Out& out) {
     out.f32(r.lost);
+    for (int c = 0; c < 3; ++c) out.f32(r.sky[c]);
     out.u64(r.rays);
     out.u64(r.lost_rays);
     out.u64(r.shadow_rays);
@@ -118,6 +119,7 @@ void serialise_row(const FormFactorRow& r, Out& out) {
 
 bool parse_row(In& in, std::size_t unknowns, FormFactorRow& r) {
     r.lost = in.f32();
+    for (int c = 0; c < 3; ++c) r.sky[c] = in.f32();
     r.rays = in.u64();
     r.lost_rays = in.u64();
     r.shadow_rays = in.u64();

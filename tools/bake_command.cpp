@@ -248,6 +248,12 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
                      "occluders only: no light reaches diffuse surfaces through them\n",
                      o.scene.string().c_str());
     }
+    if (options.method == radiosity::BakeMethod::hierarchical && scene.sky.present()) {
+        std::fprintf(stderr,
+                     "radbake: warning: %s: --method hierarchical does not gather the sky: "
+                     "surfaces get no sky light (bake with --method flat)\n",
+                     o.scene.string().c_str());
+    }
     if (o.patch_size) {
         // The fewest patches that size allows: none holds more area than an equilateral
         // triangle of that edge, sqrt(3)/4 edge^2.
@@ -354,7 +360,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
     cmd->add_option("--method", options->method,
                     "flat (default: fixed patches, one matrix row per patch side) or hierarchical "
-                    "(experimental: adaptive elements and links; mirrors and glass only occlude)");
+                    "(experimental: adaptive elements and links; mirrors and glass only occlude, "
+                    "the sky is not gathered)");
     cmd->add_option("--error", options->error,
                     "Hierarchical: refine links whose estimated error exceeds this times the "
                     "scene's average radiosity (default 0.1)");
