@@ -142,7 +142,18 @@ struct ModelLoader::Impl {
                                 model.warnings.end());
         const std::string key = canonical_key(model.path);
         for (const GltfInstance& instance : model.instances) {
-            const PolygonModel& polygons = model.meshes[instance.mesh].polygons;
+            const GltfMesh& gltf_mesh = model.meshes[instance.mesh];
+            PolygonModel with_uv;
+            if (!gltf_mesh.texcoord0.empty() && gltf_mesh.polygons.face_texcoords.empty()) {
+                // glTF's TEXCOORD_0 puts v = 0 at the image's top row; radbake's v = 0 is the
+                // bottom row (OBJ's), so v flips. Corners index positions and coordinates alike.
+                with_uv = gltf_mesh.polygons;
+                for (const Vec2& uv : gltf_mesh.texcoord0) {
+                    with_uv.texcoords.emplace_back(uv.x(), 1.0f - uv.y());
+                }
+                with_uv.face_texcoords = with_uv.faces;
+            }
+            const PolygonModel& polygons = with_uv.faces.empty() ? gltf_mesh.polygons : with_uv;
             const std::vector<bool> slot_used = used_slots(polygons);
             std::vector<std::uint32_t> slot_material(polygons.material_names.size(), 0);
             for (std::size_t s = 0; s < slot_material.size(); ++s) {
@@ -186,6 +197,8 @@ struct ModelLoader::Impl {
         std::size_t degenerate = 0;
         std::vector<std::array<std::uint32_t, 3>> triangles;
         std::vector<std::uint32_t> triangle_material;
+        std::vector<std::array<Vec2, 3>> triangle_uv;
+        bool textured = false;
         for (std::size_t f = 0; f < model.faces.size(); ++f) {
             const auto& face = model.faces[f];
             std::vector<std::uint32_t> sorted = face;
@@ -202,7 +215,31 @@ struct ModelLoader::Impl {
                     continue;
                 }
                 triangles.push_back(tri);
-                triangle_material.push_back(slot_material[model.face_slot[f]]);
+                const std::uint32_t material = slot_material[model.face_slot[f]];
+                triangle_material.push_back(material);
+                std::array<Vec2, 3> uv{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+                const bool has_uv = f < model.face_texcoords.size() &&
+                                    model.face_texcoords[f].size() == face.size();
+                if (has_uv) {
+                    const auto& ft = model.face_texcoords[f];
+                    uv = {model.texcoords[ft[0]], model.texcoords[ft[k]],
+                          model.texcoords[ft[k + 1]]};
+                }
+                if (m_scene.materials[material].is_textured()) {
+                    textured = true;
+                    if (!has_uv) {
+                        const int line = f < model.face_line.size() ? model.face_line[f] : 0;
+                        std::string where = model.path.string();
+                        if (line > 0) {
+                            where += ":";
+                            where += std::to_string(line);
+                        }
+                        throw InputError(
+                            where + ": face has no texture coordinates but its material " +
+                            in_quotes(m_scene.materials[material].name) + " is textured");
+                    }
+                }
+                triangle_uv.push_back(uv);
                 kept = true;
             }
             if (!kept) ++degenerate;
@@ -237,11 +274,17 @@ struct ModelLoader::Impl {
         // A mirroring transform (negative determinant) reverses the winding; swapping two
         // corners turns it back, so front faces stay front.
         const bool flip = world_from_object.linear().determinant() < 0.0;
-        for (const auto& tri : triangles) {
+        for (std::size_t i = 0; i < triangles.size(); ++i) {
+            const auto& tri = triangles[i];
             std::array<std::uint32_t, 3> t{remap[tri[0]], remap[tri[1]], remap[tri[2]]};
-            if (flip) std::swap(t[1], t[2]);
+            if (flip) {
+                std::swap(t[1], t[2]);
+                std::swap(triangle_uv[i][1], triangle_uv[i][2]);
+            }
             mesh.triangles.push_back(t);
         }
+        // Kept only when some face needs them, so untextured scenes hash as before.
+        if (textured) mesh.uvs = std::move(triangle_uv);
         mesh.face_material = std::move(triangle_material);
         if (mesh.triangles.empty()) {
             m_scene.warnings.push_back(model.path.string() + ": no faces to render");
@@ -274,7 +317,7 @@ struct ModelLoader::Impl {
                                      std::to_string(model.material_library_line[l]) +
                                      ": cannot open MTL file " + in_quotes(library.string()));
                 }
-                it = m_mtl_cache.emplace(key, read_mtl(library)).first;
+                it = m_mtl_cache.emplace(key, with_textures(read_mtl(library), library)).first;
             }
             if (auto index = m_materials.from_mtl(key, library, it->second, name)) return *index;
         }
@@ -286,7 +329,43 @@ struct ModelLoader::Impl {
                          ": usemtl " + in_quotes(name) + ": no such material in " + libraries);
     }
 
+    // Reads the map_Kd / map_Ke textures of MTL materials into their maps.
+    std::vector<MtlMaterial> with_textures(std::vector<MtlMaterial> parsed,
+                                           const std::filesystem::path& library) {
+        for (MtlMaterial& m : parsed) {
+            auto attach = [&](const std::filesystem::path& file, int line, bool clamp,
+                              bool has_colour, Rgb colour, TextureMap& map) {
+                if (file.empty()) return;
+                auto fail = [&](const std::string& message) {
+                    throw InputError(library.string() + ":" + std::to_string(line) + ": " +
+                                     message);
+                };
+                try {
+                    map.texture = m_textures.get(file);
+                } catch (const InputError& e) {
+                    fail(e.what());
+                }
+                map.file = file;
+                map.wrap = clamp ? TextureWrap::clamp : TextureWrap::repeat;
+                map.scale = has_colour ? colour : Rgb::Ones();
+            };
+            Material& mat = m.material;
+            attach(m.map_kd, m.map_kd_line, m.map_kd_clamp, m.has_kd, mat.reflectance,
+                   mat.reflectance_map);
+            attach(m.map_ke, m.map_ke_line, m.map_ke_clamp, m.has_ke, mat.emission,
+                   mat.emission_map);
+            const std::string problem = settle_texture_maps(mat);
+            if (!problem.empty()) {
+                const int line = problem.rfind("emission", 0) == 0 ? m.map_ke_line : m.map_kd_line;
+                throw InputError(library.string() + ":" + std::to_string(line) + ": " + problem +
+                                 " (material " + in_quotes(mat.name) + ")");
+            }
+        }
+        return parsed;
+    }
+
     Scene& m_scene;
+    TextureCache m_textures;
     MaterialTable m_materials;
     std::map<std::string, std::vector<MtlMaterial>> m_mtl_cache;
     std::optional<GltfCamera> m_first_camera;
@@ -328,5 +407,7 @@ void ModelLoader::add_model_file(const std::filesystem::path& path, const std::s
 }
 
 std::optional<GltfCamera> ModelLoader::first_model_camera() const { return m_impl->m_first_camera; }
+
+TextureCache& ModelLoader::textures() { return m_impl->m_textures; }
 
 }  // namespace radbake::mesh

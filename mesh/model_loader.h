@@ -30,8 +30,10 @@ public:
 
     /// Appends `model` as one TriangleMesh called `name`. With `material` every face uses it
     /// (the model's MTL files are not read); otherwise faces use their MTL materials, and the
-    /// default grey 0.8 where the model gives none. Throws InputError for a missing MTL file, an
-    /// unknown usemtl name, bad MTL values, or a vertex the transform makes non-finite.
+    /// default grey 0.8 where the model gives none. Texture coordinates are kept when a face's
+    /// material is textured. Throws InputError for a missing MTL file, an unknown usemtl name,
+    /// bad MTL values or texture files, a vertex the transform makes non-finite, or a face of a
+    /// textured material without texture coordinates ("file:line: ...").
     void add_model(const PolygonModel& model, const std::string& name,
                    const Eigen::Affine3d& world_from_object, std::optional<std::uint32_t> material);
 
@@ -50,6 +52,9 @@ public:
 
     /// The camera of the first glTF model added that has one, in world space.
     std::optional<GltfCamera> first_model_camera() const;
+
+    /// The scene's textures: every texture file (scene-file or MTL) is read once.
+    TextureCache& textures();
 
 private:
     struct Impl;

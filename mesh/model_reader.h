@@ -18,6 +18,10 @@ struct PolygonModel {
     std::vector<Point3> positions;
     std::vector<std::vector<std::uint32_t>> faces;
     std::vector<int> face_line;  ///< source line of each face (0 where the format has none)
+    /// Texture coordinates (OBJ `vt` u v, v = 0 at the image's bottom row) and, per face, one
+    /// index into them per corner, or an empty list for a face without them.
+    std::vector<Vec2> texcoords;
+    std::vector<std::vector<std::uint32_t>> face_texcoords;
     /// Material slot per face, index into material_names; slot names come from OBJ `usemtl`, the
     /// empty name means "no material given" (the default grey).
     std::vector<std::uint32_t> face_slot;

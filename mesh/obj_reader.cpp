@@ -79,7 +79,12 @@ PolygonModel read_obj(const std::filesystem::path& path) {
             model.positions.push_back(p);
         } else if (word == "vt") {
             if (args < 1 || args > 3) in.fail("texture coordinate needs 1 to 3 values");
-            for (std::size_t a = 1; a <= args; ++a) in.to_float(t[a], "texture coordinate");
+            Vec2 uv = Vec2::Zero();
+            for (std::size_t a = 1; a <= args; ++a) {
+                const float value = in.to_float(t[a], "texture coordinate");
+                if (a <= 2) uv[static_cast<Eigen::Index>(a - 1)] = value;
+            }
+            model.texcoords.push_back(uv);
             ++texcoord_count;
         } else if (word == "vn") {
             if (args != 3) in.fail("normal needs 3 values, got " + std::to_string(args));
@@ -89,7 +94,7 @@ PolygonModel read_obj(const std::filesystem::path& path) {
             if (args < 3) {
                 in.fail("face needs at least 3 vertices, got " + std::to_string(args));
             }
-            std::vector<std::uint32_t> face;
+            std::vector<std::uint32_t> face, face_uv;
             face.reserve(args);
             int form = -1;  // 0: v, 1: v/vt, 2: v//vn, 3: v/vt/vn; all corners must agree
             for (std::size_t a = 1; a <= args; ++a) {
@@ -121,7 +126,8 @@ PolygonModel read_obj(const std::filesystem::path& path) {
                 form = corner_form;
                 face.push_back(resolve_index(in, parts[0], model.positions.size(), "face"));
                 if (!parts[1].empty() && part_count >= 2) {
-                    resolve_index(in, parts[1], texcoord_count, "texture coordinate");
+                    face_uv.push_back(
+                        resolve_index(in, parts[1], texcoord_count, "texture coordinate"));
                 }
                 if (part_count == 3) resolve_index(in, parts[2], normal_count, "normal");
             }
@@ -130,6 +136,7 @@ PolygonModel read_obj(const std::filesystem::path& path) {
                 slot_known = true;
             }
             model.faces.push_back(std::move(face));
+            model.face_texcoords.push_back(std::move(face_uv));
             model.face_line.push_back(in.line_number());
             model.face_slot.push_back(slot);
         } else if (word == "usemtl") {
@@ -176,7 +183,25 @@ struct MtlBlock {
     std::optional<float> ni;
     int ni_line = 0;
     float dissolve = 1.0f;
+    std::filesystem::path map_kd, map_ke;
+    int map_kd_line = 0, map_ke_line = 0;
+    bool map_kd_clamp = false, map_ke_clamp = false;
 };
+
+// `map_Kd [-options] file`: the file is the last token (names with spaces are not supported);
+// of the options only `-clamp on|off` matters to radbake, the others (-o, -s, -bm, ...) are
+// skipped with their arguments by taking the last token.
+void read_map(const LineReader& in, const std::filesystem::path& mtl, std::filesystem::path& file,
+              int& line, bool& clamp) {
+    const auto& t = in.tokens();
+    if (t.size() < 2) in.fail(std::string(t[0]) + " needs a file name");
+    clamp = false;
+    for (std::size_t i = 1; i + 1 < t.size(); ++i) {
+        if (t[i] == "-clamp") clamp = t[i + 1] == "on";
+    }
+    file = mtl.parent_path() / std::string(t.back());
+    line = in.line_number();
+}
 
 Rgb read_colour(const LineReader& in, std::string_view key) {
     const auto& t = in.tokens();
@@ -217,6 +242,14 @@ MtlMaterial finish(const MtlBlock& b, const std::filesystem::path& path) {
     };
     MtlMaterial out;
     out.line = b.line;
+    out.map_kd = b.map_kd;
+    out.map_ke = b.map_ke;
+    out.map_kd_line = b.map_kd_line;
+    out.map_ke_line = b.map_ke_line;
+    out.map_kd_clamp = b.map_kd_clamp;
+    out.map_ke_clamp = b.map_ke_clamp;
+    out.has_kd = b.kd.has_value();
+    out.has_ke = b.ke.has_value();
     Material& m = out.material;
     m.name = b.name;
     const int illum = b.illum.value_or(2);
@@ -257,8 +290,8 @@ MtlMaterial finish(const MtlBlock& b, const std::filesystem::path& path) {
     return out;
 }
 
-// MTL statements without effect on radbake's materials (ambient, shininess, texture maps, PBR
-// extensions: textures are not supported and are ignored).
+// MTL statements without effect on radbake's materials (ambient, shininess, texture maps other
+// than map_Kd and map_Ke, PBR extensions).
 bool is_ignored_mtl(std::string_view word) {
     return one_of(word, {"Ka", "Ns", "Tf", "sharpness", "bump", "disp", "decal", "refl", "Pr", "Pm",
                          "Ps", "Pc", "Pcr", "aniso", "anisor", "norm"}) ||
@@ -292,6 +325,15 @@ std::vector<MtlMaterial> read_mtl(const std::filesystem::path& path) {
             block = MtlBlock{};
             block->name = std::string(name);
             block->line = in.line_number();
+            continue;
+        }
+        if (word == "map_Kd" || word == "map_Ke") {
+            if (!block) in.fail(in_quotes(word) + " before any newmtl");
+            if (word == "map_Kd") {
+                read_map(in, path, block->map_kd, block->map_kd_line, block->map_kd_clamp);
+            } else {
+                read_map(in, path, block->map_ke, block->map_ke_line, block->map_ke_clamp);
+            }
             continue;
         }
         if (is_ignored_mtl(word)) continue;

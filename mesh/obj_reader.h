@@ -20,6 +20,13 @@ PolygonModel read_obj(const std::filesystem::path& path);
 struct MtlMaterial {
     Material material;  ///< material.name is the MTL name
     int line = 0;       ///< line of its `newmtl`
+    /// `map_Kd` / `map_Ke` texture files (relative to the MTL file's folder, resolved), empty
+    /// when absent, with their lines and `-clamp on` (else the wrap mode is repeat). The loader
+    /// reads them; Kd (Ke), when given, becomes the map's scale, else the scale is 1.
+    std::filesystem::path map_kd, map_ke;
+    int map_kd_line = 0, map_ke_line = 0;
+    bool map_kd_clamp = false, map_ke_clamp = false;
+    bool has_kd = false, has_ke = false;
 };
 
 /// Reads an MTL file and converts each material: Kd -> diffuse reflectance (0.8 grey if absent),

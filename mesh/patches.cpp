@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <queue>
 #include <string>
 
@@ -286,6 +287,34 @@ void append_sphere(const Sphere& sphere, std::uint32_t object, float max_edge, P
     }
 }
 
+/// Points of the midpoint rule that averages a texture over one patch (docs/textures.md).
+constexpr int k_patch_mean_samples = 256;
+
+// Texture coordinates of a patch's corners: through its source triangle (patches lie in its
+// plane), or latitude-longitude on a sphere with the seam taken the short way; empty when the
+// source is unknown (remeshed input), and the patch keeps the material's mean.
+std::optional<std::array<Vec2, 3>> patch_uvs(const Scene& scene, const PatchMesh& out,
+                                             const Patch& p) {
+    std::array<Vec2, 3> uv;
+    if (p.object < scene.meshes.size()) {
+        const TriangleMesh& m = scene.meshes[p.object];
+        if (p.source_face == k_unknown_source_face || m.uvs.empty()) return std::nullopt;
+        const auto& t = m.triangles[p.source_face];
+        for (int c = 0; c < 3; ++c) {
+            const Vec2 b = plane_barycentric(out.positions[p.vertices[c]], m.positions[t[0]],
+                                             m.positions[t[1]], m.positions[t[2]]);
+            uv[c] = m.uv_at(p.source_face, b.x(), b.y());
+        }
+        return uv;
+    }
+    const Sphere& s = scene.spheres.at(p.object - scene.meshes.size());
+    for (int c = 0; c < 3; ++c) {
+        uv[c] = sphere_uv((out.positions[p.vertices[c]] - s.center).normalized());
+    }
+    for (int c = 1; c < 3; ++c) uv[c].x() -= std::round(uv[c].x() - uv[0].x());
+    return uv;
+}
+
 void fill_patch_records(const Scene& scene, PatchMesh& out) {
     for (Patch& p : out.patches) {
         const Point3& a = out.positions[p.vertices[0]];
@@ -298,6 +327,16 @@ void fill_patch_records(const Scene& scene, PatchMesh& out) {
         const Material& m = scene.materials.at(p.material);
         p.reflectance = m.reflectance;
         p.emittance = k_pi * m.emission;
+        if (m.is_textured()) {
+            if (const auto uv = patch_uvs(scene, out, p)) {
+                if (m.reflectance_map) {
+                    p.reflectance = m.reflectance_map.triangle_mean(*uv, k_patch_mean_samples);
+                }
+                if (m.emission_map) {
+                    p.emittance = k_pi * m.emission_map.triangle_mean(*uv, k_patch_mean_samples);
+                }
+            }
+        }
     }
 }
 

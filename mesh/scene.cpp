@@ -1,6 +1,7 @@
 #include "mesh/scene.h"
 
 #include <cstring>
+#include <sstream>
 
 #include "mesh/fnv1a.h"
 
@@ -17,7 +18,36 @@ struct Hasher {
     }
 };
 
+std::string rgb_text(const Rgb& c) {
+    std::ostringstream s;
+    s << "[" << c[0] << ", " << c[1] << ", " << c[2] << "]";
+    return s.str();
+}
+
 }  // namespace
+
+std::string settle_texture_maps(Material& m) {
+    if (m.is_textured() && m.type != MaterialType::diffuse) {
+        return std::string(m.reflectance_map ? "reflectance" : "emission") +
+               ": textures are only supported on diffuse materials";
+    }
+    if (m.reflectance_map) {
+        const TextureMap& map = m.reflectance_map;
+        if ((map.scale < 0.0f).any()) return "reflectance: scale is negative";
+        const Rgb top = map.scale * map.texture->max();
+        if ((top >= 1.0f).any()) {
+            return "reflectance: texture " + map.file.filename().string() + " times its scale " +
+                   "reaches " + rgb_text(top) +
+                   ", outside [0, 1) (give a \"scale\" that keeps it below 1)";
+        }
+        m.reflectance = map.scale * map.texture->mean();
+    }
+    if (m.emission_map) {
+        if ((m.emission_map.scale < 0.0f).any()) return "emission: scale is negative";
+        m.emission = m.emission_map.scale * m.emission_map.texture->mean();
+    }
+    return "";
+}
 
 std::uint64_t Scene::content_hash() const {
     Hasher hash;
@@ -29,6 +59,12 @@ std::uint64_t Scene::content_hash() const {
             hash.value(m.emission[c]);
         }
         hash.value(m.ior);
+        for (const TextureMap* map : {&m.reflectance_map, &m.emission_map}) {
+            if (!*map) continue;
+            hash.value(map->texture->content_hash());
+            hash.value(map->wrap);
+            for (int c = 0; c < 3; ++c) hash.value(map->scale[c]);
+        }
     }
     hash.value(meshes.size());
     for (const TriangleMesh& m : meshes) {
@@ -40,6 +76,7 @@ std::uint64_t Scene::content_hash() const {
         if (!m.triangles.empty()) hash.bytes(m.triangles.data(), m.triangles.size() * 12);
         if (!m.face_material.empty())
             hash.bytes(m.face_material.data(), m.face_material.size() * 4);
+        if (!m.uvs.empty()) hash.bytes(m.uvs.data(), m.uvs.size() * sizeof(m.uvs[0]));
     }
     hash.value(spheres.size());
     for (const Sphere& s : spheres) {

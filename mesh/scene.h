@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mesh/math.h"
+#include "mesh/texture.h"
 
 namespace radbake::mesh {
 
@@ -30,9 +31,22 @@ struct Material {
     Rgb emission = Rgb::Zero();
     /// Dielectric: interior index of refraction (exterior is 1).
     float ior = 1.5f;
+    /// Diffuse only, optional (docs/textures.md): rho(u, v) and L_e(u, v) from textures. When a
+    /// map is set, `reflectance` / `emission` above hold its scale * the texture's mean, the value
+    /// every untextured code path (and the patch of a face without a known source) sees.
+    TextureMap reflectance_map;
+    TextureMap emission_map;
 
     bool is_emissive() const { return (emission > 0.0f).any(); }
+    bool is_textured() const { return reflectance_map || emission_map; }
 };
+
+/// For each map a material has, sets `reflectance` (`emission`) to scale * the texture's mean.
+/// Returns "" when the maps keep the ranges of docs/design.md (a diffuse reflectance map's
+/// scale * largest texel below 1 in every channel, scales not negative, maps on diffuse
+/// materials only), else the problem in one sentence naming the key ("reflectance" or
+/// "emission") first, "reflectance: ...".
+std::string settle_texture_maps(Material& m);
 
 /// A triangle mesh in world space. Front faces are counter-clockwise: the geometric normal
 /// (v1 - v0) x (v2 - v0) points to the front side.
@@ -41,6 +55,15 @@ struct TriangleMesh {
     std::vector<Point3> positions;
     std::vector<std::array<std::uint32_t, 3>> triangles;
     std::vector<std::uint32_t> face_material;  ///< per triangle, index into Scene::materials
+    /// Texture coordinates per triangle corner (docs/textures.md: v = 0 at the image's bottom
+    /// row); empty when the mesh has none. Faces of textured materials always have them.
+    std::vector<std::array<Vec2, 3>> uvs;
+
+    /// (u, v) at barycentric (b1, b2) of triangle t (weights 1 - b1 - b2, b1, b2); uvs not empty.
+    Vec2 uv_at(std::size_t t, float b1, float b2) const {
+        const auto& c = uvs[t];
+        return (1.0f - b1 - b2) * c[0] + b1 * c[1] + b2 * c[2];
+    }
 };
 
 struct Sphere {

@@ -48,8 +48,54 @@ void validate_material(const Material& m, const Fail& fail) {
     }
 }
 
+// "reflectance" / "emission": an RGB triple, or {"texture": file, "filter", "wrap", "scale"}
+// (docs/textures.md); a map leaves `value` for settle_texture_maps to fill.
+void parse_colour_or_map(const JsonChecker& in, const Json& j, const std::string& key,
+                         const std::filesystem::path& folder, TextureCache& textures, Rgb& value,
+                         TextureMap& map) {
+    if (!j.is_object()) {
+        value = in.rgb(j, key);
+        return;
+    }
+    in.check_keys(j, key, {"texture", "filter", "wrap", "scale"});
+    if (!j.contains("texture")) in.fail(key, "missing \"texture\" (the image file)");
+    const std::string file = in.string(j["texture"], in.child(key, "texture"));
+    if (file.empty()) in.fail(in.child(key, "texture"), "empty file name");
+    map.file = folder / file;
+    try {
+        map.texture = textures.get(map.file);
+    } catch (const InputError& e) {
+        in.fail(in.child(key, "texture"), e.what());
+    }
+    if (j.contains("filter")) {
+        const std::string name = in.string(j["filter"], in.child(key, "filter"));
+        const auto filter = parse_texture_filter(name);
+        if (!filter) {
+            in.fail(in.child(key, "filter"),
+                    "unknown filter " + in_quotes(name) +
+                        " (expected nearest, bilinear, trilinear or anisotropic)");
+        }
+        map.filter = *filter;
+    }
+    if (j.contains("wrap")) {
+        const std::string name = in.string(j["wrap"], in.child(key, "wrap"));
+        const auto wrap = parse_texture_wrap(name);
+        if (!wrap)
+            in.fail(in.child(key, "wrap"),
+                    "unknown wrap " + in_quotes(name) + " (expected repeat or clamp)");
+        map.wrap = *wrap;
+    }
+    if (j.contains("scale")) {
+        const Json& s = j["scale"];
+        map.scale = s.is_number()
+                        ? Rgb::Constant(static_cast<float>(in.number(s, in.child(key, "scale"))))
+                        : in.rgb(s, in.child(key, "scale"));
+    }
+}
+
 Material parse_material(const JsonChecker& in, const std::string& name, const Json& j,
-                        const std::string& key) {
+                        const std::string& key, const std::filesystem::path& folder,
+                        TextureCache& textures) {
     in.expect_object(j, key);
     if (!j.contains("type")) in.fail(key, "missing \"type\" (diffuse, mirror or dielectric)");
     const std::string type = in.string(j["type"], in.child(key, "type"));
@@ -59,8 +105,17 @@ Material parse_material(const JsonChecker& in, const std::string& name, const Js
         in.check_keys(j, key, {"type", "reflectance", "emission"});
         m.type = MaterialType::diffuse;
         if (!j.contains("reflectance")) in.fail(key, "missing \"reflectance\"");
-        m.reflectance = in.rgb(j["reflectance"], in.child(key, "reflectance"));
-        if (j.contains("emission")) m.emission = in.rgb(j["emission"], in.child(key, "emission"));
+        parse_colour_or_map(in, j["reflectance"], in.child(key, "reflectance"), folder, textures,
+                            m.reflectance, m.reflectance_map);
+        if (j.contains("emission")) {
+            parse_colour_or_map(in, j["emission"], in.child(key, "emission"), folder, textures,
+                                m.emission, m.emission_map);
+        }
+        const std::string problem = settle_texture_maps(m);
+        if (!problem.empty()) {
+            const std::size_t colon = problem.find(": ");
+            in.fail(in.child(key, problem.substr(0, colon)), problem.substr(colon + 2));
+        }
     } else if (type == "mirror") {
         in.check_keys(j, key, {"type", "reflectance"});
         m.type = MaterialType::mirror;
@@ -223,7 +278,8 @@ public:
             m_in.expect_object(materials, "materials");
             for (const auto& item : materials.items()) {
                 m_models.add_named_material(
-                    parse_material(m_in, item.key(), item.value(), "materials." + item.key()));
+                    parse_material(m_in, item.key(), item.value(), "materials." + item.key(),
+                                   m_path.parent_path(), m_models.textures()));
             }
         }
         if (!root.contains("objects")) m_in.fail("", "missing \"objects\"");

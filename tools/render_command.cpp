@@ -37,6 +37,7 @@ struct RenderCommandOptions {
     std::filesystem::path png;
     whitted::SamplerKind sampler = whitted::SamplerKind::sobol;
     whitted::PixelFilterKind pixel_filter = whitted::PixelFilterKind::box;
+    std::optional<mesh::TextureFilter> texture_filter;
     // --integrator whitted only:
     std::filesystem::path bake;
     std::string shading = "smooth";
@@ -105,8 +106,9 @@ void run_path(const RenderCommandOptions& options, const CommonOptions& common) 
     render.pixel_filter = options.pixel_filter;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
+    render.texture_filter = options.texture_filter;
 
-    const whitted::SceneGeometry geometry(scene);
+    const whitted::SceneGeometry geometry(scene, options.texture_filter);
     whitted::PathTraceResult result;
     {
         ProgressBar bar(common.quiet, "samples");
@@ -141,6 +143,7 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     render.light_samples = options.light_samples;
     render.gather_samples = options.gather_samples;
     render.pixel_filter = options.pixel_filter;
+    render.texture_filter = options.texture_filter;
     if (options.width) render.width = *options.width;
     if (options.height) render.height = *options.height;
     const mesh::Scene scene = load_for_render(options, common);
@@ -219,6 +222,16 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "counts for its own pixel), tent (radius 1), gaussian (sigma 0.5, radius 2) or "
                     "mitchell (B = C = 1/3, radius 2)")
         ->transform(CLI::CheckedTransformer(pixel_filters, CLI::ignore_case));
+    const std::map<std::string, mesh::TextureFilter> texture_filters{
+        {"nearest", mesh::TextureFilter::nearest},
+        {"bilinear", mesh::TextureFilter::bilinear},
+        {"trilinear", mesh::TextureFilter::trilinear},
+        {"anisotropic", mesh::TextureFilter::anisotropic}};
+    cmd->add_option("--texture-filter", options->texture_filter,
+                    "Filter of every texture, overriding each material's (docs/textures.md): "
+                    "nearest, bilinear, trilinear (mip map) or anisotropic (up to 16 trilinear "
+                    "taps along the footprint's major axis)")
+        ->transform(CLI::CheckedTransformer(texture_filters, CLI::ignore_case));
     cmd->add_option("--bake", options->bake,
                     "whitted: folder written by `radbake bake` for this scene (reads bake.bin)");
     cmd->add_option("--shading", options->shading,

@@ -41,6 +41,11 @@ std::optional<Vec3> refract(const Vec3& wo, const Vec3& n, float eta) {
 
 std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo, const Vec3& n,
                                       const Vec2& u, float u_lobe) {
+    return sample_bsdf(material, material.reflectance, wo, n, u, u_lobe);
+}
+
+std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Rgb& reflectance,
+                                      const Vec3& wo, const Vec3& n, const Vec2& u, float u_lobe) {
     const float cos_o = wo.dot(n);
     if (cos_o == 0.0f) return std::nullopt;
     // The normal on the side wo leaves from: both diffuse and mirror reflect on that side.
@@ -50,11 +55,11 @@ std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3
             const Vec3 local = sample_cosine_hemisphere(u);
             if (local.z() <= 0.0f) return std::nullopt;
             // f cos / pdf = (rho / pi) cos / (cos / pi) = rho.
-            return BsdfSample{Frame::from_normal(n_wo).to_world(local), material.reflectance,
+            return BsdfSample{Frame::from_normal(n_wo).to_world(local), reflectance,
                               local.z() * k_inv_pi, false};
         }
         case mesh::MaterialType::mirror:
-            return BsdfSample{reflect(wo, n_wo), material.reflectance, 0.0f, true};
+            return BsdfSample{reflect(wo, n_wo), reflectance, 0.0f, true};
         case mesh::MaterialType::dielectric: {
             // Entering when wo is on the front (outward) side; eta = n_t / n_i.
             const float eta = cos_o > 0.0f ? material.ior : 1.0f / material.ior;
@@ -72,10 +77,15 @@ std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3
 }
 
 Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n) {
+    return eval_bsdf_cos(material, material.reflectance, wo, wi, n);
+}
+
+Rgb eval_bsdf_cos(const mesh::Material& material, const Rgb& reflectance, const Vec3& wo,
+                  const Vec3& wi, const Vec3& n) {
     if (material.type != mesh::MaterialType::diffuse) return Rgb::Zero();
     const float cos_o = wo.dot(n), cos_i = wi.dot(n);
     if (cos_o * cos_i <= 0.0f) return Rgb::Zero();
-    return material.reflectance * (k_inv_pi * std::fabs(cos_i));
+    return reflectance * (k_inv_pi * std::fabs(cos_i));
 }
 
 float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n) {

@@ -43,9 +43,17 @@ struct BsdfSample {
 std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo, const Vec3& n,
                                       const Vec2& u, float u_lobe);
 
+/// As above with `reflectance` in place of material.reflectance (a texture's value at the hit).
+std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Rgb& reflectance,
+                                      const Vec3& wo, const Vec3& n, const Vec2& u, float u_lobe);
+
 /// f(wo, wi) |cos theta_i| for the smooth (diffuse) part; zero for specular materials and for
 /// wi on the other side of the surface from wo.
 Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n);
+
+/// As above with `reflectance` in place of material.reflectance.
+Rgb eval_bsdf_cos(const mesh::Material& material, const Rgb& reflectance, const Vec3& wo,
+                  const Vec3& wi, const Vec3& n);
 
 /// Solid-angle density with which sample_bsdf picks wi; zero for specular materials.
 float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n);

@@ -56,6 +56,9 @@ struct Path {
     bool specular_bounce = true;
     float previous_pdf = 0.0f;
     Point3 previous_point = Point3::Zero();
+    /// Offset rays of the camera ray, followed through mirrors and glass; invalid after a
+    /// diffuse bounce, where textures are looked up with no footprint (docs/textures.md).
+    RayDifferential differential;
     int depth = 0;  ///< scattering events so far
     PixelSampler sampler;
 };
@@ -82,8 +85,14 @@ struct WaveBuffers {
 bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth, Path& path,
              std::uint32_t index, WaveBuffers& buffers) {
     const radiosity::Ray& ray = path.ray;
+    const mesh::Material& material = geometry.material(hit.material);
+    mesh::UvFootprint footprint;
+    if (material.is_textured()) {
+        footprint =
+            geometry.footprint(hit, offset_points(path.differential, hit.position, hit.normal));
+    }
     if (hit.emitter != k_not_emitter && hit.front) {
-        const Rgb& emitted = geometry.emitters()[hit.emitter].radiance;
+        const Rgb emitted = geometry.emitted_radiance(hit, footprint);
         if (path.specular_bounce) {
             path.radiance += path.throughput * emitted;
         } else {
@@ -102,7 +111,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     const Vec2 u_light = path.sampler.next_2d();
     const Vec2 u_bsdf = path.sampler.next_2d();
 
-    const mesh::Material& material = geometry.material(hit.material);
+    const Rgb reflectance = geometry.reflectance(hit, footprint);
     const Vec3 wo = -ray.direction;
     const Vec3& n = hit.normal;
     const Vec3 n_wo = hit.front ? n : Vec3(-n);
@@ -111,7 +120,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     if (material.type == mesh::MaterialType::diffuse) {
         const std::optional<LightSample> light = geometry.sample_light(hit.position, u_light);
         if (light && light->direction.dot(n_wo) > 0.0f) {
-            const Rgb f = eval_bsdf_cos(material, wo, light->direction, n);
+            const Rgb f = eval_bsdf_cos(material, reflectance, wo, light->direction, n);
             radiosity::Ray shadow;
             shadow.origin = origin_wo;
             const Point3 target = radiosity::offset_ray_origin(light->position, light->normal);
@@ -126,8 +135,18 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     }
 
     const float u_lobe = material.type == mesh::MaterialType::dielectric ? u_bsdf.x() : 0.0f;
-    const std::optional<BsdfSample> scattered = sample_bsdf(material, wo, n, u_bsdf, u_lobe);
+    const std::optional<BsdfSample> scattered =
+        sample_bsdf(material, reflectance, wo, n, u_bsdf, u_lobe);
     if (!scattered) return false;
+    if (!scattered->specular) {
+        path.differential.valid = false;
+    } else if (path.differential.valid) {
+        const bool reflected = scattered->wi.dot(n_wo) > 0.0f;
+        const float eta = hit.front ? material.ior : 1.0f / material.ior;
+        path.differential = reflected
+                                ? reflect_differential(path.differential, hit.position, n)
+                                : refract_differential(path.differential, hit.position, n, eta);
+    }
     path.throughput *= scattered->weight;
     if (!(path.throughput.maxCoeff() > 0.0f)) return false;
     path.specular_bounce = scattered->specular;
@@ -284,9 +303,10 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                                                         ? path.sampler.next_2d()
                                                         : Vec2(0.5f, 0.5f);
                                 path.film_offset = u;
-                                path.ray = camera.generate_ray(
-                                    static_cast<float>(x0 + p % tile_width) + u.x(),
-                                    static_cast<float>(y0 + p / tile_width) + u.y(), u_lens);
+                                const float px = static_cast<float>(x0 + p % tile_width) + u.x();
+                                const float py = static_cast<float>(y0 + p / tile_width) + u.y();
+                                path.ray = camera.generate_ray(px, py, u_lens);
+                                path.differential = camera_differential(camera, px, py, u_lens);
                                 path.previous_point = path.ray.origin;
                             }
                         }
@@ -325,7 +345,7 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
 Image path_trace(const mesh::Scene& scene, const RenderOptions& options,
                  const ProgressFn& progress) {
     check_options(options);
-    const SceneGeometry geometry(scene);
+    const SceneGeometry geometry(scene, options.texture_filter);
     return path_trace_with_stats(geometry, options, progress).image;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // Options of the reference path tracer (whitted/path_tracer.h), filled by `radbake render`.
 #include <cstdint>
+#include <optional>
 
+#include "mesh/texture.h"
 #include "whitted/pixel_filter.h"
 
 namespace radbake::whitted {
@@ -30,6 +32,9 @@ struct RenderOptions {
     SamplerKind sampler = SamplerKind::sobol;
     /// How samples become pixels (whitted/film.h): box keeps each sample in its own pixel.
     PixelFilterKind pixel_filter = PixelFilterKind::box;
+    /// Replaces every texture map's filter (--texture-filter). path_trace builds its geometry
+    /// with it; path_trace_with_stats uses the geometry's (SceneGeometry's constructor).
+    std::optional<mesh::TextureFilter> texture_filter;
 };
 
 }  // namespace radbake::whitted

@@ -18,6 +18,9 @@ radiosity::RayScene build_rays(const mesh::Scene& scene) {
     return radiosity::RayScene(meshes, spheres);
 }
 
+/// Points of the midpoint rule that averages an emission texture over each emitting triangle.
+constexpr int k_emitter_mean_samples = 4096;
+
 bool emits(const mesh::Material& m) {
     return m.type == mesh::MaterialType::diffuse && m.is_emissive();
 }
@@ -28,8 +31,9 @@ float uniform_cone_pdf(float cos_theta_max) {
     return 1.0f / (2.0f * k_pi * (1.0f - cos_theta_max));
 }
 
-SceneGeometry::SceneGeometry(const mesh::Scene& scene)
-    : m_scene(&scene), m_rays(build_rays(scene)) {
+SceneGeometry::SceneGeometry(const mesh::Scene& scene,
+                             std::optional<mesh::TextureFilter> texture_filter)
+    : m_scene(&scene), m_texture_filter(texture_filter), m_rays(build_rays(scene)) {
     std::uint32_t first = 0;
     for (std::size_t mi = 0; mi < scene.meshes.size(); ++mi) {
         const mesh::TriangleMesh& m = scene.meshes[mi];
@@ -48,6 +52,11 @@ SceneGeometry::SceneGeometry(const mesh::Scene& scene)
                 const Vec3 cross = (e.p1 - e.p0).cross(e.p2 - e.p0);
                 e.area = 0.5f * cross.norm();
                 e.radiance = scene.materials[mat].emission;
+                if (const mesh::TextureMap& map = scene.materials[mat].emission_map; map) {
+                    e.emission_map = &map;
+                    e.uv = m.uvs[t];
+                    e.radiance = map.triangle_mean(e.uv, k_emitter_mean_samples);
+                }
                 if (e.area > 0.0f) {
                     e.normal = cross.normalized();
                     emitter = static_cast<std::uint32_t>(m_emitters.size());
@@ -67,6 +76,9 @@ SceneGeometry::SceneGeometry(const mesh::Scene& scene)
             e.radius = s.radius;
             e.area = 4.0f * k_pi * s.radius * s.radius;
             e.radiance = scene.materials[s.material].emission;
+            if (const mesh::TextureMap& map = scene.materials[s.material].emission_map; map) {
+                e.emission_map = &map;
+            }
             emitter = static_cast<std::uint32_t>(m_emitters.size());
             m_emitters.push_back(e);
         }
@@ -127,6 +139,26 @@ std::optional<SurfaceHit> SceneGeometry::surface_hit(const radiosity::Ray& ray,
     return s;
 }
 
+mesh::UvFootprint SceneGeometry::footprint(const SurfaceHit& hit,
+                                           const std::optional<OffsetPoints>& offsets) const {
+    if (hit.hit.geom_id == m_rays.sphere_geom_id()) {
+        return sphere_footprint(m_scene->spheres[hit.hit.prim_id], hit.position, offsets);
+    }
+    return triangle_footprint(m_scene->meshes[hit.hit.geom_id], hit.hit.prim_id, hit.position,
+                              offsets);
+}
+
+Rgb SceneGeometry::reflectance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const {
+    const mesh::Material& m = material(hit.material);
+    return m.reflectance_map ? m.reflectance_map.value(footprint, m_texture_filter) : m.reflectance;
+}
+
+Rgb SceneGeometry::emitted_radiance(const SurfaceHit& hit,
+                                    const mesh::UvFootprint& footprint) const {
+    const Emitter& e = m_emitters[hit.emitter];
+    return e.emission_map ? e.emission_map->value(footprint, m_texture_filter) : e.radiance;
+}
+
 std::uint32_t SceneGeometry::select_emitter(float u) const {
     const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u);
     return static_cast<std::uint32_t>(std::min<std::size_t>(
@@ -161,6 +193,11 @@ std::optional<LightSample> SceneGeometry::sample_emitter(std::uint32_t index,
         const auto b = sample_triangle(u);
         ls.position = b[0] * e.p0 + b[1] * e.p1 + b[2] * e.p2;
         ls.normal = e.normal;
+        if (e.emission_map) {
+            mesh::UvFootprint f;
+            f.uv = b[0] * e.uv[0] + b[1] * e.uv[1] + b[2] * e.uv[2];
+            ls.radiance = e.emission_map->value(f, m_texture_filter);
+        }
         const Vec3 d = ls.position - reference;
         const float dist2 = d.squaredNorm();
         if (!(dist2 > 0.0f)) return std::nullopt;
@@ -196,6 +233,11 @@ std::optional<LightSample> SceneGeometry::sample_emitter(std::uint32_t index,
     ls.position = reference + ls.distance * ls.direction;
     ls.normal = unit_vector(ls.position - e.center);
     ls.position = e.center + e.radius * ls.normal;
+    if (e.emission_map) {
+        mesh::UvFootprint f;
+        f.uv = mesh::sphere_uv(ls.normal);
+        ls.radiance = e.emission_map->value(f, m_texture_filter);
+    }
     ls.pdf = select / (2.0f * k_pi * one_minus_cos_max);
     return ls;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // The scene as the renderers see it: Embree geometry built once from a frozen mesh::Scene, the
 // material and shading point at a hit, and the emitters with light sampling.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -9,6 +10,7 @@
 #include "mesh/math.h"
 #include "mesh/scene.h"
 #include "radiosity/ray_scene.h"
+#include "whitted/ray_differential.h"
 
 namespace radbake::whitted {
 
@@ -28,7 +30,8 @@ struct SurfaceHit {
 
 inline constexpr std::uint32_t k_not_emitter = 0xffffffffu;
 
-/// An emitting triangle (front side) or sphere (outward) with constant radiance L_e.
+/// An emitting triangle (front side) or sphere (outward): constant radiance L_e, or L_e(u, v)
+/// from the material's emission texture.
 struct Emitter {
     enum class Shape { triangle, sphere } shape = Shape::triangle;
     /// Triangle corners (counter-clockwise from the front).
@@ -37,7 +40,11 @@ struct Emitter {
     float radius = 0.0f;
     Vec3 normal = Vec3::Zero();  ///< triangle: unit front normal
     float area = 0.0f;           ///< scene units squared
-    Rgb radiance = Rgb::Zero();  ///< L_e (W sr^-1 m^-2)
+    /// L_e (W sr^-1 m^-2); for a textured emitter its area-weighted mean over the triangle
+    /// (the texture's plain mean on a sphere), which sets the emitter's share of the power.
+    Rgb radiance = Rgb::Zero();
+    const mesh::TextureMap* emission_map = nullptr;  ///< into Scene::materials; null: constant
+    std::array<Vec2, 3> uv{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};  ///< triangle corners
 };
 
 /// A point chosen on an emitter, seen from a reference point.
@@ -55,7 +62,10 @@ struct LightSample {
 /// read, never changed. All queries are const and thread-safe.
 class SceneGeometry {
 public:
-    explicit SceneGeometry(const mesh::Scene& scene);
+    /// `texture_filter`, when given, replaces every texture map's own filter (--texture-filter),
+    /// for every lookup the renderers make through this geometry.
+    explicit SceneGeometry(const mesh::Scene& scene,
+                           std::optional<mesh::TextureFilter> texture_filter = std::nullopt);
 
     const mesh::Scene& scene() const { return *m_scene; }
     const radiosity::RayScene& rays() const { return m_rays; }
@@ -69,8 +79,19 @@ public:
                                           const radiosity::Hit& hit) const;
     bool occluded(const radiosity::Ray& ray) const { return m_rays.occluded(ray); }
 
+    std::optional<mesh::TextureFilter> texture_filter() const { return m_texture_filter; }
+    /// Texture coordinates and footprint at a hit (zero footprint without offset points).
+    /// Precondition: the hit's material is textured.
+    mesh::UvFootprint footprint(const SurfaceHit& hit,
+                                const std::optional<OffsetPoints>& offsets) const;
+    /// rho at a hit: the reflectance map's value, or the material's constant.
+    Rgb reflectance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const;
+    /// L_e at a hit on an emitter's emitting side (footprint as for reflectance).
+    Rgb emitted_radiance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const;
+
     std::span<const Emitter> emitters() const { return m_emitters; }
-    /// Sum over emitters of area * luminance(L_e): the weight of light selection.
+    /// Sum over emitters of area * luminance(L_e) (L_e the emitter's mean radiance): the weight of
+    /// light selection, so textured emitters are chosen in proportion to their power.
     double total_emitter_power() const { return m_total_power; }
     /// Probability that sample_light picks emitter i (proportional to area * luminance(L_e)).
     float selection_probability(std::uint32_t emitter) const { return m_selection_pdf[emitter]; }
@@ -93,6 +114,7 @@ private:
                                               const Vec2& u) const;
 
     const mesh::Scene* m_scene;
+    std::optional<mesh::TextureFilter> m_texture_filter;
     radiosity::RayScene m_rays;
     /// Flattened per-triangle data: m_first_triangle[mesh] + prim_id indexes both arrays.
     std::vector<std::uint32_t> m_first_triangle;

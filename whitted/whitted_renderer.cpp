@@ -16,6 +16,7 @@
 #include "whitted/bsdf.h"
 #include "whitted/camera.h"
 #include "whitted/film.h"
+#include "whitted/ray_differential.h"
 #include "whitted/sampler.h"
 
 namespace radbake::whitted {
@@ -41,7 +42,22 @@ struct Light {
     float radius = 0;
     Vec3 normal = Vec3::Zero();
     float area = 0;
-    Rgb radiance = Rgb::Zero();  ///< L_e
+    Rgb radiance = Rgb::Zero();  ///< L_e (a textured light's mean over its surface)
+    const mesh::TextureMap* emission_map = nullptr;
+    std::array<Vec2, 3> uv{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+};
+
+/// Points of the midpoint rule that averages an emission texture over each emitting triangle.
+constexpr int k_light_mean_samples = 4096;
+
+/// rho and L_e where a ray meets a patch: the textures' values there, or the patch's own.
+struct PatchShading {
+    Rgb reflectance;
+    Rgb emitted;  ///< L_e of the front side
+    /// rho(texel) / rho(patch) per channel (1 where untextured): scales the baked reflected
+    /// radiance to show texture detail (docs/textures.md, "the bake").
+    Rgb ratio = Rgb::Ones();
+    bool textured = false;
 };
 
 /// Which per-hit random streams a shading call draws from: the pixel, its sample index, and a
@@ -76,12 +92,15 @@ struct WhittedRenderer::Impl {
     Impl(const mesh::Scene& s, const radiosity::Bake& b);
 
     Point3 hit_position(const radiosity::Hit& hit) const;
-    Rgb trace(const radiosity::Ray& ray, int depth, float weight, bool first_diffuse,
-              bool after_specular, const WhittedOptions& o, SampleKey& key,
-              TileCounters& counters) const;
-    Rgb shade_patch(const radiosity::Hit& hit, const radiosity::Ray& ray, bool first_diffuse,
-                    bool after_specular, const WhittedOptions& o, SampleKey& key,
-                    TileCounters& counters, int depth) const;
+    Rgb trace(const radiosity::Ray& ray, const RayDifferential& differential, int depth,
+              float weight, bool first_diffuse, bool after_specular, const WhittedOptions& o,
+              SampleKey& key, TileCounters& counters) const;
+    Rgb shade_patch(const radiosity::Hit& hit, const radiosity::Ray& ray,
+                    const RayDifferential& differential, bool first_diffuse, bool after_specular,
+                    const WhittedOptions& o, SampleKey& key, TileCounters& counters,
+                    int depth) const;
+    PatchShading patch_shading(const mesh::Patch& patch, const Point3& x, const Vec3& normal,
+                               const RayDifferential& differential, const WhittedOptions& o) const;
     Rgb baked_radiance(std::uint32_t patch, bool front, float u, float v, bool indirect_only,
                        const WhittedOptions& o) const;
     Rgb direct_light(const Point3& x, const Vec3& n, const Rgb& reflectance,
@@ -105,6 +124,12 @@ WhittedRenderer::Impl::Impl(const mesh::Scene& s, const radiosity::Bake& b) : sc
                     if (!(light.area > 0)) continue;
                     light.normal = cross.normalized();
                     light.radiance = mat.emission;
+                    if (mat.emission_map) {
+                        light.emission_map = &mat.emission_map;
+                        light.uv = m.uvs[t];
+                        light.radiance =
+                            mat.emission_map.triangle_mean(light.uv, k_light_mean_samples);
+                    }
                     lights.push_back(light);
                 }
                 continue;
@@ -130,6 +155,7 @@ WhittedRenderer::Impl::Impl(const mesh::Scene& s, const radiosity::Bake& b) : sc
                 light.radius = sphere.radius;
                 light.area = 4.0f * k_pi * sphere.radius * sphere.radius;
                 light.radiance = mat.emission;
+                if (mat.emission_map) light.emission_map = &mat.emission_map;
                 lights.push_back(light);
             }
             continue;
@@ -214,13 +240,17 @@ Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rg
         const Light& light = lights[i];
         Point3 y;
         Vec3 ny;
+        mesh::UvFootprint at;
         if (light.sphere) {
             ny = sample_uniform_sphere(Vec2(u0, u.y()));
             y = light.center + light.radius * ny;
+            if (light.emission_map) at.uv = mesh::sphere_uv(ny);
         } else {
             const std::array<float, 3> b = sample_triangle(Vec2(u0, u.y()));
             y = b[0] * light.p0 + b[1] * light.p1 + b[2] * light.p2;
             ny = light.normal;
+            if (light.emission_map)
+                at.uv = b[0] * light.uv[0] + b[1] * light.uv[1] + b[2] * light.uv[2];
         }
         const Vec3 d = y - x;
         const float dist2 = d.squaredNorm();
@@ -235,32 +265,75 @@ Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rg
         ++counters.shadow_rays;
         if (rays->occluded(shadow)) continue;
         // Area sampling: (rho / pi) L_e cos_x cos_y / r^2 / pdf_area, pdf_area = P(i) / A_i.
-        sum += light.radiance * (cos_x * cos_y / dist2 * light.area / light_probability[i]);
+        const Rgb radiance =
+            light.emission_map ? light.emission_map->value(at, o.texture_filter) : light.radiance;
+        sum += radiance * (cos_x * cos_y / dist2 * light.area / light_probability[i]);
     }
     return reflectance * k_inv_pi * sum / static_cast<float>(count);
 }
 
+PatchShading WhittedRenderer::Impl::patch_shading(const mesh::Patch& patch, const Point3& x,
+                                                  const Vec3& normal,
+                                                  const RayDifferential& differential,
+                                                  const WhittedOptions& o) const {
+    PatchShading shading{patch.reflectance, patch.emittance * k_inv_pi};
+    const mesh::Material& material = scene->materials[patch.material];
+    if (!material.is_textured()) return shading;
+    shading.textured = true;
+    // The patch's point on its input surface: the source triangle (patches lie in its plane)
+    // or the sphere it tessellates. Remeshed patches have no known source and stay flat.
+    mesh::UvFootprint footprint;
+    const std::optional<OffsetPoints> offsets = offset_points(differential, x, normal);
+    if (patch.object < scene->meshes.size()) {
+        if (patch.source_face == mesh::k_unknown_source_face) return shading;
+        footprint = triangle_footprint(scene->meshes[patch.object], patch.source_face, x, offsets);
+    } else {
+        const mesh::Sphere& sphere = scene->spheres[patch.object - scene->meshes.size()];
+        footprint = sphere_footprint(sphere, sphere.center + sphere.radius * normal, offsets);
+    }
+    if (material.reflectance_map) {
+        shading.reflectance = material.reflectance_map.value(footprint, o.texture_filter);
+        shading.ratio = (patch.reflectance > 0.0f)
+                            .select(shading.reflectance / patch.reflectance.max(1e-30f), 0.0f);
+    }
+    if (material.emission_map) {
+        shading.emitted = material.emission_map.value(footprint, o.texture_filter);
+    }
+    return shading;
+}
+
 Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosity::Ray& ray,
-                                       bool first_diffuse, bool after_specular,
-                                       const WhittedOptions& o, SampleKey& key,
+                                       const RayDifferential& differential, bool first_diffuse,
+                                       bool after_specular, const WhittedOptions& o, SampleKey& key,
                                        TileCounters& counters, int depth) const {
     const std::uint32_t patch_id = hit.prim_id;
     const mesh::Patch& patch = bake->patches.patches[patch_id];
     const bool front = ray.direction.dot(hit.normal) < 0.0f;
-    if (o.gi == GiMode::baked) return baked_radiance(patch_id, front, hit.u, hit.v, false, o);
+    const Point3 x = hit_position(hit);
+    const PatchShading shading = patch_shading(patch, x, hit.normal, differential, o);
+    // Baked radiance with texture detail: its reflected part scaled by rho(texel) / rho(patch),
+    // the patch's mean emission replaced by the texture's at the point.
+    auto detailed = [&](const Rgb& baked) {
+        if (!shading.textured) return baked;
+        if (!front) return Rgb(baked * shading.ratio);
+        const Rgb patch_emitted = patch.emittance * k_inv_pi;
+        return Rgb((baked - patch_emitted).max(0.0f) * shading.ratio + shading.emitted);
+    };
+    if (o.gi == GiMode::baked) {
+        return detailed(baked_radiance(patch_id, front, hit.u, hit.v, false, o));
+    }
     if (!first_diffuse) {
         // A gather ray's hit: the light this surface reflects, from the bake. Emission seen
         // directly is the direct term's; seen through mirrors or glass nothing else counts it.
-        Rgb l = baked_radiance(patch_id, front, hit.u, hit.v, false, o);
-        if (front && !after_specular) l = (l - patch.emittance * k_inv_pi).max(0.0f);
+        Rgb l = detailed(baked_radiance(patch_id, front, hit.u, hit.v, false, o));
+        if (front && !after_specular) l = (l - shading.emitted).max(0.0f);
         return l;
     }
-    const Point3 x = hit_position(hit);
     const Vec3 n = front ? Vec3(hit.normal) : Vec3(-hit.normal);
-    Rgb l = front ? Rgb(patch.emittance * k_inv_pi) : Rgb(Rgb::Zero());
-    l += direct_light(x, n, patch.reflectance, o, key, counters);
+    Rgb l = front ? shading.emitted : Rgb(Rgb::Zero());
+    l += direct_light(x, n, shading.reflectance, o, key, counters);
     if (o.gi == GiMode::direct_baked) {
-        l += baked_radiance(patch_id, front, hit.u, hit.v, true, o);
+        l += baked_radiance(patch_id, front, hit.u, hit.v, true, o) * shading.ratio;
     } else {
         // Final gather: cosine-weighted directions, so each carries rho * L_reflected.
         const Frame frame = Frame::from_normal(n);
@@ -275,22 +348,24 @@ Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosit
             radiosity::Ray gather;
             gather.origin = origin;
             gather.direction = frame.to_world(sample_cosine_hemisphere(u));
-            sum += trace(gather, depth, 1.0f, false, false, o, inner, counters);
+            sum += trace(gather, RayDifferential{}, depth, 1.0f, false, false, o, inner, counters);
         }
-        l += patch.reflectance * sum / static_cast<float>(count);
+        l += shading.reflectance * sum / static_cast<float>(count);
     }
     ++key.hit_counter;
     return l;
 }
 
-Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float weight,
-                                 bool first_diffuse, bool after_specular, const WhittedOptions& o,
-                                 SampleKey& key, TileCounters& counters) const {
+Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, const RayDifferential& differential,
+                                 int depth, float weight, bool first_diffuse, bool after_specular,
+                                 const WhittedOptions& o, SampleKey& key,
+                                 TileCounters& counters) const {
     ++counters.rays;
     const radiosity::Hit hit = rays->intersect(ray);
     if (!hit.valid()) return Rgb::Zero();
     if (hit.geom_id == 0) {
-        return shade_patch(hit, ray, first_diffuse, after_specular, o, key, counters, depth);
+        return shade_patch(hit, ray, differential, first_diffuse, after_specular, o, key, counters,
+                           depth);
     }
     if (depth >= o.max_depth) return Rgb::Zero();
     const std::uint32_t material_id = hit.geom_id == specular_geom
@@ -307,8 +382,8 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float wei
     if (material.type == mesh::MaterialType::mirror) {
         const float w = weight * material.reflectance.maxCoeff();
         if (w < k_min_branch_weight) return Rgb::Zero();
-        return material.reflectance *
-               trace(reflected, depth + 1, w, first_diffuse, true, o, key, counters);
+        return material.reflectance * trace(reflected, reflect_differential(differential, x, n),
+                                            depth + 1, w, first_diffuse, true, o, key, counters);
     }
     // Smooth dielectric: exterior index 1, interior material.ior; the front side is outside.
     const float eta = front ? material.ior : 1.0f / material.ior;
@@ -317,7 +392,8 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float wei
                                                     : fresnel_schlick(cos_i, eta);
     Rgb l = Rgb::Zero();
     if (weight * r >= k_min_branch_weight) {
-        l += r * trace(reflected, depth + 1, weight * r, first_diffuse, true, o, key, counters);
+        l += r * trace(reflected, reflect_differential(differential, x, n), depth + 1, weight * r,
+                       first_diffuse, true, o, key, counters);
     }
     const float t = 1.0f - r;
     if (weight * t >= k_min_branch_weight) {
@@ -325,8 +401,8 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, int depth, float wei
             radiosity::Ray transmitted;
             transmitted.origin = radiosity::offset_ray_origin(x, -n);
             transmitted.direction = *refracted;
-            l += t *
-                 trace(transmitted, depth + 1, weight * t, first_diffuse, true, o, key, counters);
+            l += t * trace(transmitted, refract_differential(differential, x, n, eta), depth + 1,
+                           weight * t, first_diffuse, true, o, key, counters);
         }
     }
     return l;
@@ -437,12 +513,15 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
                                         ? scrambled_sobol_2d(static_cast<std::uint32_t>(s),
                                                              lens_stream)
                                         : Vec2(0.5f, 0.5f);
-                                const radiosity::Ray ray = camera.generate_ray(
-                                    static_cast<float>(x) + jx, static_cast<float>(y) + jy, u_lens);
+                                const float px = static_cast<float>(x) + jx;
+                                const float py = static_cast<float>(y) + jy;
+                                const radiosity::Ray ray = camera.generate_ray(px, py, u_lens);
+                                const RayDifferential differential =
+                                    camera_differential(camera, px, py, u_lens);
                                 SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
-                                film_tile.add_sample(
-                                    x, y, Vec2(jx, jy),
-                                    m_impl->trace(ray, 0, 1.0f, true, false, o, key, c));
+                                film_tile.add_sample(x, y, Vec2(jx, jy),
+                                                     m_impl->trace(ray, differential, 0, 1.0f, true,
+                                                                   false, o, key, c));
                             }
                         }
                     }

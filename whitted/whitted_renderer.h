@@ -4,6 +4,7 @@
 // reaches a diffuse surface or max_depth. Optional render-time direct light and final gather.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -42,6 +43,8 @@ struct WhittedOptions {
     int gather_samples = 4;
     /// How samples become pixels (whitted/film.h): box keeps each sample in its own pixel.
     PixelFilterKind pixel_filter = PixelFilterKind::box;
+    /// Replaces every texture map's filter (--texture-filter).
+    std::optional<mesh::TextureFilter> texture_filter;
 };
 
 struct WhittedStats {
