@@ -502,16 +502,71 @@ private:
         Material m = material_from_gltf(f, dropped);
         m.name = g.name.empty() ? where : g.name;
         add_dropped_features(g, dropped);
+        read_textures(g, where, m, dropped);
         return m;
+    }
+
+    // baseColorTexture and emissiveTexture of a diffuse material, when the image is a file next
+    // to the model (an external uri) and the texture reads TEXCOORD_0; the factor (the clamped
+    // base colour, the emission) becomes the map's scale, and the sampler's wrapS and minFilter
+    // pick wrap mode and filter (docs/textures.md). Embedded images are dropped with a warning.
+    void read_textures(const tg::Material& g, const std::string& where, Material& m,
+                       std::vector<std::string>& dropped) const {
+        struct Slot {
+            const char* name;
+            const tg::TextureInfo& info;
+            TextureMap& map;
+            Rgb scale;
+        };
+        const Slot slots[] = {{"baseColorTexture", g.pbrMetallicRoughness.baseColorTexture,
+                               m.reflectance_map, m.reflectance},
+                              {"emissiveTexture", g.emissiveTexture, m.emission_map, m.emission}};
+        for (const Slot& slot : slots) {
+            if (slot.info.index < 0) continue;
+            const std::string key = where + "." + slot.name;
+            const tg::Texture& texture =
+                element(m_model.textures, slot.info.index, "texture", key + ".index");
+            const bool external =
+                texture.source >= 0 &&
+                static_cast<std::size_t>(texture.source) < m_model.images.size() &&
+                !m_model.images[texture.source].uri.empty() &&
+                m_model.images[texture.source].uri.rfind("data:", 0) != 0;
+            if (m.type != MaterialType::diffuse || slot.info.texCoord != 0 || !external) {
+                dropped.push_back(std::string(slot.name) + (m.type != MaterialType::diffuse ? ""
+                                                            : slot.info.texCoord != 0
+                                                                ? " (not TEXCOORD_0)"
+                                                                : " (embedded image)"));
+                continue;
+            }
+            const std::filesystem::path file =
+                m_path.parent_path() / m_model.images[texture.source].uri;
+            try {
+                slot.map.texture = m_textures.get(file);
+            } catch (const InputError& e) {
+                fail(key, e.what());
+            }
+            slot.map.file = file;
+            slot.map.scale = slot.scale;
+            if (texture.sampler >= 0 &&
+                static_cast<std::size_t>(texture.sampler) < m_model.samplers.size()) {
+                const tg::Sampler& sampler = m_model.samplers[texture.sampler];
+                if (sampler.wrapS == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE)
+                    slot.map.wrap = TextureWrap::clamp;
+                if (sampler.minFilter == TINYGLTF_TEXTURE_FILTER_NEAREST)
+                    slot.map.filter = TextureFilter::nearest;
+                if (sampler.minFilter == TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR)
+                    slot.map.filter = TextureFilter::trilinear;
+            }
+        }
+        const std::string problem = settle_texture_maps(m);
+        if (!problem.empty()) fail(where, problem);
     }
 
     static void add_dropped_features(const tg::Material& g, std::vector<std::string>& dropped) {
         const auto& pbr = g.pbrMetallicRoughness;
-        if (pbr.baseColorTexture.index >= 0) dropped.push_back("baseColorTexture");
         if (pbr.metallicRoughnessTexture.index >= 0) dropped.push_back("metallicRoughnessTexture");
         if (g.normalTexture.index >= 0) dropped.push_back("normalTexture");
         if (g.occlusionTexture.index >= 0) dropped.push_back("occlusionTexture");
-        if (g.emissiveTexture.index >= 0) dropped.push_back("emissiveTexture");
         if (!g.alphaMode.empty() && g.alphaMode != "OPAQUE")
             dropped.push_back("alphaMode " + g.alphaMode);
         for (const auto& [name, value] : g.extensions) {
@@ -707,6 +762,7 @@ private:
     std::string m_file;
     const tg::Model& m_model;
     std::vector<std::vector<std::string>> m_dropped;  // per material
+    mutable TextureCache m_textures;  // a cache: mapping materials stays logically const
     std::vector<std::string> m_warnings;
     bool m_morph_targets = false;
     bool m_warned_skin = false;

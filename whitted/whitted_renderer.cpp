@@ -289,7 +289,7 @@ PatchShading WhittedRenderer::Impl::patch_shading(const mesh::Patch& patch, cons
         footprint = triangle_footprint(scene->meshes[patch.object], patch.source_face, x, offsets);
     } else {
         const mesh::Sphere& sphere = scene->spheres[patch.object - scene->meshes.size()];
-        footprint = sphere_footprint(sphere, sphere.center + sphere.radius * normal, offsets);
+        footprint = sphere_footprint(sphere, x, offsets);
     }
     if (material.reflectance_map) {
         shading.reflectance = material.reflectance_map.value(footprint, o.texture_filter);

@@ -69,8 +69,8 @@ TEST(TextureLoader, SceneFileTextureWithDefaults) {
     EXPECT_NEAR(m.reflectance[0], 0.5f * mean, 1e-6f);
     // The OBJ's vt per corner, fan-triangulated (1 2 3), (1 3 4).
     ASSERT_EQ(s.meshes[0].uvs.size(), 2u);
-    EXPECT_TRUE(s.meshes[0].uvs[1][2].isApprox(Vec2(0, 1)));
-    EXPECT_TRUE(s.meshes[0].uvs[0][1].isApprox(Vec2(1, 0)));
+    EXPECT_LT((s.meshes[0].uvs[1][2] - Vec2(0, 1)).norm(), 1e-6f);
+    EXPECT_LT((s.meshes[0].uvs[0][1] - Vec2(1, 0)).norm(), 1e-6f);
 }
 
 TEST(TextureLoader, FilterWrapAndScaleAreRead) {
@@ -109,6 +109,44 @@ TEST(TextureLoader, MtlMapKdAndMapKe) {
     // Both use one texture, read once.
     EXPECT_EQ(wood.reflectance_map.texture.get(), glow.emission_map.texture.get());
     EXPECT_EQ(s.meshes[0].uvs.size(), 2u);
+}
+
+// One triangle (0,0,0) (1,0,0) (0,1,0) with TEXCOORD_0 (0,0) (1,0) (0,1), in a data-uri buffer.
+std::string gltf_triangle(const std::string& material) {
+    return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": [{"mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1},
+                                  "material": 0}]}],
+      "buffers": [{"byteLength": 60, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AAAAAAAAAAAAAIA/"}],
+      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                      {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]},
+                    {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}],
+      "images": [{"uri": "tex.png"}], "samplers": [{"wrapS": 33071, "minFilter": 9987}],
+      "textures": [{"source": 0, "sampler": 0}],
+      "materials": [)" +
+           material + "]}";
+}
+
+TEST(TextureLoader, GltfBaseColorTextureWithFlippedV) {
+    write_texture();
+    const auto path =
+        write_file("tri.gltf", gltf_triangle(R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+            "baseColorFactor": [0.5, 0.5, 0.5, 1], "baseColorTexture": {"index": 0}}})"));
+    const Scene s = load_scene(path);
+    ASSERT_EQ(s.materials.size(), 1u);
+    const Material& m = s.materials[0];
+    ASSERT_TRUE(m.reflectance_map);
+    EXPECT_EQ(m.reflectance_map.wrap, TextureWrap::clamp);
+    EXPECT_EQ(m.reflectance_map.filter, TextureFilter::trilinear);
+    EXPECT_NEAR(m.reflectance[0], 0.5f * m.reflectance_map.texture->mean()[0], 1e-6f);
+    // glTF's v = 0 is the image's top row: TEXCOORD_0 (0, 1) becomes radbake's (0, 0).
+    ASSERT_EQ(s.meshes[0].uvs.size(), 1u);
+    EXPECT_LT((s.meshes[0].uvs[0][0] - Vec2(0, 1)).norm(), 1e-6f);
+    EXPECT_LT((s.meshes[0].uvs[0][2] - Vec2(0, 0)).norm(), 1e-6f);
+    for (const std::string& w : s.warnings)
+        EXPECT_EQ(w.find("baseColorTexture"), std::string::npos) << w;
 }
 
 TEST(TextureLoader, FacesWithoutCoordinatesAreAnError) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 
 #include "cli.h"
@@ -159,6 +160,26 @@ TEST(RenderCli, PixelFiltersAndCamerasWriteTheSameBytesForOneAndTwoThreads) {
     }
 }
 
+TEST(RenderCli, TextureFiltersChangeTheImageAndKeepTheBytesForAnyThreadCount) {
+    const std::string scene = std::string(RADBAKE_DATA_DIR) + "/scenes/checker-grazing.json";
+    std::map<std::string, std::string> images;
+    for (const char* filter : {"nearest", "anisotropic"}) {
+        std::string bytes[2];
+        for (int threads = 1; threads <= 2; ++threads) {
+            const fs::path out = dir() / (std::string(filter) + std::to_string(threads) + ".exr");
+            const auto r = radbake_test::run_radbake(
+                "--quiet --threads " + std::to_string(threads) + " render " + scene +
+                " --width 48 --height 32 --spp 2 --max-depth 0 --texture-filter " + filter +
+                " -o " + out.string());
+            ASSERT_EQ(r.exit_code, 0) << r.err;
+            bytes[threads - 1] = file_bytes(out);
+        }
+        EXPECT_EQ(bytes[0], bytes[1]) << filter;
+        images[filter] = bytes[0];
+    }
+    EXPECT_NE(images["nearest"], images["anisotropic"]);
+}
+
 TEST(RenderCli, BadCameraKeysNameTheKey) {
     const std::string start = R"({"position": [0, 0.5, 3], "look_at": [0, 0.4, 0], )";
     expect_input_error(
@@ -222,6 +243,7 @@ TEST(RenderCli, BadOptions) {
     expect_input_error(scene + " --width 0", "--width");
     expect_input_error(scene + " --integrator photon", "--integrator");
     expect_input_error(scene + " --pixel-filter lanczos", "--pixel-filter");
+    expect_input_error(scene + " --texture-filter box", "--texture-filter");
     expect_input_error(scene + " --png " + (dir() / "x.jpg").string(), "--png");
     expect_input_error(scene + " --integrator whitted", "--bake");
     // Wrong output extension and a missing output folder.
