@@ -137,26 +137,28 @@ void write_vtp(const Bake& bake, const std::filesystem::path& file) {
     for (const std::string& name : bake.material_names) names->InsertNextValue(name);
     poly->GetFieldData()->AddArray(names);
 
+    // VTK writes into memory and radbake writes the file: VTK 9.1's writer frees its position
+    // arrays twice when a write to a full disk fails (a SIGSEGV), and the file's errors are
+    // checked by write_file_bytes like every other file's.
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->WriteToOutputStringOn();
+    writer->SetInputData(poly);
+    writer->SetDataModeToBinary();
+    writer->SetCompressorTypeToZLib();
+    // VTK prints its errors itself (several lines on stderr); the error code says it all.
+    const bool warnings = vtkObject::GetGlobalWarningDisplay();
+    vtkObject::GlobalWarningDisplayOff();
+    const int written = writer->Write();
+    vtkObject::SetGlobalWarningDisplay(warnings);
+    const unsigned long code = writer->GetErrorCode();
+    if (written != 1 || code != vtkErrorCode::NoError) {
+        const char* why = vtkErrorCode::GetStringFromErrorCode(code);
+        throw InputError(file.string() + ": cannot write VTK file (" +
+                         std::string(why ? why : "unknown error") + ")");
+    }
+    const std::string bytes = writer->GetOutputString();
     write_atomically(file, [&](const std::filesystem::path& temporary) {
-        vtkNew<vtkXMLPolyDataWriter> writer;
-        writer->SetFileName(temporary.c_str());
-        writer->SetInputData(poly);
-        writer->SetDataModeToBinary();
-        writer->SetCompressorTypeToZLib();
-        // VTK prints its errors itself (several lines on stderr); the error code says it all.
-        const bool warnings = vtkObject::GetGlobalWarningDisplay();
-        vtkObject::GlobalWarningDisplayOff();
-        const int written = writer->Write();
-        vtkObject::SetGlobalWarningDisplay(warnings);
-        const unsigned long code = writer->GetErrorCode();
-        if (written != 1 || code != vtkErrorCode::NoError) {
-            const char* why = vtkErrorCode::GetStringFromErrorCode(code);
-            throw InputError(file.string() + ": cannot write VTK file (" +
-                             (code == vtkErrorCode::OutOfDiskSpaceError
-                                  ? std::string("no space left on device")
-                                  : std::string(why ? why : "unknown error")) +
-                             ")");
-        }
+        write_file_bytes(temporary, bytes, file);
     });
 }
 
