@@ -1,5 +1,6 @@
 #include "mesh/image.h"
 
+#include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -31,26 +32,36 @@ float srgb_encode(float linear) {
 
 }  // namespace
 
-void write_exr(const Image& image, const std::filesystem::path& path) {
+void write_exr(const Image& image, const std::filesystem::path& path, ExrPixels pixels) {
     if (image.width <= 0 || image.height <= 0 ||
         image.pixels.size() != static_cast<std::size_t>(image.width) * image.height) {
         throw std::invalid_argument("write_exr: image size does not match its pixels");
     }
+    const bool half = pixels == ExrPixels::half;
+    std::vector<Imath::half> halves;
+    if (half) {
+        halves.reserve(3 * image.pixels.size());
+        for (const Rgb& p : image.pixels)
+            for (int c = 0; c < 3; ++c) halves.emplace_back(p[c]);
+    }
     write_atomically(path, [&](const std::filesystem::path& temporary) {
         try {
+            const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
             Imf::Header header(image.width, image.height);
             header.compression() = Imf::ZIP_COMPRESSION;
             for (const char* name : k_channels) {
-                header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+                header.channels().insert(name, Imf::Channel(type));
             }
             Imf::FrameBuffer frame;
-            // OpenEXR only reads through the slices here; the cast drops const for its API.
-            char* base = reinterpret_cast<char*>(const_cast<Rgb*>(image.pixels.data()));
-            const std::size_t x_stride = sizeof(Rgb);
-            const std::size_t y_stride = sizeof(Rgb) * static_cast<std::size_t>(image.width);
+            // OpenEXR only reads through the slices here; the casts drop const for its API.
+            char* base = half ? reinterpret_cast<char*>(halves.data())
+                              : reinterpret_cast<char*>(const_cast<Rgb*>(image.pixels.data()));
+            const std::size_t component = half ? sizeof(Imath::half) : sizeof(float);
+            const std::size_t x_stride = 3 * component;
+            const std::size_t y_stride = x_stride * static_cast<std::size_t>(image.width);
             for (int c = 0; c < 3; ++c) {
                 frame.insert(k_channels[c],
-                             Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
+                             Imf::Slice(type, base + c * component, x_stride, y_stride));
             }
             Imf::OutputFile file(temporary.c_str(), header);
             file.setFrameBuffer(frame);

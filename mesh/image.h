@@ -27,8 +27,14 @@ struct Picture {
     std::vector<std::uint8_t> rgb;
 };
 
-/// float32 RGB OpenEXR, written atomically. Throws InputError if the folder is missing.
-void write_exr(const Image& image, const std::filesystem::path& path);
+/// Pixel type of an OpenEXR file's channels: 32-bit float, or 16-bit half (what engines load as
+/// lightmaps; 11 significant bits, largest value 65504).
+enum class ExrPixels { float32, half };
+
+/// RGB OpenEXR (float32 unless told), written atomically. Throws InputError if the folder is
+/// missing.
+void write_exr(const Image& image, const std::filesystem::path& path,
+               ExrPixels pixels = ExrPixels::float32);
 /// Reads an RGB(A) OpenEXR (any pixel type). Throws InputError naming the file on failure.
 Image read_exr(const std::filesystem::path& path);
 /// Throws InputError "file: pixel (x, y) is NaN" (or infinite) at the first such pixel.

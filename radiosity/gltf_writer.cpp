@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -88,6 +89,27 @@ public:
         return accessor;
     }
 
+    int add_vec2(const std::vector<Vec2>& values) {
+        std::vector<float> flat;
+        flat.reserve(2 * values.size());
+        for (const Vec2& v : values) flat.insert(flat.end(), {v.x(), v.y()});
+        return add(flat.data(), flat.size() * sizeof(float), k_array_buffer,
+                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, values.size());
+    }
+
+    /// A bufferView of raw bytes (an embedded image), padded to 4 bytes; returns the view.
+    int add_bytes(const std::string& bytes) {
+        std::vector<unsigned char>& buffer = m_model.buffers[0].data;
+        tg::BufferView view;
+        view.buffer = 0;
+        view.byteOffset = buffer.size();
+        view.byteLength = bytes.size();
+        buffer.insert(buffer.end(), bytes.begin(), bytes.end());
+        buffer.resize((buffer.size() + 3) / 4 * 4, 0);
+        m_model.bufferViews.push_back(view);
+        return static_cast<int>(m_model.bufferViews.size() - 1);
+    }
+
     int add_indices(const std::vector<std::uint32_t>& indices) {
         return add(indices.data(), indices.size() * sizeof(std::uint32_t), k_element_array_buffer,
                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, indices.size());
@@ -135,55 +157,108 @@ tg::Material unlit_material(const Bake& bake, std::uint32_t m, const mesh::Patch
     return material;
 }
 
-/// One primitive per material, in material order: the shading vertices its patches use (in
-/// order of first use), renumbered from 0.
-tg::Mesh baked_mesh(const Bake& bake, tg::Model& model, BufferBuilder& buffers) {
+/// One primitive per material (and lightmap page), in material order: the shading vertices its
+/// patches use (split per lightmap chart), in order of first use, renumbered from 0.
+tg::Mesh baked_mesh(const Bake& bake, const Lightmap* lightmap, tg::Model& model,
+                    BufferBuilder& buffers) {
     const VertexRadiance& v = bake.vertices;
     const std::vector<Vec3> normals = shading_normals(bake);
     std::uint32_t material_count = 0;
     for (const mesh::Patch& p : bake.patches.patches)
         material_count = std::max(material_count, p.material + 1);
+    const std::uint32_t pages = lightmap ? static_cast<std::uint32_t>(lightmap->atlas.pages) : 1;
+    const auto chart_of = [&](std::size_t p) {
+        return lightmap ? lightmap->atlas.patch_chart[p] : 0u;
+    };
+    const auto page_of = [&](std::size_t p) {
+        return lightmap ? lightmap->atlas.charts[chart_of(p)].page : 0u;
+    };
 
     tg::Mesh out;
     out.name = "bake";
-    constexpr std::uint32_t k_unused = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::uint32_t> local(v.positions.size(), k_unused);
     for (std::uint32_t m = 0; m < material_count; ++m) {
-        std::vector<std::uint32_t> indices, used;
-        const mesh::Patch* first = nullptr;
-        for (std::size_t p = 0; p < v.corners.size(); ++p) {
-            if (bake.patches.patches[p].material != m) continue;
-            if (!first) first = &bake.patches.patches[p];
-            for (const std::uint32_t s : v.corners[p]) {
-                if (local[s] == k_unused) {
-                    local[s] = static_cast<std::uint32_t>(used.size());
-                    used.push_back(s);
+        for (std::uint32_t page = 0; page < pages; ++page) {
+            // (shading vertex, chart) -> local index; without a lightmap the chart is 0.
+            std::map<std::uint64_t, std::uint32_t> local;
+            std::vector<std::uint32_t> indices, used;
+            std::vector<Vec2> uv;
+            const mesh::Patch* first = nullptr;
+            for (std::size_t p = 0; p < v.corners.size(); ++p) {
+                if (bake.patches.patches[p].material != m || page_of(p) != page) continue;
+                if (!first) first = &bake.patches.patches[p];
+                for (int k = 0; k < 3; ++k) {
+                    const std::uint32_t s = v.corners[p][k];
+                    const std::uint64_t key = std::uint64_t(s) << 32 | chart_of(p);
+                    const auto [it, added] =
+                        local.emplace(key, static_cast<std::uint32_t>(used.size()));
+                    if (added) {
+                        used.push_back(s);
+                        if (lightmap)
+                            uv.push_back(
+                                lightmap->atlas.normalised(lightmap->atlas.corner_texels[p][k]));
+                    }
+                    indices.push_back(it->second);
                 }
-                indices.push_back(local[s]);
             }
+            if (!first) continue;
+            std::vector<Vec3> positions, vertex_normals, colours, radiance;
+            for (const std::uint32_t s : used) {
+                positions.push_back(v.positions[s]);
+                vertex_normals.push_back(normals[s]);
+                const Rgb& l = v.radiance_front[s];
+                radiance.push_back(l.matrix());
+                colours.push_back(l.cwiseMax(0.0f).cwiseMin(1.0f).matrix());
+            }
+            tg::Primitive primitive;
+            primitive.mode = TINYGLTF_MODE_TRIANGLES;
+            primitive.attributes["POSITION"] = buffers.add_vec3(positions, true);
+            primitive.attributes["NORMAL"] = buffers.add_vec3(vertex_normals, false);
+            if (lightmap) primitive.attributes["TEXCOORD_1"] = buffers.add_vec2(uv);
+            primitive.attributes["COLOR_0"] = buffers.add_vec3(colours, false);
+            primitive.attributes["_RADIANCE"] = buffers.add_vec3(radiance, false);
+            primitive.indices = buffers.add_indices(indices);
+            primitive.material = static_cast<int>(model.materials.size());
+            tg::Material material = unlit_material(bake, m, *first);
+            if (lightmap) {
+                material.name += " (lightmap " + std::to_string(page) + ")";
+                material.pbrMetallicRoughness.baseColorTexture.index = static_cast<int>(page);
+                material.pbrMetallicRoughness.baseColorTexture.texCoord = 1;
+            }
+            model.materials.push_back(material);
+            out.primitives.push_back(primitive);
         }
-        if (!first) continue;
-        std::vector<Vec3> positions, vertex_normals, colours, radiance;
-        for (const std::uint32_t s : used) {
-            positions.push_back(v.positions[s]);
-            vertex_normals.push_back(normals[s]);
-            const Rgb& l = v.radiance_front[s];
-            radiance.push_back(l.matrix());
-            colours.push_back(l.cwiseMax(0.0f).cwiseMin(1.0f).matrix());
-            local[s] = k_unused;
-        }
-        tg::Primitive primitive;
-        primitive.mode = TINYGLTF_MODE_TRIANGLES;
-        primitive.attributes["POSITION"] = buffers.add_vec3(positions, true);
-        primitive.attributes["NORMAL"] = buffers.add_vec3(vertex_normals, false);
-        primitive.attributes["COLOR_0"] = buffers.add_vec3(colours, false);
-        primitive.attributes["_RADIANCE"] = buffers.add_vec3(radiance, false);
-        primitive.indices = buffers.add_indices(indices);
-        primitive.material = static_cast<int>(model.materials.size());
-        model.materials.push_back(unlit_material(bake, m, *first));
-        out.primitives.push_back(primitive);
     }
     return out;
+}
+
+/// One texture per lightmap page: the PNG lightmap-N.png beside `file`, embedded.
+void add_lightmap_textures(const Lightmap& lightmap, const std::filesystem::path& file,
+                           tg::Model& model, BufferBuilder& buffers) {
+    tg::Sampler sampler;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    sampler.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    model.samplers.push_back(sampler);
+    for (int page = 0; page < lightmap.atlas.pages; ++page) {
+        const std::filesystem::path png =
+            file.parent_path() / ("lightmap-" + std::to_string(page) + ".png");
+        std::ifstream in(png, std::ios::binary);
+        std::ostringstream bytes;
+        bytes << in.rdbuf();
+        if (!in || bytes.str().empty())
+            throw InputError(png.string() + ": cannot read the lightmap preview to embed");
+        tg::Image image;
+        image.name = png.filename().string();
+        image.mimeType = "image/png";
+        image.bufferView = buffers.add_bytes(bytes.str());
+        model.images.push_back(image);
+        tg::Texture texture;
+        texture.name = image.name;
+        texture.sampler = 0;
+        texture.source = page;
+        model.textures.push_back(texture);
+    }
 }
 
 /// The node of radbake's camera as a glTF camera, which looks down its node's -Z axis with +Y up
@@ -238,8 +313,8 @@ tg::Camera perspective_camera(const mesh::Camera& c, const std::vector<Point3>& 
     return camera;
 }
 
-tg::Value asset_extras(const Bake& bake) {
-    return tg::Value(tg::Value::Object{
+tg::Value asset_extras(const Bake& bake, const Lightmap* lightmap) {
+    tg::Value::Object extras{
         {"format", tg::Value(std::string("radbake baked.glb"))},
         {"version", tg::Value(1)},
         {"length_unit",
@@ -252,20 +327,41 @@ tg::Value asset_extras(const Bake& bake) {
          tg::Value(std::string("reflectance: rho, linear Rec.709; emitted_radiance: L_e, "
                                "W sr^-1 m^-2, front side"))},
         {"scene", tg::Value(bake.scene_source.string())},
-        {"scene_hash", tg::Value(hex(bake.scene_hash))}});
+        {"scene_hash", tg::Value(hex(bake.scene_hash))}};
+    if (lightmap) {
+        tg::Value::Array exr;
+        for (int page = 0; page < lightmap->atlas.pages; ++page)
+            exr.emplace_back("lightmap-" + std::to_string(page) + ".exr");
+        const bool radiance = lightmap->content == LightmapContent::radiance;
+        extras["lightmap"] = tg::Value(tg::Value::Object{
+            {"uv_set", tg::Value(std::string("TEXCOORD_1"))},
+            {"content", tg::Value(std::string(lightmap_content_name(lightmap->content)))},
+            {"exr", tg::Value(exr)},
+            {"units",
+             tg::Value(std::string(radiance ? "front-side radiance, linear Rec.709 RGB, "
+                                              "W sr^-1 m^-2 (half-float EXR)"
+                                            : "front-side incident irradiance, linear Rec.709 "
+                                              "RGB, W m^-2 (half-float EXR)"))},
+            {"base_color_texture",
+             tg::Value(std::string("the EXR pages as sRGB PNG previews (exposure 0, clamped to "
+                                   "[0, 1]); glTF 2.0 has no EXR images"))},
+            {"texel_size", tg::Value(double(lightmap->atlas.options.texel_size))}});
+    }
+    return tg::Value(extras);
 }
 
 }  // namespace
 
-void write_gltf(const Bake& bake, const std::filesystem::path& file) {
+void write_gltf(const Bake& bake, const std::filesystem::path& file, const Lightmap* lightmap) {
     tg::Model model;
     model.asset.version = "2.0";
     model.asset.generator = "radbake";
-    model.asset.extras = asset_extras(bake);
+    model.asset.extras = asset_extras(bake, lightmap);
     model.extensionsUsed = {"KHR_materials_unlit"};
 
     BufferBuilder buffers(model);
-    model.meshes.push_back(baked_mesh(bake, model, buffers));
+    model.meshes.push_back(baked_mesh(bake, lightmap, model, buffers));
+    if (lightmap) add_lightmap_textures(*lightmap, file, model, buffers);
     if (model.meshes[0].primitives.empty()) {  // glTF meshes need at least one primitive
         throw InputError(file.string() + ": the bake has no patches to write");
     }

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "radiosity/bake.h"
+#include "radiosity/lightmap.h"
 
 namespace radbake::radiosity {
 
@@ -13,8 +14,14 @@ namespace radbake::radiosity {
 /// normals), COLOR_0 (front radiance, linear Rec.709 W sr^-1 m^-2, clamped to [0, 1]) and
 /// _RADIANCE (the same, unclamped); materials unlit (KHR_materials_unlit, base colour 1) with the
 /// reflectance and emission in their extras; bake.camera, when set, as a perspective camera.
+/// With a `lightmap` (made for this bake), each primitive is one material on one lightmap page:
+/// its vertices are (shading vertex, chart) pairs with TEXCOORD_1 (the lightmap UV) and the
+/// material's base colour texture, on texCoord 1, is the page's PNG, read from lightmap-N.png
+/// beside `file` (write_lightmap writes them first); the EXR names and units go to the asset's
+/// extras.
 /// Throws InputError naming the file when the bake has no patches, the camera is degenerate
 /// (look_at at the position, or up along the view) or the file cannot be written.
-void write_gltf(const Bake& bake, const std::filesystem::path& file);
+void write_gltf(const Bake& bake, const std::filesystem::path& file,
+                const Lightmap* lightmap = nullptr);
 
 }  // namespace radbake::radiosity

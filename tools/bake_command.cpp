@@ -13,6 +13,7 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "radiosity/lightmap.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
@@ -40,7 +41,36 @@ struct BakeCommandOptions {
     std::optional<double> error;
     std::optional<double> min_patch_size;
     std::optional<long long> link_samples;
+    bool lightmap = false;
+    std::optional<double> texel_size;
+    long long lightmap_size = 1024;
+    long long padding = 2;
+    std::string lightmap_content = "radiance";
 };
+
+/// The lightmap options of --lightmap; InputError naming the flag when one is out of range.
+radiosity::LightmapOptions to_lightmap_options(const BakeCommandOptions& o) {
+    radiosity::LightmapOptions options;
+    if (o.texel_size) {
+        if (!(*o.texel_size > 0) || !std::isfinite(*o.texel_size))
+            throw InputError("--texel-size must be a positive length in scene units, got " +
+                             std::to_string(*o.texel_size));
+        options.atlas.texel_size = static_cast<float>(*o.texel_size);
+    }
+    if (o.lightmap_size < 8 || o.lightmap_size > 16384 || o.lightmap_size % 2 != 0)
+        throw InputError("--lightmap-size must be even and in [8, 16384], got " +
+                         std::to_string(o.lightmap_size));
+    options.atlas.page_size = static_cast<int>(o.lightmap_size);
+    if (o.padding < 1 || o.padding > 64)
+        throw InputError("--padding must be in [1, 64] texels, got " + std::to_string(o.padding));
+    options.atlas.padding = static_cast<int>(o.padding);
+    try {
+        options.content = radiosity::parse_lightmap_content(o.lightmap_content);
+    } catch (const InputError& e) {
+        throw InputError(std::string("--lightmap-content: ") + e.what());
+    }
+    return options;
+}
 
 radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_options_given) {
     if (o.method == "hierarchical" && flat_options_given) {
@@ -172,8 +202,14 @@ std::string bake_plan(std::uint64_t patches) {
     return "a bake of at least " + std::to_string(patches) + " patches";
 }
 
-void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_options_given) {
+void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_options_given,
+         bool lightmap_options_given) {
     const radiosity::BakeOptions options = to_bake_options(o, flat_options_given);
+    if (lightmap_options_given && !o.lightmap)
+        throw InputError(
+            "--texel-size, --lightmap-size, --padding and --lightmap-content belong to "
+            "--lightmap");
+    const radiosity::LightmapOptions lightmap_options = to_lightmap_options(o);
     std::unique_ptr<tbb::global_control> threads;
     if (common.threads > 0) {
         threads = std::make_unique<tbb::global_control>(
@@ -239,13 +275,32 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     const radiosity::Bake bake = radiosity::run_bake(scene, options, progress);
     for (ProgressBar* bar : {&patching, &gathering, &solving, &refining, &sweeping}) bar->finish();
 
+    // The lightmap is made before any file is written, so that a chart that fits no page
+    // leaves no bake behind.
+    std::optional<radiosity::Lightmap> lightmap;
+    if (o.lightmap) {
+        try {
+            lightmap = radiosity::make_lightmap(bake, lightmap_options);
+        } catch (const InputError& e) {
+            throw InputError(std::string("--lightmap: ") + e.what());
+        }
+    }
     radiosity::write_bake(bake, o.out);
+    if (lightmap) radiosity::write_lightmap(*lightmap, bake, o.out);
     if (!o.plot.empty())
         write_residual_plot(bake.stats.history,
                             radiosity::solver_method_name(bake.stats.options.solver.method),
                             o.plot);
 
     if (!common.quiet) print_summary(bake.stats, o);
+    if (lightmap && !common.quiet) {
+        const mesh::UvAtlas& a = lightmap->atlas;
+        std::printf(
+            "lightmap: %zu charts on %d page(s) of %d x %d texels, texel size %.4g, "
+            "fill rate %.1f%% -> %s/lightmap-*.exr\n",
+            a.charts.size(), a.pages, a.options.page_size, a.options.page_size,
+            double(a.options.texel_size), 100.0 * a.fill_rate, o.out.string().c_str());
+    }
 }
 
 }  // namespace
@@ -256,7 +311,7 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
         "bake",
         "Bake radiosity: cut the diffuse surfaces into patches, compute form factors with Embree\n"
         "and solve B = E + rho F B; writes radiosity.vtp, baked.ply, baked.glb, bake.json and "
-        "bake.bin");
+        "bake.bin (and with --lightmap lightmap-N.exr, lightmap-N.png and lightmap.json)");
     cmd->add_option("scene", options->scene,
                     "Scene file (.json) or model (.obj, .ply, .off, .gltf, .glb)")
         ->required();
@@ -295,12 +350,30 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
         "--plot", options->plot,
         "Write the solver's residual per iteration to this PNG, and per second of solver time "
         "to <name>-time.png beside it (needs a display: refused before the bake without one)");
+    cmd->add_flag("--lightmap", options->lightmap,
+                  "Also write lightmap atlases (lightmap-N.exr, half-float; lightmap-N.png "
+                  "previews; lightmap.json) and put TEXCOORD_1 and the lightmap in baked.glb");
+    cmd->add_option("--texel-size", options->texel_size,
+                    "Lightmap: scene units per texel (default: the smallest at which every "
+                    "chart fits one page)");
+    cmd->add_option("--lightmap-size", options->lightmap_size,
+                    "Lightmap: texels per side of each page, even (default 1024)");
+    cmd->add_option("--padding", options->padding,
+                    "Lightmap: gutter texels on every side of each chart (default 2: bilinear "
+                    "lookups at mip levels 0 and 1 stay inside the chart)");
+    cmd->add_option("--lightmap-content", options->lightmap_content,
+                    "Lightmap: radiance (default, W sr^-1 m^-2 leaving the surface) or "
+                    "irradiance (W m^-2 arriving at it)");
     cmd->callback([options, &common, cmd] {
         bool flat = false;
         for (const char* name : {"--patch-size", "--patches", "--remesh", "--rays-per-patch",
                                  "--solver", "--specular-paths"})
             flat = flat || cmd->count(name) > 0;
-        run(*options, common, flat);
+        bool lightmap = false;
+        for (const char* name :
+             {"--texel-size", "--lightmap-size", "--padding", "--lightmap-content"})
+            lightmap = lightmap || cmd->count(name) > 0;
+        run(*options, common, flat, lightmap);
     });
 }
 

@@ -13,6 +13,7 @@
 #include "mesh/image.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake.h"
+#include "radiosity/lightmap.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
@@ -146,6 +147,11 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     const mesh::Scene scene = load_for_render(options, common);
     const radiosity::Bake bake = radiosity::read_bake(options.bake);
     whitted::check_bake_matches(scene, bake, options.bake.string());
+    std::optional<radiosity::Lightmap> lightmap;
+    if (render.gi == whitted::GiMode::lightmap) {
+        lightmap = radiosity::read_lightmap(bake, options.bake);
+        render.lightmap = &*lightmap;
+    }
 
     const whitted::WhittedRenderer renderer(scene, bake);
     whitted::WhittedResult result;
@@ -227,7 +233,8 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("--gi", options->gi,
                     "whitted: baked (default: all diffuse light from the bake), direct+baked "
                     "(direct light by shadow rays + the bake's indirect part) or gather (direct "
-                    "light + one diffuse bounce reading the bake)");
+                    "light + one diffuse bounce reading the bake) or lightmap (diffuse light read "
+                    "bilinearly from the lightmap of `radbake bake --lightmap`)");
     cmd->add_option("--fresnel", options->fresnel,
                     "whitted: glass weights by the exact dielectric equations (exact, default) or "
                     "Schlick's approximation (schlick)");

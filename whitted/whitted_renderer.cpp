@@ -247,7 +247,10 @@ Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosit
     const std::uint32_t patch_id = hit.prim_id;
     const mesh::Patch& patch = bake->patches.patches[patch_id];
     const bool front = ray.direction.dot(hit.normal) < 0.0f;
-    if (o.gi == GiMode::baked) return baked_radiance(patch_id, front, hit.u, hit.v, false, o);
+    if (o.gi == GiMode::baked || (o.gi == GiMode::lightmap && !front))
+        return baked_radiance(patch_id, front, hit.u, hit.v, false, o);
+    if (o.gi == GiMode::lightmap)
+        return radiosity::lightmap_radiance(*o.lightmap, bake->patches, patch_id, hit.u, hit.v);
     if (!first_diffuse) {
         // A gather ray's hit: the light this surface reflects, from the bake. Emission seen
         // directly is the direct term's; seen through mirrors or glass nothing else counts it.
@@ -384,6 +387,9 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     if (o.width < 0 || o.height < 0) throw InputError("--width and --height must be positive");
     if (o.light_samples < 1) throw InputError("--light-samples must be at least 1");
     if (o.gather_samples < 1) throw InputError("--gather-samples must be at least 1");
+    if (o.gi == GiMode::lightmap && (!o.lightmap || o.lightmap->atlas.patch_chart.size() !=
+                                                        m_impl->bake->patches.patches.size()))
+        throw InputError("gi mode lightmap needs the bake's lightmap (bake with a lightmap)");
     mesh::Camera camera_record = m_impl->scene->camera;
     if (o.width > 0) camera_record.width = o.width;
     if (o.height > 0) camera_record.height = o.height;
@@ -484,8 +490,9 @@ GiMode parse_gi_mode(std::string_view name, std::string_view option) {
     if (name == "baked") return GiMode::baked;
     if (name == "direct+baked") return GiMode::direct_baked;
     if (name == "gather") return GiMode::gather;
+    if (name == "lightmap") return GiMode::lightmap;
     throw InputError(std::string(option) + ": unknown mode '" + std::string(name) +
-                     "' (baked, direct+baked or gather)");
+                     "' (baked, direct+baked, gather or lightmap)");
 }
 
 FresnelMode parse_fresnel_mode(std::string_view name, std::string_view option) {

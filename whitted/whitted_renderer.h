@@ -11,6 +11,7 @@
 #include "mesh/progress.h"
 #include "mesh/scene.h"
 #include "radiosity/bake.h"
+#include "radiosity/lightmap.h"
 #include "whitted/pixel_filter.h"
 
 namespace radbake::whitted {
@@ -24,6 +25,9 @@ enum class GiMode {
     baked,         ///< diffuse radiance entirely from the bake
     direct_baked,  ///< direct light at render time (shadow rays) + the bake's indirect part
     gather,        ///< direct light + one diffuse bounce at render time reading the bake there
+    /// diffuse radiance read bilinearly from the bake's lightmap (front sides; back sides, which
+    /// lightmaps do not hold, read the bake as `baked` does)
+    lightmap,
 };
 
 enum class FresnelMode { exact, schlick };
@@ -42,6 +46,9 @@ struct WhittedOptions {
     int gather_samples = 4;
     /// How samples become pixels (whitted/film.h): box keeps each sample in its own pixel.
     PixelFilterKind pixel_filter = PixelFilterKind::box;
+    /// GiMode::lightmap: the lightmap of the bake being rendered (radiosity::read_lightmap);
+    /// required there, unused otherwise; must outlive the render.
+    const radiosity::Lightmap* lightmap = nullptr;
 };
 
 struct WhittedStats {
@@ -90,7 +97,8 @@ private:
 Image render_whitted(const mesh::Scene& scene, const radiosity::Bake& bake,
                      const WhittedOptions& options, const ProgressFn& progress = {});
 
-/// Parse CLI names: "smooth"/"flat", "baked"/"direct+baked"/"gather", "exact"/"schlick".
+/// Parse CLI names: "smooth"/"flat", "baked"/"direct+baked"/"gather"/"lightmap",
+/// "exact"/"schlick".
 /// Throw InputError naming `option` on anything else.
 BakeShading parse_bake_shading(std::string_view name, std::string_view option = "--shading");
 GiMode parse_gi_mode(std::string_view name, std::string_view option = "--gi");
