@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "mesh/errors.h"
@@ -495,6 +496,7 @@ private:
     Material map_material(std::size_t index, std::vector<std::string>& dropped) const {
         const tg::Material& g = m_model.materials[index];
         const std::string where = at("materials", index);
+        if (std::optional<Material> own = radbake_material(g, where)) return *own;
         const GltfMaterialFactors f = read_factors(g, where);
         if (!(f.emissive * f.emissive_strength).allFinite()) {
             fail(where, "emission is not finite");
@@ -502,6 +504,43 @@ private:
         Material m = material_from_gltf(f, dropped);
         m.name = g.name.empty() ? where : g.name;
         add_dropped_features(g, dropped);
+        return m;
+    }
+
+    // radbake's own baked.glb (asset.extras.format "radbake baked.glb") shows its materials
+    // unlit, with the baked light as base colour; their true reflectance and emitted radiance
+    // are in the material's extras (radiosity/gltf_writer.cpp), which are read instead.
+    std::optional<Material> radbake_material(const tg::Material& g,
+                                             const std::string& where) const {
+        const tg::Value& asset = m_model.asset.extras;
+        if (!asset.IsObject() || !asset.Has("format") || !asset.Get("format").IsString() ||
+            asset.Get("format").Get<std::string>() != "radbake baked.glb")
+            return std::nullopt;
+        if (!g.extras.IsObject() || !g.extras.Has("reflectance")) return std::nullopt;
+        const auto rgb = [&](const char* key) {
+            Rgb out = Rgb::Zero();
+            if (!g.extras.Has(key)) return out;
+            const tg::Value& v = g.extras.Get(key);
+            const std::string w = where + ".extras." + key;
+            if (!v.IsArray() || v.ArrayLen() != 3) fail(w, "expected 3 numbers");
+            for (int c = 0; c < 3; ++c) {
+                const tg::Value& x = v.Get(c);
+                if (!x.IsNumber() || !std::isfinite(x.GetNumberAsDouble()) ||
+                    x.GetNumberAsDouble() < 0)
+                    fail(w, "expected 3 finite numbers, not negative");
+                out[c] = static_cast<float>(x.GetNumberAsDouble());
+            }
+            return out;
+        };
+        Material m;
+        m.type = MaterialType::diffuse;
+        m.reflectance = rgb("reflectance");
+        if ((m.reflectance >= 1.0f).any())
+            fail(where + ".extras.reflectance", "diffuse reflectance must be below 1");
+        m.emission = rgb("emitted_radiance");
+        // The writer names a material of a lightmap page "<name> (lightmap N)".
+        m.name = g.name.substr(0, g.name.rfind(" (lightmap "));
+        if (m.name.empty()) m.name = where;
         return m;
     }
 

@@ -213,7 +213,13 @@ tg::Mesh baked_mesh(const Bake& bake, const Lightmap* lightmap, tg::Model& model
             primitive.mode = TINYGLTF_MODE_TRIANGLES;
             primitive.attributes["POSITION"] = buffers.add_vec3(positions, true);
             primitive.attributes["NORMAL"] = buffers.add_vec3(vertex_normals, false);
-            if (lightmap) primitive.attributes["TEXCOORD_1"] = buffers.add_vec2(uv);
+            if (lightmap) {
+                // glTF numbers texture coordinates from 0 without gaps; the bake has no material
+                // UVs, so TEXCOORD_0 is the same accessor as TEXCOORD_1.
+                const int lightmap_uv = buffers.add_vec2(uv);
+                primitive.attributes["TEXCOORD_0"] = lightmap_uv;
+                primitive.attributes["TEXCOORD_1"] = lightmap_uv;
+            }
             primitive.attributes["COLOR_0"] = buffers.add_vec3(colours, false);
             primitive.attributes["_RADIANCE"] = buffers.add_vec3(radiance, false);
             primitive.indices = buffers.add_indices(indices);

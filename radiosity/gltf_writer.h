@@ -15,7 +15,8 @@ namespace radbake::radiosity {
 /// _RADIANCE (the same, unclamped); materials unlit (KHR_materials_unlit, base colour 1) with the
 /// reflectance and emission in their extras; bake.camera, when set, as a perspective camera.
 /// With a `lightmap` (made for this bake), each primitive is one material on one lightmap page:
-/// its vertices are (shading vertex, chart) pairs with TEXCOORD_1 (the lightmap UV) and the
+/// its vertices are (shading vertex, chart) pairs with TEXCOORD_1 (the lightmap UV; TEXCOORD_0,
+/// which glTF requires before it, is the same accessor, the bake having no material UVs) and the
 /// material's base colour texture, on texCoord 1, is the page's PNG, read from lightmap-N.png
 /// beside `file` (write_lightmap writes them first); the EXR names and units go to the asset's
 /// extras.

@@ -8,7 +8,10 @@ importer, and checks: the mesh objects hold as many triangles as the file's prim
 mesh has the colour attribute of COLOR_0 ("Col"), whose mean over the face corners matches the
 file's linear COLOR_0 (within 0.01); the materials are the file's; and a camera exists with the
 file's vertical field of view, position and view direction (glTF +Y up becomes Blender +Z up:
-(x, y, z) -> (x, -z, y)). Prints one line per check and exits 1 when one fails.
+(x, y, z) -> (x, -z, y)). A lightmapped file (`radbake bake --lightmap`, TEXCOORD_1) is also
+checked for two UV sets per mesh, the second's mean (u, 1 - v) matching the file's TEXCOORD_1,
+and for each embedded lightmap image: present in Blender at the PNG's size and used by an Image
+Texture node that reads the second UV set. Prints one line per check and exits 1 when one fails.
 """
 import json
 import math
@@ -55,7 +58,7 @@ def accessor_floats(doc, binary, index):
     a = doc["accessors"][index]
     view = doc["bufferViews"][a["bufferView"]]
     start = view.get("byteOffset", 0) + a.get("byteOffset", 0)
-    n = a["count"] * {"SCALAR": 1, "VEC3": 3, "VEC4": 4}[a["type"]]
+    n = a["count"] * {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}[a["type"]]
     fmt = "<%d%s" % (n, "f" if a["componentType"] == 5126 else "I")
     return struct.unpack_from(fmt, binary, start)
 
@@ -144,6 +147,56 @@ if node is not None and len(cameras) == 1:
     want = to_blender(rotate(node["rotation"], (0.0, 0.0, -1.0)))
     check(sum(a * b for a, b in zip(look, want)) > 1 - 1e-6,
           "view direction (%.4f, %.4f, %.4f), expected (%.4f, %.4f, %.4f)" % (*look, *want))
+
+# Lightmaps: TEXCOORD_1 as the second UV set, the images and the texture nodes reading it.
+uv1_sum, uv1_count = [0.0, 0.0], 0
+for mesh in doc["meshes"]:
+    for prim in mesh["primitives"]:
+        if "TEXCOORD_1" not in prim["attributes"]:
+            continue
+        uv = accessor_floats(doc, binary, prim["attributes"]["TEXCOORD_1"])
+        for i in accessor_floats(doc, binary, prim["indices"]):
+            uv1_sum[0] += uv[2 * i]
+            uv1_sum[1] += 1 - uv[2 * i + 1]  # Blender's v grows upward
+            uv1_count += 1
+if uv1_count:
+    layers = [len(o.data.uv_layers) for o in meshes]
+    check(all(n >= 2 for n in layers), f"UV sets per mesh {layers} (TEXCOORD_0 and _1)")
+    got, got_count = [0.0, 0.0], 0
+    for o in meshes:
+        if len(o.data.uv_layers) < 2:
+            continue
+        data = o.data.uv_layers[1].data
+        values = [0.0] * (2 * len(data))
+        data.foreach_get("uv", values)
+        got[0] += sum(values[0::2])
+        got[1] += sum(values[1::2])
+        got_count += len(data)
+    want = [v / uv1_count for v in uv1_sum]
+    have = [v / max(got_count, 1) for v in got]
+    check(got_count == uv1_count and all(abs(a - b) < 1e-4 for a, b in zip(have, want)),
+          "second UV set: mean (%.5f, %.5f) over %d corners, file (%.5f, %.5f) over %d"
+          % (*have, got_count, *want, uv1_count))
+    for image in doc.get("images", []):
+        view = doc["bufferViews"][image["bufferView"]]
+        png = binary[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
+        width, height = struct.unpack(">II", png[16:24])  # the IHDR chunk
+        found = [i for i in bpy.data.images if i.name.startswith(image.get("name", "?"))]
+        check(len(found) == 1 and tuple(found[0].size) == (width, height),
+              f"image {image.get('name')}: {[tuple(i.size) for i in found]} in Blender, "
+              f"PNG {width} x {height}")
+        users = []
+        for material in bpy.data.materials:
+            if not material.node_tree or found == []:
+                continue
+            for node in material.node_tree.nodes:
+                if node.type == "TEX_IMAGE" and node.image == found[0]:
+                    link = node.inputs["Vector"].links
+                    uv_node = link[0].from_node if link else None
+                    users.append(getattr(uv_node, "uv_map", ""))
+        second = {o.data.uv_layers[1].name for o in meshes if len(o.data.uv_layers) > 1}
+        check(users and all(u in second for u in users),
+              f"image {image.get('name')} read through UV maps {users} (second set {second})")
 
 if failures:
     print(f"blender-check-glb: {len(failures)} check(s) failed for {path}")

@@ -360,5 +360,91 @@ TEST(GltfWriter, BakedGlbOfWriteBakePassesTheKhronosValidator) {
     EXPECT_EQ(code, 0);
 }
 
+/// The small bake written with a 128-texel lightmap into scratch folder `name`.
+fs::path lightmapped_bake(const std::string& name) {
+    const fs::path out = radbake_test::scratch_dir() / name;
+    fs::create_directories(out);
+    write_bake(small_bake(), out);
+    LightmapOptions options;
+    options.atlas.page_size = 128;
+    write_lightmap(make_lightmap(small_bake(), options), small_bake(), out);
+    return out;
+}
+
+TEST(GltfWriter, LightmappedGlbHasTexcoord1AndTheLightmapOnTexcoord1) {
+    const tg::Model model = read_glb(lightmapped_bake("lightmapped") / "baked.glb");
+    ASSERT_EQ(model.images.size(), 1u);
+    EXPECT_EQ(model.images[0].mimeType, "image/png");
+    EXPECT_EQ(model.images[0].width, 128);  // tinygltf decodes the embedded PNG
+    ASSERT_EQ(model.textures.size(), 1u);
+    std::size_t corners = 0;
+    for (const tg::Primitive& prim : model.meshes.at(0).primitives) {
+        ASSERT_TRUE(prim.attributes.count("TEXCOORD_1"));
+        // The Cornell box has no material UVs: TEXCOORD_0 (which glTF needs before
+        // TEXCOORD_1) is the lightmap's too.
+        ASSERT_TRUE(prim.attributes.count("TEXCOORD_0"));
+        EXPECT_EQ(prim.attributes.at("TEXCOORD_0"), prim.attributes.at("TEXCOORD_1"));
+        const tg::Accessor& a = model.accessors.at(prim.attributes.at("TEXCOORD_1"));
+        EXPECT_EQ(a.type, TINYGLTF_TYPE_VEC2);
+        const tg::BufferView& view = model.bufferViews.at(a.bufferView);
+        std::vector<float> uv(2 * a.count);
+        std::memcpy(uv.data(), model.buffers[0].data.data() + view.byteOffset, 4 * uv.size());
+        for (const float u : uv) EXPECT_TRUE(u > 0 && u < 1);
+        corners += indices(model, prim.indices).size();
+        const tg::Material& m = model.materials.at(prim.material);
+        EXPECT_EQ(m.pbrMetallicRoughness.baseColorTexture.index, 0);
+        EXPECT_EQ(m.pbrMetallicRoughness.baseColorTexture.texCoord, 1);
+        EXPECT_TRUE(m.extensions.count("KHR_materials_unlit"));
+    }
+    EXPECT_EQ(corners, 3 * small_bake().patches.patches.size());
+    const tg::Value& lightmap = model.asset.extras.Get("lightmap");
+    ASSERT_TRUE(lightmap.IsObject());
+    EXPECT_EQ(lightmap.Get("exr").Get(0).Get<std::string>(), "lightmap-0.exr");
+}
+
+// radbake reads its own baked.glb with the true materials (from their extras), not the unlit
+// ones a viewer shows: the same reflectances and emission as the scene baked.
+TEST(GltfWriter, BakedGlbLoadsBackWithTheScenesMaterials) {
+    const mesh::Scene back = mesh::load_scene(lightmapped_bake("materials") / "baked.glb");
+    EXPECT_TRUE(back.warnings.empty()) << back.warnings.front();
+    ASSERT_FALSE(back.meshes.empty());
+    std::size_t checked = 0;
+    for (const mesh::TriangleMesh& m : back.meshes) {
+        for (const std::uint32_t f : m.face_material) {
+            const mesh::Material& got = back.materials.at(f);
+            const auto it =
+                std::find_if(cornell_box().materials.begin(), cornell_box().materials.end(),
+                             [&](const mesh::Material& o) { return o.name == got.name; });
+            ASSERT_NE(it, cornell_box().materials.end()) << got.name;
+            EXPECT_EQ(got.type, mesh::MaterialType::diffuse);
+            EXPECT_LE((got.reflectance - it->reflectance).abs().maxCoeff(), 1e-6f) << got.name;
+            EXPECT_LE((got.emission - it->emission).abs().maxCoeff(), 1e-5f) << got.name;
+            ++checked;
+        }
+    }
+    EXPECT_EQ(checked, small_bake().patches.patches.size());
+}
+
+TEST(GltfWriter, LightmappedGlbPassesTheKhronosValidator) {
+    int code = -1;
+    run("command -v node >/dev/null 2>&1", code);
+    if (code != 0) GTEST_SKIP() << "node is not installed (apt-get install nodejs)";
+    const fs::path dir = validator_dir();
+    if (!fs::exists(dir / "node_modules/gltf-validator/package.json")) {
+        GTEST_SKIP() << "no gltf-validator under " << dir
+                     << " (scripts/install-gltf-validator.sh; RADBAKE_GLTF_VALIDATOR=DIR)";
+    }
+    const fs::path out = lightmapped_bake("validated");
+    const std::string script = RADBAKE_DATA_DIR "/../scripts/validate-gltf.js";
+    const std::string report = run(
+        "node '" + script + "' '" + (out / "baked.glb").string() + "' '" + dir.string() + "' 2>&1",
+        code);
+    std::printf("%s", report.c_str());
+    ASSERT_NE(code, 2) << report;
+    const nlohmann::json j = nlohmann::json::parse(report);
+    EXPECT_EQ(j.at("errors").get<int>(), 0) << report;
+    EXPECT_EQ(code, 0);
+}
+
 }  // namespace
 }  // namespace radbake::radiosity
