@@ -25,7 +25,9 @@ const float k_curved_cos = std::cos(45.0f * k_pi / 180.0f);
 /// triangles) unless no neighbour continues it within 20 degrees.
 constexpr std::size_t k_min_planar_patches = 8;
 const float k_continues_cos = std::cos(20.0f * k_pi / 180.0f);
-constexpr int k_max_pages = 4096;
+/// At most 2^26 texels in all (64 pages of 1024^2): as float RGB, 805 MB while the lightmap is
+/// made.
+constexpr double k_max_texels = double(1 << 26);
 
 /// neighbours[p][c]: the patch across edge c (vertices[c], vertices[c + 1]) of patch p when
 /// exactly two patches of one object share that edge and it is no contact line; else k_none.
@@ -312,8 +314,8 @@ void check_options(const AtlasOptions& o) {
     if (!(o.texel_size >= 0) || !std::isfinite(o.texel_size))
         throw InputError("texel size must be a positive length, got " +
                          std::to_string(o.texel_size));
-    if (o.page_size < 8 || o.page_size > 16384 || o.page_size % 2 != 0)
-        throw InputError("lightmap page size must be even and in [8, 16384], got " +
+    if (o.page_size < 8 || o.page_size > 8192 || o.page_size % 2 != 0)
+        throw InputError("lightmap page size must be even and in [8, 8192], got " +
                          std::to_string(o.page_size));
     if (o.padding < 1 || o.padding > 64)
         throw InputError("lightmap padding must be in [1, 64] texels, got " +
@@ -329,23 +331,25 @@ UvAtlas make_uv_atlas(const PatchMesh& mesh, const AtlasOptions& options) {
     double area = 0;
     for (const Patch& p : mesh.patches) area += p.area;
     const double page_texels = double(options.page_size) * options.page_size;
+    const int max_pages = static_cast<int>(k_max_texels / page_texels);
 
     UvAtlas atlas;
     atlas.options = options;
     std::vector<std::array<int, 2>> sizes;
     if (options.texel_size > 0) {
-        if (area / (double(options.texel_size) * options.texel_size) > k_max_pages * page_texels)
-            throw InputError("the lightmap would need more than " + std::to_string(k_max_pages) +
-                             " pages at texel size " + std::to_string(options.texel_size));
+        if (area / (double(options.texel_size) * options.texel_size) > max_pages * page_texels)
+            throw InputError("the lightmap would need more than " + std::to_string(max_pages) +
+                             " pages (2^26 texels) at texel size " +
+                             std::to_string(options.texel_size));
         sizes = rect_sizes(flat, options.texel_size, options);
         if (sizes.empty())
             throw InputError("a chart is larger than a lightmap page at texel size " +
                              std::to_string(options.texel_size) +
                              "; use a larger texel size or page size");
-        atlas.pages = pack(sizes, options.page_size, k_max_pages, atlas.charts);
+        atlas.pages = pack(sizes, options.page_size, max_pages, atlas.charts);
         if (atlas.pages == 0)
-            throw InputError("the lightmap would need more than " + std::to_string(k_max_pages) +
-                             " pages");
+            throw InputError("the lightmap would need more than " + std::to_string(max_pages) +
+                             " pages (2^26 texels)");
     } else {
         // The area alone needs at least sqrt(area / page_texels); grow by 2% until one page.
         double texel = std::sqrt(area / page_texels);

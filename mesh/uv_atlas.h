@@ -15,7 +15,7 @@ struct AtlasOptions {
     /// World units (scene units) per texel; 0: the smallest size (within 2%) at which every
     /// chart fits one page.
     float texel_size = 0.0f;
-    int page_size = 1024;  ///< texels per side of every page, even, in [8, 16384]
+    int page_size = 1024;  ///< texels per side of every page, even, in [8, 8192]
     /// Texels of gutter on every side of a chart (2 * padding between two charts' surfaces);
     /// 2 keeps bilinear lookups at mip levels 0 and 1 inside the chart's own rectangle.
     int padding = 2;
@@ -52,10 +52,10 @@ struct UvAtlas {
 /// Makes the charts and packs them. Patches are joined into a chart across edges they share
 /// (same object, same two positions) that are not contact lines (Patch::contact_edges): flat
 /// where their normals stay within 1 degree of the chart's first patch, otherwise (curved
-/// surfaces) within 45 degrees of it, unwrapped by LSCM, or projected onto the chart's mean
-/// plane when LSCM cannot (not a disk). Deterministic. Throws InputError when the options are
-/// out of range, a chart does not fit one page at the given texel size, or more than 4096
-/// pages would be needed.
+/// surfaces) within 45 degrees of it, unwrapped by LSCM, or projected onto that patch's plane
+/// when LSCM cannot (not a disk, or a flipped triangle). Deterministic. Throws InputError when
+/// the options are out of range, a chart does not fit one page at the given texel size, or the
+/// pages would hold more than 2^26 texels in all.
 UvAtlas make_uv_atlas(const PatchMesh& patches, const AtlasOptions& options);
 
 }  // namespace radbake::mesh

@@ -57,8 +57,8 @@ radiosity::LightmapOptions to_lightmap_options(const BakeCommandOptions& o) {
                              std::to_string(*o.texel_size));
         options.atlas.texel_size = static_cast<float>(*o.texel_size);
     }
-    if (o.lightmap_size < 8 || o.lightmap_size > 16384 || o.lightmap_size % 2 != 0)
-        throw InputError("--lightmap-size must be even and in [8, 16384], got " +
+    if (o.lightmap_size < 8 || o.lightmap_size > 8192 || o.lightmap_size % 2 != 0)
+        throw InputError("--lightmap-size must be even and in [8, 8192], got " +
                          std::to_string(o.lightmap_size));
     options.atlas.page_size = static_cast<int>(o.lightmap_size);
     if (o.padding < 1 || o.padding > 64)

@@ -183,8 +183,12 @@ TEST(UvAtlas, SameInputSameAtlas) {
 
 TEST(UvAtlas, BadOptionsAreInputErrors) {
     const PatchMesh mesh = sphere_patches(100);
-    for (const auto& [texel, page, pad] :
-         {std::tuple{-1.0f, 1024, 2}, {0.0f, 7, 2}, {0.0f, 1023, 2}, {0.0f, 1024, 0}}) {
+    for (const auto& [texel, page, pad] : {std::tuple{-1.0f, 1024, 2},
+                                           {0.0f, 7, 2},
+                                           {0.0f, 1023, 2},
+                                           {0.0f, 1024, 0},
+                                           {0.0f, 16384, 2},
+                                           {1e-4f, 1024, 2}}) {
         AtlasOptions o;
         o.texel_size = texel;
         o.page_size = page;

@@ -59,7 +59,9 @@ TEST(LightmapCommand, BadOptionsExit2WithOneLineAndWriteNothing) {
          {std::string("--lightmap --padding 0"), std::string("--lightmap --lightmap-size 100001"),
           std::string("--lightmap --lightmap-size 99"), std::string("--lightmap --texel-size -1"),
           std::string("--lightmap --lightmap-content albedo"), std::string("--texel-size 2"),
-          std::string("--lightmap --texel-size 0.5 --lightmap-size 64")}) {
+          std::string("--lightmap --texel-size 0.5 --lightmap-size 64"),
+          std::string("--lightmap --texel-size 0.05"),  // 7.6e8 texels: more than 2^26
+          std::string("--lightmap --lightmap-size 16384")}) {
         const auto r = run_radbake("bake '" + k_scene + "'" + k_small + options + " -o bad");
         EXPECT_EQ(r.exit_code, 2) << options << ": " << r.err;
         EXPECT_EQ(radbake_test::line_count(r.err), 1) << options << ": " << r.err;
