@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/fnv1a.h"
 #include "radiosity/gltf_writer.h"
 
 namespace radbake::radiosity {
@@ -130,6 +132,18 @@ void dilate(const mesh::UvAtlas& atlas, std::uint32_t page, Image& image,
     }
 }
 
+/// FNV-1a of the atlas's chart per patch and texel coordinates per corner, as 16 hex digits:
+/// read_lightmap checks that the atlas it makes again is the one the pages were written for.
+std::string atlas_hash(const mesh::UvAtlas& atlas) {
+    Fnv1a64 h;
+    h.bytes(atlas.patch_chart.data(), atlas.patch_chart.size() * sizeof(std::uint32_t));
+    for (const auto& corners : atlas.corner_texels)
+        for (const Vec2& t : corners) h.bytes(t.data(), 2 * sizeof(float));
+    char text[24];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h.value));
+    return text;
+}
+
 std::string page_name(int page, const char* extension) {
     return "lightmap-" + std::to_string(page) + extension;
 }
@@ -163,6 +177,7 @@ nlohmann::ordered_json lightmap_json(const Lightmap& lightmap) {
             {"lscm_charts", lscm},
             {"projected_charts", projected},
             {"fill_rate", a.fill_rate},
+            {"atlas_hash", atlas_hash(a)},
             {"exr", exr},
             {"png", png},
             {"uv_set", "TEXCOORD_1 of baked.glb"}};
@@ -256,6 +271,7 @@ Lightmap read_lightmap(const Bake& bake, const std::filesystem::path& dir) {
     const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
     LightmapOptions options;
     int pages = 0;
+    std::string hash;
     try {
         if (j.is_discarded() || j.value("format", "") != "radbake lightmap")
             throw InputError("not a radbake lightmap file");
@@ -264,6 +280,7 @@ Lightmap read_lightmap(const Bake& bake, const std::filesystem::path& dir) {
         options.atlas.page_size = j.at("page_size").get<int>();
         options.atlas.padding = j.at("padding").get<int>();
         pages = j.at("pages").get<int>();
+        hash = j.at("atlas_hash").get<std::string>();
         if (!(options.atlas.texel_size > 0)) throw InputError("texel_size must be positive");
     } catch (const nlohmann::json::exception& e) {
         throw InputError(file.string() + ": " + e.what());
@@ -281,6 +298,9 @@ Lightmap read_lightmap(const Bake& bake, const std::filesystem::path& dir) {
         throw InputError(file.string() + ": " + std::to_string(pages) +
                          " pages, but the bake's patches make " +
                          std::to_string(lightmap.atlas.pages) + " (made for another bake?)");
+    if (atlas_hash(lightmap.atlas) != hash)
+        throw InputError(file.string() + ": atlas_hash " + hash +
+                         " differs from the atlas of the bake's patches (made for another bake?)");
     for (int p = 0; p < pages; ++p) {
         const std::filesystem::path exr = dir / page_name(p, ".exr");
         Image image = read_exr(exr);

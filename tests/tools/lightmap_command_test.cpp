@@ -83,6 +83,19 @@ TEST(LightmapCommand, RenderThroughTheLightmapMatchesTheBakedRender) {
     const nlohmann::json j = nlohmann::json::parse(c.out);
     EXPECT_LT(j.at("relmse").get<double>(), 2e-3) << c.out;
     EXPECT_GT(j.at("relmse").get<double>(), 0.0) << c.out;  // they are different lookups
+
+    // lightmap.json edited to another texel size that still makes one page: the atlas made
+    // again is not the one the pages hold, and the render refuses it.
+    const fs::path json = radbake_test::scratch_dir() / "lit" / "lightmap.json";
+    std::ifstream in(json);
+    nlohmann::json lm = nlohmann::json::parse(in);
+    in.close();
+    lm["texel_size"] = lm["texel_size"].get<double>() * 1.5;
+    std::ofstream(json) << lm.dump();
+    const auto refused = run_radbake(render + "lightmap -o refused.exr");
+    EXPECT_EQ(refused.exit_code, 2);
+    EXPECT_NE(refused.err.find("atlas_hash"), std::string::npos) << refused.err;
+    EXPECT_FALSE(fs::exists(radbake_test::scratch_dir() / "refused.exr"));
 }
 
 }  // namespace
