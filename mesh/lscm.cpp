@@ -10,6 +10,7 @@
 #include <CGAL/Surface_mesh_parameterization/Two_vertices_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
+#include <exception>
 #include <vector>
 
 namespace radbake::mesh {
@@ -52,7 +53,11 @@ std::vector<Vec2> lscm_unwrap(std::span<const Point3> positions,
     auto uv = surface.add_property_map<VertexIndex, Kernel::Point_2>("v:uv").first;
     using Border = smp::Two_vertices_parameterizer_3<SurfaceMesh>;
     using Lscm = smp::LSCM_parameterizer_3<SurfaceMesh, Border>;
-    if (smp::parameterize(surface, Lscm(), border, uv) != smp::OK) return {};
+    try {
+        if (smp::parameterize(surface, Lscm(), border, uv) != smp::OK) return {};
+    } catch (const std::exception&) {  // CGAL's failed checks (degenerate input): no unwrap
+        return {};
+    }
 
     std::vector<Vec2> out;
     out.reserve(vertices.size());
