@@ -101,8 +101,17 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
     if (bake.patches.patches.empty()) {
         throw InputError(scene.source.string() + ": no diffuse surface to bake");
     }
+    // The first pass only has to find where radiosity changes: a quarter of the gathering rays
+    // does (direct light, where shadows are, comes from the analytic emitter exchange).
+    BakeOptions first_options = options;
+    if (refine) {
+        const int rays = options.form_factors.rays_per_patch > 0
+                             ? options.form_factors.rays_per_patch
+                             : k_default_rays_per_patch;
+        first_options.form_factors.rays_per_patch = std::max(16, rays / 4);
+    }
     RadiositySolution solution =
-        solve_flat(scene, bake.patches, options, progress, checkpoint, 0, stats);
+        solve_flat(scene, bake.patches, first_options, progress, checkpoint, 0, stats);
     if (!refine) return solution;
 
     // The most contrasted patches that the other half of the budget can cut (the count is

@@ -319,8 +319,12 @@ Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosit
         const Rgb patch_emitted = patch.emittance * k_inv_pi;
         return Rgb((baked - patch_emitted).max(0.0f) * shading.ratio + shading.emitted);
     };
-    if (o.gi == GiMode::baked) {
+    if (o.gi == GiMode::baked || (o.gi == GiMode::lightmap && !front)) {
         return detailed(baked_radiance(patch_id, front, hit.u, hit.v, false, o));
+    }
+    if (o.gi == GiMode::lightmap) {
+        return detailed(
+            radiosity::lightmap_radiance(*o.lightmap, bake->patches, patch_id, hit.u, hit.v));
     }
     if (!first_diffuse) {
         // A gather ray's hit: the light this surface reflects, from the bake. Emission seen
@@ -462,6 +466,9 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     if (o.width < 0 || o.height < 0) throw InputError("--width and --height must be positive");
     if (o.light_samples < 1) throw InputError("--light-samples must be at least 1");
     if (o.gather_samples < 1) throw InputError("--gather-samples must be at least 1");
+    if (o.gi == GiMode::lightmap && (!o.lightmap || o.lightmap->atlas.patch_chart.size() !=
+                                                        m_impl->bake->patches.patches.size()))
+        throw InputError("gi mode lightmap needs the bake's lightmap (bake with a lightmap)");
     mesh::Camera camera_record = m_impl->scene->camera;
     if (o.width > 0) camera_record.width = o.width;
     if (o.height > 0) camera_record.height = o.height;
@@ -565,8 +572,9 @@ GiMode parse_gi_mode(std::string_view name, std::string_view option) {
     if (name == "baked") return GiMode::baked;
     if (name == "direct+baked") return GiMode::direct_baked;
     if (name == "gather") return GiMode::gather;
+    if (name == "lightmap") return GiMode::lightmap;
     throw InputError(std::string(option) + ": unknown mode '" + std::string(name) +
-                     "' (baked, direct+baked or gather)");
+                     "' (baked, direct+baked, gather or lightmap)");
 }
 
 FresnelMode parse_fresnel_mode(std::string_view name, std::string_view option) {
