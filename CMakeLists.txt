@@ -27,9 +27,28 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(TinyGLTF REQUIRED CONFIG)
+find_package(ZLIB REQUIRED)  # radbake view inflates a .vtp's zlib blocks to check them
 # CTest before CGAL: CGAL_add_test.cmake declares BUILD_TESTING OFF when nobody has yet.
 include(CTest)
 find_package(CGAL 5.5 REQUIRED)
+
+# Instrumented builds, each in its own folder (docs/fuzzing.md): RADBAKE_FUZZ (clang, libFuzzer
+# harnesses in tests/fuzz, scripts/fuzz.sh) and RADBAKE_SANITIZE (the test suite under ASan and
+# UBSan, scripts/test.sh --sanitize). Both make every sanitizer report fatal.
+option(RADBAKE_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
+option(RADBAKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, -O1 -g" OFF)
+if(RADBAKE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RADBAKE_FUZZ needs clang (CC=clang-14 CXX=clang++-14; scripts/fuzz.sh)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+elseif(RADBAKE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(mesh)
 add_subdirectory(radiosity)

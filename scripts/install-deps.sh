@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs radbake's build and test dependencies from Debian 12's packages.
 # Idempotent: when every package is already installed it returns without touching apt.
+# --fuzz adds clang and libFuzzer for scripts/fuzz.sh (the normal build does not need them).
 set -euo pipefail
 
 packages=(
@@ -8,8 +9,12 @@ packages=(
   libembree-dev libopenmesh-dev libcgal-dev libopenexr-dev libimath-dev libvtk9-dev
   libeigen3-dev libtbb-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libstb-dev
   libtinygltf-dev
+  zlib1g-dev
   xvfb xauth clang-format
 )
+if [ "${1:-}" = --fuzz ]; then
+  packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -3,7 +3,7 @@
 file(GLOB view_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/view/*.cpp)
 add_library(radbake_view STATIC ${view_sources} ${CMAKE_CURRENT_SOURCE_DIR}/progress_bar.cpp)
 target_include_directories(radbake_view PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(radbake_view PUBLIC radbake::whitted PRIVATE ${VTK_LIBRARIES})
+target_link_libraries(radbake_view PUBLIC radbake::whitted PRIVATE ${VTK_LIBRARIES} ZLIB::ZLIB)
 # Without autoinit VTK crashes at run time when it creates a render window (DEPS.md).
 vtk_module_autoinit(TARGETS radbake_view MODULES ${VTK_LIBRARIES})
 

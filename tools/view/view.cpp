@@ -30,6 +30,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -39,6 +41,7 @@
 #include "mesh/image.h"
 #include "tools/view/display.h"
 #include "tools/view/vtk_output.h"
+#include "tools/view/vtp_check.h"
 
 namespace radbake::tools {
 
@@ -74,16 +77,24 @@ vtkSmartPointer<vtkPolyData> read_vtp(const std::filesystem::path& path) {
     const std::string name = path.string();
     if (!std::filesystem::exists(path)) throw InputError(name + ": no such file");
     if (!std::filesystem::is_regular_file(path)) throw InputError(name + ": not a file");
+    // VTK's reader trusts what the file declares: it sees only bytes check_vtp has accepted, and
+    // reads them from memory, so the file cannot change in between.
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) throw InputError(name + ": cannot open");
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (in.bad()) throw InputError(name + ": cannot read");
+    }
+    check_vtp(bytes, name);
     silence_vtk_output();
     vtkNew<vtkXMLPolyDataReader> reader;
-    if (reader->CanReadFile(name.c_str()) == 0) {
-        throw InputError(name + ": not a VTK XML PolyData (.vtp) file");
-    }
+    reader->ReadFromInputStringOn();
+    reader->SetInputString(bytes);
     // The XML parser's message says where the file breaks; the reader's only that it did.
     vtkNew<ErrorCatcher> errors, parser_errors;
     reader->AddObserver(vtkCommand::ErrorEvent, errors);
     reader->SetParserErrorObserver(parser_errors);
-    reader->SetFileName(name.c_str());
     reader->Update();
     if (parser_errors->caught()) {
         throw InputError(name + ": malformed .vtp: " + parser_errors->what());
