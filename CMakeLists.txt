@@ -60,6 +60,10 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
+if(RADBAKE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
 option(RADBAKE_BENCHMARKS "Build the Google Benchmark programs in tools/bench" ON)
 if(RADBAKE_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)

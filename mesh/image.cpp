@@ -10,9 +10,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <string>
 
 #include "mesh/atomic_file.h"
@@ -24,6 +26,73 @@ namespace {
 static_assert(sizeof(Rgb) == 3 * sizeof(float), "Image pixels are packed float triples");
 
 constexpr const char* k_channels[3] = {"R", "G", "B"};
+
+// radbake's own look at an OpenEXR header (openexr.com, "OpenEXR File Layout") before OpenEXR
+// reads it: OpenEXR allocates what each attribute's size field declares (a 385-byte file asked
+// for 1.6 GB), and the Image below is as large as the data window says. Each attribute must fit
+// in the file, and the data window must be non-empty and no larger than the file's bytes can
+// hold. Only the first header is read (a multi-part file's first part is the image read).
+void check_exr_header(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(name + ": cannot open");
+    in.seekg(0, std::ios::end);
+    const auto file_size = static_cast<std::uint64_t>(in.tellg());
+    in.seekg(0);
+    char magic[8] = {};
+    if (!in.read(magic, 8) || std::memcmp(magic, "\x76\x2f\x31\x01", 4) != 0) {
+        throw InputError(name + ": not an OpenEXR file");
+    }
+    auto read_string = [&](const char* what) {
+        std::string s;
+        char c = 0;
+        while (in.get(c) && c != '\0') {
+            if (s.size() == 255) throw InputError(name + ": EXR header: " + what + " too long");
+            s += c;
+        }
+        if (!in) throw InputError(name + ": EXR header is cut short");
+        return s;
+    };
+    auto read_i32 = [&] {
+        unsigned char b[4];
+        if (!in.read(reinterpret_cast<char*>(b), 4)) {
+            throw InputError(name + ": EXR header is cut short");
+        }
+        return static_cast<std::int32_t>(std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 |
+                                         std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24);
+    };
+    bool have_window = false;
+    std::int64_t window[4] = {};
+    for (;;) {
+        const std::string attribute = read_string("attribute name");
+        if (attribute.empty()) break;
+        const std::string type = read_string("attribute type");
+        const std::int32_t size = read_i32();
+        const auto at = static_cast<std::uint64_t>(in.tellg());
+        if (size < 0 || static_cast<std::uint64_t>(size) > file_size - at) {
+            throw InputError(name + ": EXR header: attribute " + attribute + " declares " +
+                             std::to_string(size) + " bytes, more than the file holds");
+        }
+        if (attribute == "dataWindow" && type == "box2i" && size == 16) {
+            for (std::int64_t& v : window) v = read_i32();
+            have_window = true;
+        } else {
+            in.seekg(size, std::ios::cur);
+        }
+    }
+    if (!have_window) throw InputError(name + ": EXR header has no dataWindow");
+    const std::int64_t width = window[2] - window[0] + 1, height = window[3] - window[1] + 1;
+    // Each pixel's three channels take at least 6 bytes (half floats), and zlib packs at most
+    // about 1032 bytes into one (zlib's FAQ): a window beyond that is not in the file.
+    const std::uint64_t most_pixels = (file_size * 1032 + 65536) / 6;
+    if (width < 1 || height < 1 || static_cast<std::uint64_t>(width) > most_pixels ||
+        static_cast<std::uint64_t>(height) > most_pixels ||
+        static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > most_pixels) {
+        throw InputError(name + ": EXR data window of " + std::to_string(width) + "x" +
+                         std::to_string(height) + " pixels does not fit in its " +
+                         std::to_string(file_size) + " bytes");
+    }
+}
 
 float srgb_encode(float linear) {
     return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
@@ -67,6 +136,7 @@ Image read_exr(const std::filesystem::path& path) {
     if (!std::filesystem::is_regular_file(path)) {
         throw InputError(path.string() + ": no such file");
     }
+    check_exr_header(path);
     try {
         Imf::InputFile file(path.c_str());
         const Imath::Box2i window = file.header().dataWindow();

@@ -209,6 +209,30 @@ const char* k_far_triangle = "qV/jWAAAAAAAAAAAAAAAAKlf41gAAAAAAAAAAAAAAAAAAAAA";
 
 const std::string k_compare = "compare a.exr b.exr --heatmap out.png --sheet sheet.png";
 
+// p.vtp: two triangles over four points in VTK's ascii format, with a cell array `array` (3
+// components); `points` is the declared point count and `connectivity` the triangles' corners.
+std::function<void()> vtp(const std::string& array, const std::string& points,
+                          const std::string& connectivity) {
+    return [=] {
+        write_file("p.vtp",
+                   R"(<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian">
+<PolyData><Piece NumberOfPoints=")" +
+                       points + R"(" NumberOfPolys="2"><CellData>
+<DataArray type="Float32" Name=")" +
+                       array +
+                       R"(" NumberOfComponents="3" format="ascii">1 1 1 1 1 1</DataArray>
+</CellData><Points>
+<DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0 1 1 0</DataArray>
+</Points><Polys>
+<DataArray type="Int32" Name="connectivity" format="ascii">)" +
+                       connectivity + R"(</DataArray>
+<DataArray type="Int32" Name="offsets" format="ascii">3 6</DataArray>
+</Polys></Piece></PolyData></VTKFile>
+)");
+    };
+}
+const std::string k_view = "view p.vtp -o out.png";
+
 std::vector<Case> cases() {
     const std::string render = "render scene.json --spp 1 -o out.exr";
     return {
@@ -404,25 +428,44 @@ std::vector<Case> cases() {
              images(grey(8, 8), grey(8, 8))();
              write_file("a.exr", "");
          },
-         k_compare, "a.exr: cannot read EXR", "out.png"},
+         k_compare, "a.exr: not an OpenEXR file", "out.png"},
         {"ExrGarbage",
          [] {
              images(grey(8, 8), grey(8, 8))();
              write_file("b.exr", "\x76\x2f\x31\x01" + repeat("\xff", 100));
          },
-         k_compare, "b.exr: cannot read EXR", "out.png"},
+         k_compare, "b.exr: EXR header is cut short", "out.png"},
         {"ExrTruncated",
          [] {
              images(grey(64, 64), grey(64, 64))();
              const std::string bytes = radbake_test::read_text(scratch_dir() / "a.exr");
              write_file("a.exr", bytes.substr(0, bytes.size() / 2));
          },
-         k_compare, "a.exr: cannot read EXR", "out.png"},
+         k_compare, "a.exr: EXR header is cut short", "out.png"},
         {"ExrMissing", images(grey(8, 8), grey(8, 8)),
          "compare a.exr missing.exr --heatmap out.png", "missing.exr: no such file", "out.png"},
         // Images, read by `filter`.
         {"FilterExrNaNPixel", images(with_pixel(grey(8, 8), 2, 6, k_nan), grey(8, 8)),
          "filter a.exr out.png --kernel sobel", "a.exr: pixel (2, 6) is NaN", "out.png"},
+        // .vtp files, read by `view` (checked before VTK's reader sees them).
+        {"VtpWithoutRadiance", vtp("radiosity", "4", "0 1 2 1 3 2"), k_view,
+         "p.vtp:2: malformed .vtp: <Piece>: no cell array \"radiance\"", "out.png"},
+        {"VtpPointIndexOutOfRange", vtp("radiance", "4", "0 1 2 1 3 90000000"), k_view,
+         "point index 90000000 of entry 5 is not below NumberOfPoints 4", "out.png"},
+        {"VtpHugePointCount", vtp("radiance", "99999999999", "0 1 2 1 3 2"), k_view,
+         "p.vtp:2: malformed .vtp: <Piece>: NumberOfPoints=\"99999999999\"", "out.png"},
+        {"VtpDeclaresMorePointsThanItHolds", vtp("radiance", "5", "0 1 2 1 3 2"), k_view,
+         "holds 4 tuples, not 5", "out.png"},
+        {"VtpTruncated",
+         [] {
+             vtp("radiance", "4", "0 1 2 1 3 2")();
+             const std::string bytes = radbake_test::read_text(scratch_dir() / "p.vtp");
+             write_file("p.vtp", bytes.substr(0, bytes.size() - 40));
+         },
+         k_view, "p.vtp:", "out.png"},
+        {"VtpEmpty", [] { write_file("p.vtp", ""); }, k_view, "p.vtp: empty file", "out.png"},
+        {"VtpNotUtf8", [] { write_file("p.vtp", "<VTKFile \xff\xfe>"); }, k_view,
+         "p.vtp:1: malformed .vtp: byte 255", "out.png"},
         // Options.
         {"SppZero", [] { radbake_test::write_lit_scene(); }, "render room.json --spp 0 -o out.exr",
          "--spp"},
