@@ -149,17 +149,16 @@ Image read_exr(const std::filesystem::path& path) {
             }
         }
         Image image(width, height);
-        // The frame buffer is addressed by data-window coordinates: shift the base so that the
-        // window's corner lands on pixel 0.
+        // The frame buffer is addressed by data-window coordinates. Slice::Make shifts the base
+        // by the window's corner in integer arithmetic: the shifted pointer lies outside the
+        // pixels, and computing it with pointer arithmetic is undefined behaviour (UBSan).
         const std::size_t x_stride = sizeof(Rgb);
         const std::size_t y_stride = sizeof(Rgb) * static_cast<std::size_t>(width);
-        char* base = reinterpret_cast<char*>(image.pixels.data()) -
-                     static_cast<std::ptrdiff_t>(window.min.x) * x_stride -
-                     static_cast<std::ptrdiff_t>(window.min.y) * y_stride;
+        auto* pixels = reinterpret_cast<char*>(image.pixels.data());
         Imf::FrameBuffer frame;
         for (int c = 0; c < 3; ++c) {
-            frame.insert(k_channels[c],
-                         Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
+            frame.insert(k_channels[c], Imf::Slice::Make(Imf::FLOAT, pixels + c * sizeof(float),
+                                                         window, x_stride, y_stride));
         }
         file.setFrameBuffer(frame);
         file.readPixels(window.min.y, window.max.y);
