@@ -1,10 +1,36 @@
 #!/usr/bin/env bash
-# The README's second command: set-up, build, then the whole test suite (ctest). The viewer's
-# tests need an X server, so ctest runs under xvfb-run when there is no display.
+# The README's second command: set-up, build, then the whole test suite (ctest); then the same
+# sources built with AddressSanitizer and UndefinedBehaviorSanitizer into build-sanitize/ and the
+# suite without the slow tests run again there (docs/fuzzing.md). The viewer's tests need an X
+# server, so ctest runs under xvfb-run when there is no display.
+#   scripts/test.sh [ctest args]             both, in that order (what CI runs)
+#   scripts/test.sh --no-sanitize [args]     the normal build and suite only
+#   scripts/test.sh --sanitize [args]        the sanitized build and suite only
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build=${BUILD_DIR:-$root/build}
-"$root/scripts/build.sh"
+normal=1
+sanitized=1
+case "${1:-}" in
+  --sanitize) normal=0; shift ;;
+  --no-sanitize) sanitized=0; shift ;;
+esac
 run=()
 [ -n "${DISPLAY:-}" ] || run=(xvfb-run -a -s "-screen 0 1280x1024x24")
-"${run[@]}" ctest --test-dir "$build" --output-on-failure -j "${JOBS:-$(nproc)}" "$@"
+
+if [ $normal = 1 ]; then
+  build=${BUILD_DIR:-$root/build}
+  BUILD_DIR=$build "$root/scripts/build.sh"
+  "${run[@]}" ctest --test-dir "$build" --output-on-failure -j "${JOBS:-$(nproc)}" "$@"
+fi
+
+if [ $sanitized = 1 ]; then
+  build=${SANITIZE_BUILD_DIR:-$root/build-sanitize}
+  # Every report fails: UBSan is built with -fno-sanitize-recover=all, ASan halts on its first
+  # error, LeakSanitizer runs at every exit; scripts/lsan.supp lists third-party leaks only.
+  # These hold while building too (gtest_discover_tests runs the test programs).
+  export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1
+  export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+  export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
+  BUILD_DIR=$build "$root/scripts/build.sh" -DRADBAKE_SANITIZE=ON -DRADBAKE_BENCHMARKS=OFF
+  "${run[@]}" ctest --test-dir "$build" --output-on-failure -j "${JOBS:-$(nproc)}" -LE slow "$@"
+fi
