@@ -15,6 +15,7 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "mesh/atomic_file.h"
@@ -220,6 +221,54 @@ void write_png(const Picture& picture, const std::filesystem::path& path) {
     });
 }
 
+namespace {
+
+// radbake's own walk over a PNG's chunks (PNG specification, section 5) before stb_image reads
+// it: stb grows its buffer to what each IDAT chunk's length declares (a 100-byte file made it ask
+// for 2 GB) and allocates the image IHDR declares. Every chunk must fit in the file, the file
+// must reach IEND, and the image must be no larger than its compressed data can hold.
+void check_png_chunks(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    auto u32 = [&](std::size_t at) {
+        const auto* b = reinterpret_cast<const unsigned char*>(bytes.data() + at);
+        return std::uint32_t(b[0]) << 24 | std::uint32_t(b[1]) << 16 | std::uint32_t(b[2]) << 8 |
+               std::uint32_t(b[3]);
+    };
+    std::uint64_t width = 0, height = 0, compressed = 0;
+    std::size_t at = 8;
+    for (;;) {
+        if (bytes.size() - at < 12) throw InputError(name + ": PNG is cut short (no IEND chunk)");
+        const std::uint32_t length = u32(at);
+        const std::string type = bytes.substr(at + 4, 4);
+        if (length > bytes.size() - at - 12) {
+            std::string shown = type;
+            for (char& c : shown) {
+                if (c < 0x20 || c > 0x7e) c = '?';
+            }
+            throw InputError(name + ": PNG chunk " + shown + " at byte " + std::to_string(at) +
+                             " declares " + std::to_string(length) +
+                             " bytes, more than the file holds");
+        }
+        if (type == "IHDR" && length >= 8) {
+            width = u32(at + 8);
+            height = u32(at + 12);
+        }
+        if (type == "IDAT") compressed += length;
+        at += 12 + static_cast<std::size_t>(length);
+        if (type == "IEND") break;
+    }
+    // At most 8 pixels per byte (1-bit), and zlib packs at most about 1032 bytes into one.
+    if (width * height > 8 * (1032 * compressed + 1024)) {
+        throw InputError(name + ": PNG of " + std::to_string(width) + "x" + std::to_string(height) +
+                         " pixels does not fit in its " + std::to_string(compressed) +
+                         " bytes of image data");
+    }
+}
+
+}  // namespace
+
 Picture read_png(const std::filesystem::path& path) {
     if (!std::filesystem::is_regular_file(path)) {
         throw InputError(path.string() + ": no such file");
@@ -230,6 +279,16 @@ Picture read_png(const std::filesystem::path& path) {
     unsigned char signature[8] = {};
     const bool is_png = std::fread(signature, 1, 8, file) == 8 &&
                         std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) == 0;
+    if (!is_png) {
+        std::fclose(file);
+        throw InputError(path.string() + ": not a PNG file");
+    }
+    try {
+        check_png_chunks(path);
+    } catch (const InputError&) {
+        std::fclose(file);
+        throw;
+    }
     std::rewind(file);
     const bool sixteen_bit = is_png && stbi_is_16_bit_from_file(file);
     std::rewind(file);
@@ -240,7 +299,12 @@ Picture read_png(const std::filesystem::path& path) {
     if (!is_png) throw InputError(path.string() + ": not a PNG file");
     if (sixteen_bit) throw InputError(path.string() + ": 16-bit PNG (only 8-bit is read)");
     if (!data) {
-        throw InputError(path.string() + ": cannot read PNG (" + stbi_failure_reason() + ")");
+        // stb puts an unknown chunk's four type bytes, whatever they are, into its reason.
+        std::string reason = stbi_failure_reason();
+        for (char& c : reason) {
+            if (c < 0x20 || c > 0x7e) c = '?';
+        }
+        throw InputError(path.string() + ": cannot read PNG (" + reason + ")");
     }
     Picture picture;
     picture.width = width;

@@ -15,6 +15,12 @@ target_link_libraries(fuzz_bake PRIVATE radbake::mesh)
 target_link_options(fuzz_bake PRIVATE -fsanitize=fuzzer)
 set_target_properties(fuzz_bake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
+# stb_image's stbi__getn calls memcpy(NULL, ..., 0) for a PNG whose first IDAT chunk is empty
+# (UBSan: null pointer passed as argument 1): harmless, and in stb, not in radbake, which uses
+# Debian's prebuilt libstb.so in its other builds. That one check is off for stb's sources.
+set_source_files_properties(stb_implementation.cpp PROPERTIES
+                            COMPILE_OPTIONS -fno-sanitize=nonnull-attribute)
+
 # Readers that stand alone: built from their own sources, so they need not wait for the rest.
 # stb comes from its header-only sources (stb_implementation.cpp), instrumented like radbake's.
 foreach(target exr png)

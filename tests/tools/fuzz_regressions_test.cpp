@@ -105,6 +105,7 @@ TEST_P(FuzzRegression, EveryKeptInputIsRefusedWithOneLineNamingTheFile) {
         EXPECT_NE(what, "") << "accepted";
         EXPECT_NE(what.find(file.filename().string()), std::string::npos) << what;
         EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+        for (const char c : what) EXPECT_TRUE(c >= 0x20 && c <= 0x7e) << "byte " << int(c);
     }
 }
 
