@@ -59,6 +59,8 @@ case $target in
 esac
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+# Third-party leaks only, each with its evidence (scripts/lsan.supp).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp:print_suppressions=0}
 # The harness writes its inputs into a scratch folder under TMPDIR.
 export TMPDIR=$out
 cd "$out"
