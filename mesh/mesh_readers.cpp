@@ -184,7 +184,8 @@ PlyHeader read_ply_header(const std::filesystem::path& path) {
                 for (const PlyProperty& p : element.properties) {
                     least += header.ascii || p.is_list ? 1 : p.bytes;
                 }
-                if (element.count > body / least) {
+                // An element of no properties has no entries (checked above): nothing to hold.
+                if (least > 0 && element.count > body / least) {
                     throw InputError(path.string() + ": PLY header declares " +
                                      std::to_string(element.count) + " " + element.name +
                                      " elements, more than the file's " + std::to_string(body) +
