@@ -11,9 +11,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "mesh/atomic_file.h"
@@ -25,6 +28,73 @@ namespace {
 static_assert(sizeof(Rgb) == 3 * sizeof(float), "Image pixels are packed float triples");
 
 constexpr const char* k_channels[3] = {"R", "G", "B"};
+
+// radbake's own look at an OpenEXR header (openexr.com, "OpenEXR File Layout") before OpenEXR
+// reads it: OpenEXR allocates what each attribute's size field declares (a 385-byte file asked
+// for 1.6 GB), and the Image below is as large as the data window says. Each attribute must fit
+// in the file, and the data window must be non-empty and no larger than the file's bytes can
+// hold. Only the first header is read (a multi-part file's first part is the image read).
+void check_exr_header(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(name + ": cannot open");
+    in.seekg(0, std::ios::end);
+    const auto file_size = static_cast<std::uint64_t>(in.tellg());
+    in.seekg(0);
+    char magic[8] = {};
+    if (!in.read(magic, 8) || std::memcmp(magic, "\x76\x2f\x31\x01", 4) != 0) {
+        throw InputError(name + ": not an OpenEXR file");
+    }
+    auto read_string = [&](const char* what) {
+        std::string s;
+        char c = 0;
+        while (in.get(c) && c != '\0') {
+            if (s.size() == 255) throw InputError(name + ": EXR header: " + what + " too long");
+            s += c;
+        }
+        if (!in) throw InputError(name + ": EXR header is cut short");
+        return s;
+    };
+    auto read_i32 = [&] {
+        unsigned char b[4];
+        if (!in.read(reinterpret_cast<char*>(b), 4)) {
+            throw InputError(name + ": EXR header is cut short");
+        }
+        return static_cast<std::int32_t>(std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 |
+                                         std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24);
+    };
+    bool have_window = false;
+    std::int64_t window[4] = {};
+    for (;;) {
+        const std::string attribute = read_string("attribute name");
+        if (attribute.empty()) break;
+        const std::string type = read_string("attribute type");
+        const std::int32_t size = read_i32();
+        const auto at = static_cast<std::uint64_t>(in.tellg());
+        if (size < 0 || static_cast<std::uint64_t>(size) > file_size - at) {
+            throw InputError(name + ": EXR header: attribute " + attribute + " declares " +
+                             std::to_string(size) + " bytes, more than the file holds");
+        }
+        if (attribute == "dataWindow" && type == "box2i" && size == 16) {
+            for (std::int64_t& v : window) v = read_i32();
+            have_window = true;
+        } else {
+            in.seekg(size, std::ios::cur);
+        }
+    }
+    if (!have_window) throw InputError(name + ": EXR header has no dataWindow");
+    const std::int64_t width = window[2] - window[0] + 1, height = window[3] - window[1] + 1;
+    // Each pixel's three channels take at least 6 bytes (half floats), and zlib packs at most
+    // about 1032 bytes into one (zlib's FAQ): a window beyond that is not in the file.
+    const std::uint64_t most_pixels = (file_size * 1032 + 65536) / 6;
+    if (width < 1 || height < 1 || static_cast<std::uint64_t>(width) > most_pixels ||
+        static_cast<std::uint64_t>(height) > most_pixels ||
+        static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > most_pixels) {
+        throw InputError(name + ": EXR data window of " + std::to_string(width) + "x" +
+                         std::to_string(height) + " pixels does not fit in its " +
+                         std::to_string(file_size) + " bytes");
+    }
+}
 
 float srgb_encode(float linear) {
     return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
@@ -78,6 +148,7 @@ Image read_exr(const std::filesystem::path& path) {
     if (!std::filesystem::is_regular_file(path)) {
         throw InputError(path.string() + ": no such file");
     }
+    check_exr_header(path);
     try {
         Imf::InputFile file(path.c_str());
         const Imath::Box2i window = file.header().dataWindow();
@@ -90,17 +161,16 @@ Image read_exr(const std::filesystem::path& path) {
             }
         }
         Image image(width, height);
-        // The frame buffer is addressed by data-window coordinates: shift the base so that the
-        // window's corner lands on pixel 0.
+        // The frame buffer is addressed by data-window coordinates. Slice::Make shifts the base
+        // by the window's corner in integer arithmetic: the shifted pointer lies outside the
+        // pixels, and computing it with pointer arithmetic is undefined behaviour (UBSan).
         const std::size_t x_stride = sizeof(Rgb);
         const std::size_t y_stride = sizeof(Rgb) * static_cast<std::size_t>(width);
-        char* base = reinterpret_cast<char*>(image.pixels.data()) -
-                     static_cast<std::ptrdiff_t>(window.min.x) * x_stride -
-                     static_cast<std::ptrdiff_t>(window.min.y) * y_stride;
+        auto* pixels = reinterpret_cast<char*>(image.pixels.data());
         Imf::FrameBuffer frame;
         for (int c = 0; c < 3; ++c) {
-            frame.insert(k_channels[c],
-                         Imf::Slice(Imf::FLOAT, base + c * sizeof(float), x_stride, y_stride));
+            frame.insert(k_channels[c], Imf::Slice::Make(Imf::FLOAT, pixels + c * sizeof(float),
+                                                         window, x_stride, y_stride));
         }
         file.setFrameBuffer(frame);
         file.readPixels(window.min.y, window.max.y);
@@ -162,6 +232,54 @@ void write_png(const Picture& picture, const std::filesystem::path& path) {
     });
 }
 
+namespace {
+
+// radbake's own walk over a PNG's chunks (PNG specification, section 5) before stb_image reads
+// it: stb grows its buffer to what each IDAT chunk's length declares (a 100-byte file made it ask
+// for 2 GB) and allocates the image IHDR declares. Every chunk must fit in the file, the file
+// must reach IEND, and the image must be no larger than its compressed data can hold.
+void check_png_chunks(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    auto u32 = [&](std::size_t at) {
+        const auto* b = reinterpret_cast<const unsigned char*>(bytes.data() + at);
+        return std::uint32_t(b[0]) << 24 | std::uint32_t(b[1]) << 16 | std::uint32_t(b[2]) << 8 |
+               std::uint32_t(b[3]);
+    };
+    std::uint64_t width = 0, height = 0, compressed = 0;
+    std::size_t at = 8;
+    for (;;) {
+        if (bytes.size() - at < 12) throw InputError(name + ": PNG is cut short (no IEND chunk)");
+        const std::uint32_t length = u32(at);
+        const std::string type = bytes.substr(at + 4, 4);
+        if (length > bytes.size() - at - 12) {
+            std::string shown = type;
+            for (char& c : shown) {
+                if (c < 0x20 || c > 0x7e) c = '?';
+            }
+            throw InputError(name + ": PNG chunk " + shown + " at byte " + std::to_string(at) +
+                             " declares " + std::to_string(length) +
+                             " bytes, more than the file holds");
+        }
+        if (type == "IHDR" && length >= 8) {
+            width = u32(at + 8);
+            height = u32(at + 12);
+        }
+        if (type == "IDAT") compressed += length;
+        at += 12 + static_cast<std::size_t>(length);
+        if (type == "IEND") break;
+    }
+    // At most 8 pixels per byte (1-bit), and zlib packs at most about 1032 bytes into one.
+    if (width * height > 8 * (1032 * compressed + 1024)) {
+        throw InputError(name + ": PNG of " + std::to_string(width) + "x" + std::to_string(height) +
+                         " pixels does not fit in its " + std::to_string(compressed) +
+                         " bytes of image data");
+    }
+}
+
+}  // namespace
+
 Picture read_png(const std::filesystem::path& path) {
     if (!std::filesystem::is_regular_file(path)) {
         throw InputError(path.string() + ": no such file");
@@ -172,6 +290,16 @@ Picture read_png(const std::filesystem::path& path) {
     unsigned char signature[8] = {};
     const bool is_png = std::fread(signature, 1, 8, file) == 8 &&
                         std::memcmp(signature, "\x89PNG\r\n\x1a\n", 8) == 0;
+    if (!is_png) {
+        std::fclose(file);
+        throw InputError(path.string() + ": not a PNG file");
+    }
+    try {
+        check_png_chunks(path);
+    } catch (const InputError&) {
+        std::fclose(file);
+        throw;
+    }
     std::rewind(file);
     const bool sixteen_bit = is_png && stbi_is_16_bit_from_file(file);
     std::rewind(file);
@@ -182,7 +310,12 @@ Picture read_png(const std::filesystem::path& path) {
     if (!is_png) throw InputError(path.string() + ": not a PNG file");
     if (sixteen_bit) throw InputError(path.string() + ": 16-bit PNG (only 8-bit is read)");
     if (!data) {
-        throw InputError(path.string() + ": cannot read PNG (" + stbi_failure_reason() + ")");
+        // stb puts an unknown chunk's four type bytes, whatever they are, into its reason.
+        std::string reason = stbi_failure_reason();
+        for (char& c : reason) {
+            if (c < 0x20 || c > 0x7e) c = '?';
+        }
+        throw InputError(path.string() + ": cannot read PNG (" + reason + ")");
     }
     Picture picture;
     picture.width = width;
