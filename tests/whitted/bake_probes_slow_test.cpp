@@ -10,6 +10,7 @@
 #include "mesh/random.h"
 #include "mesh/sampling.h"
 #include "mesh/scene_loader.h"
+#include "probes.h"
 #include "radiosity/bake.h"
 #include "radiosity/ray_scene.h"
 #include "radiosity/vertex_radiance.h"
@@ -30,60 +31,19 @@ const radiosity::Bake& default_bake() {
     return bake;
 }
 
-struct SurfacePoint {
-    Point3 position;
-    Vec3 normal;  ///< the patch's front normal
-    std::size_t patch;
-    float b1, b2;  ///< barycentrics in the patch
-};
+using probes::PatchLocator;
+using probes::SurfacePoint;
 
-// The path tracer's camera sits this far off the surface (mm).
+// The path tracer's camera sits this far off the surface (mm), seeing about 1 mm.
 constexpr float k_distance = 5.0f;
 
-/// Path-traced radiance leaving `p` along its normal: a 1-pixel camera k_distance off the
-/// surface, looking back at it with a footprint about 1 mm across.
 Rgb path_traced_radiance(const Point3& p, const Vec3& n, int spp, std::uint64_t seed) {
-    mesh::Scene scene = cornell_box();
-    scene.camera.position = p + k_distance * n;
-    scene.camera.look_at = p;
-    scene.camera.up = std::fabs(n.y()) > 0.9f ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
-    scene.camera.fov_y_degrees = 2.0f * std::atan(0.5f / k_distance) * 180.0f / k_pi;
-    whitted::RenderOptions options;
-    options.samples_per_pixel = spp;
-    options.width = 1;
-    options.height = 1;
-    options.seed = seed;
-    return whitted::path_trace(scene, options).at(0, 0);
+    return probes::path_traced_radiance(cornell_box(), p, n, k_distance, 1.0f, spp, seed);
 }
 
 Rgb baked_radiance(const SurfacePoint& s) {
     return radiosity::interpolate_radiance(default_bake().vertices, s.patch, 0, s.b1, s.b2);
 }
-
-class PatchLocator {
-public:
-    explicit PatchLocator(const mesh::PatchMesh& mesh) : m_mesh(mesh), m_scene(make(mesh)) {}
-
-    /// The first patch hit by the ray, or nullopt.
-    std::optional<SurfacePoint> locate(const Point3& origin, const Vec3& direction) const {
-        const radiosity::Hit hit =
-            m_scene.intersect(radiosity::Ray{origin, direction.normalized()});
-        if (!hit.valid()) return std::nullopt;
-        const mesh::Patch& p = m_mesh.patches[hit.prim_id];
-        const Point3 x = origin + hit.t * direction.normalized();
-        return SurfacePoint{x, p.normal, hit.prim_id, hit.u, hit.v};
-    }
-
-private:
-    static radiosity::RayScene make(const mesh::PatchMesh& mesh) {
-        std::vector<std::array<std::uint32_t, 3>> triangles;
-        for (const mesh::Patch& p : mesh.patches) triangles.push_back(p.vertices);
-        const std::vector<radiosity::TriangleSet> sets = {{mesh.positions, triangles}};
-        return radiosity::RayScene(sets, {});
-    }
-    const mesh::PatchMesh& m_mesh;
-    radiosity::RayScene m_scene;
-};
 
 TEST(BakeProbes, RadianceAtTwentyPointsMatchesThePathTracerWithinThreePercent) {
     const radiosity::Bake& bake = default_bake();

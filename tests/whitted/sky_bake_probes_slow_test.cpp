@@ -12,6 +12,7 @@
 #include "mesh/random.h"
 #include "mesh/sampling.h"
 #include "mesh/scene_loader.h"
+#include "probes.h"
 #include "radiosity/bake.h"
 #include "radiosity/ray_scene.h"
 #include "radiosity/vertex_radiance.h"
@@ -42,40 +43,10 @@ const radiosity::Bake& room_bake() {
 // The path tracer's 1-pixel camera sits this far off the surface (m), seeing about 1 cm.
 constexpr float k_distance = 0.05f;
 
+using probes::SurfacePoint;
+
 Rgb path_traced_radiance(const Point3& p, const Vec3& n, int spp, std::uint64_t seed) {
-    mesh::Scene scene = window_room();
-    scene.camera.position = p + k_distance * n;
-    scene.camera.look_at = p;
-    scene.camera.up = std::fabs(n.y()) > 0.9f ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
-    scene.camera.fov_y_degrees = 2.0f * std::atan(0.005f / k_distance) * 180.0f / k_pi;
-    whitted::RenderOptions options;
-    options.samples_per_pixel = spp;
-    options.width = options.height = 1;
-    options.seed = seed;
-    return whitted::path_trace(scene, options).at(0, 0);
-}
-
-struct SurfacePoint {
-    Point3 position;
-    Vec3 normal;
-    std::size_t patch;
-    float b1, b2;
-};
-
-std::optional<SurfacePoint> locate(const radiosity::RayScene& rays, const mesh::PatchMesh& mesh,
-                                   const Point3& origin, const Vec3& direction) {
-    const radiosity::Hit hit = rays.intersect(radiosity::Ray{origin, direction.normalized()});
-    if (!hit.valid()) return std::nullopt;
-    const mesh::Patch& p = mesh.patches[hit.prim_id];
-    return SurfacePoint{origin + hit.t * direction.normalized(), p.normal, hit.prim_id, hit.u,
-                        hit.v};
-}
-
-radiosity::RayScene patch_rays(const mesh::PatchMesh& mesh) {
-    std::vector<std::array<std::uint32_t, 3>> triangles;
-    for (const mesh::Patch& p : mesh.patches) triangles.push_back(p.vertices);
-    const std::vector<radiosity::TriangleSet> sets = {{mesh.positions, triangles}};
-    return radiosity::RayScene(sets, {});
+    return probes::path_traced_radiance(window_room(), p, n, k_distance, 0.01f, spp, seed);
 }
 
 Rgb baked_radiance(const SurfacePoint& s) {
@@ -94,7 +65,7 @@ TEST(SkyBakeProbes, TheSkyPowerIsReportedAndBalanced) {
 
 TEST(SkyBakeProbes, RadianceAtFixedPointsMatchesThePathTracerWithinThreePercent) {
     const radiosity::Bake& bake = room_bake();
-    const radiosity::RayScene rays = patch_rays(bake.patches);
+    const probes::PatchLocator locator(bake.patches);
     struct Probe {
         const char* where;
         Point3 origin;
@@ -118,7 +89,7 @@ TEST(SkyBakeProbes, RadianceAtFixedPointsMatchesThePathTracerWithinThreePercent)
     };
     std::vector<SurfacePoint> points;
     for (const Probe& p : probes) {
-        const auto s = locate(rays, bake.patches, p.origin, p.direction);
+        const auto s = locator.locate(p.origin, p.direction);
         ASSERT_TRUE(s.has_value()) << p.where;
         ASSERT_LT(s->normal.dot(p.direction), 0.0f) << p.where << ": not a front side";
         points.push_back(*s);
@@ -142,7 +113,6 @@ TEST(SkyBakeProbes, RadianceAtFixedPointsMatchesThePathTracerWithinThreePercent)
 TEST(SkyBakeProbes, EachWallsMeanRadianceMatchesThePathTracerWithinThreePercent) {
     const radiosity::Bake& bake = room_bake();
     const mesh::Scene& scene = window_room();
-    const radiosity::RayScene rays = patch_rays(bake.patches);
     constexpr int k_points = 128, k_spp = 2048;
     for (std::size_t object = 0; object < scene.meshes.size(); ++object) {
         std::vector<std::size_t> patches;
