@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <tuple>
+#include <unordered_map>
 
 #include "mesh/errors.h"
 #include "mesh/sampling.h"
@@ -41,6 +42,7 @@ Hierarchy::Hierarchy(const mesh::PatchMesh& faces) : m_faces(faces) {
     const double normal_quantum = 1e-3;
     std::map<std::tuple<long long, long long, long long, long long>, std::size_t> group_of;
     std::vector<PlanarGroup> groups;
+    std::vector<std::size_t> plane_of(n);
     for (std::size_t f = 0; f < n; ++f) {
         const mesh::Patch& p = faces.patches[f];
         const Vec3& nn = p.normal;
@@ -48,9 +50,35 @@ Hierarchy::Hierarchy(const mesh::PatchMesh& faces) : m_faces(faces) {
         const auto key = std::make_tuple(
             std::llround(nn.x() / normal_quantum), std::llround(nn.y() / normal_quantum),
             std::llround(nn.z() / normal_quantum), std::llround(d / offset_quantum));
-        auto [it, inserted] = group_of.try_emplace(key, groups.size());
+        plane_of[f] = group_of.try_emplace(key, group_of.size()).first->second;
+    }
+    // A group is one connected part of a plane: faces of one plane joined across edges that
+    // are not contact edges, so the dark strip behind a near occluder (the ceiling above the
+    // Cornell lamp) is a cluster of its own and does not share the lit ceiling's links.
+    std::vector<std::uint32_t> parent(n);
+    for (std::uint32_t f = 0; f < n; ++f) parent[f] = f;
+    const auto find = [&](std::uint32_t f) {
+        while (parent[f] != f) f = parent[f] = parent[parent[f]];
+        return f;
+    };
+    std::unordered_map<std::uint64_t, std::uint32_t> edge_face;
+    for (std::uint32_t f = 0; f < n; ++f) {
+        const mesh::Patch& p = faces.patches[f];
+        for (int e = 0; e < 3; ++e) {
+            if (p.contact_edges >> e & 1) continue;
+            const std::uint64_t a = p.vertices[e], b = p.vertices[(e + 1) % 3];
+            const auto [it, fresh] =
+                edge_face.try_emplace(std::min(a, b) << 32 | std::max(a, b), f);
+            if (fresh || plane_of[it->second] != plane_of[f]) continue;
+            const std::uint32_t ra = find(it->second), rb = find(f);
+            if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+        }
+    }
+    std::map<std::pair<std::size_t, std::uint32_t>, std::size_t> part_of;
+    for (std::uint32_t f = 0; f < n; ++f) {
+        auto [it, inserted] = part_of.try_emplace({plane_of[f], find(f)}, groups.size());
         if (inserted) groups.emplace_back();
-        groups[it->second].faces.push_back(static_cast<std::uint32_t>(f));
+        groups[it->second].faces.push_back(f);
     }
     for (PlanarGroup& g : groups) {
         double a = 0;

@@ -5,8 +5,9 @@
 // Every node is a set of surfaces that exchanges light as one unit:
 // - an *element* is one triangle: an input face (a root) or a piece of one made by longest-edge
 //   bisection, created lazily when a link needs it; the leaves are the bake's patches;
-// - a *planar cluster* groups coplanar input faces of one orientation (a wall tessellated into
-//   many triangles); like an element it has a normal and two sides;
+// - a *planar cluster* groups coplanar input faces of one orientation joined across edges that
+//   are not contact edges (a wall tessellated into many triangles; the ceiling behind a lamp
+//   hung just under it is a cluster apart); like an element it has a normal and two sides;
 // - a *volume cluster* groups planar nodes of different orientations; it has no normal, and its
 //   one radiosity is the mean over both sides of everything in it. Links never end at volume
 //   clusters (hierarchical.cpp says why); they organise the planar roots.
