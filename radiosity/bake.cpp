@@ -136,8 +136,13 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
     stats.contrast.first_pass_patches = bake.patches.patches.size();
     stats.contrast.over_threshold = marks.order.size();
     stats.contrast.marked = marked;
+    if (marked == 0 && total > 0) {
+        // Nothing to refine: the second pass is a one-pass bake of the whole count.
+        fine = mesh::make_patches(scene, options.patches, renamed(progress, "patching"));
+    }
     stats.seconds.patching += seconds_since(phase);
-    if (marked == 0) return solution;
+    // The second pass always runs with every option as asked (the first had a quarter of the
+    // rays), on the refined patches, or on the whole count when nothing was over the threshold.
     bake.patches = std::move(fine);
     return solve_flat(scene, bake.patches, options, progress, checkpoint, 1, stats);
 }

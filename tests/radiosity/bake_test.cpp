@@ -327,6 +327,29 @@ TEST(Bake, JsonReportHasTheCountsTimesAndEnergy) {
     }
 }
 
+TEST(Bake, ContrastRefinementSpendsTheCountWhereRadiosityChanges) {
+    // The Cornell box has shadows: the first pass has half the count, the refined second about
+    // all of it. The furnace (a closed emitting sphere of uniform radiosity) has nothing to
+    // refine: its second pass is the whole count cut uniformly, as a one-pass bake would be.
+    const Bake& cornell = small_bake();
+    EXPECT_EQ(cornell.stats.contrast.first_pass_patches, 600u);
+    EXPECT_GT(cornell.stats.contrast.marked, 0u);
+    EXPECT_LE(cornell.patches.patches.size(), 1200u);
+    EXPECT_GT(cornell.patches.patches.size(), 1000u);
+
+    const mesh::Scene furnace = mesh::load_scene(RADBAKE_DATA_DIR "/scenes/furnace.json");
+    const Bake uniform = run_bake(furnace, small_options());
+    BakeOptions one_pass = small_options();
+    one_pass.contrast = 0;
+    const Bake reference = run_bake(furnace, one_pass);
+    EXPECT_EQ(uniform.stats.contrast.marked, 0u);
+    EXPECT_EQ(uniform.patches.patches.size(), reference.patches.patches.size());
+    ASSERT_EQ(uniform.radiosity.size(), reference.radiosity.size());
+    for (std::size_t u = 0; u < uniform.radiosity.size(); ++u) {
+        EXPECT_TRUE((uniform.radiosity[u] == reference.radiosity[u]).all()) << "unknown " << u;
+    }
+}
+
 TEST(Bake, SameBytesForOneAndTwoThreads) {
     const fs::path dir = scratch("threads");
     BakeOptions options = small_options();
