@@ -48,14 +48,9 @@ Rgb baked_radiance(const SurfacePoint& s) {
 TEST(BakeProbes, RadianceAtTwentyPointsMatchesThePathTracerWithinThreePercent) {
     const radiosity::Bake& bake = default_bake();
     const PatchLocator locator(bake.patches);
-    struct Probe {
-        const char* where;
-        Point3 origin;
-        Vec3 direction;
-    };
     // Each probe is a ray from inside the room to the surface point; all points are at least
     // ~50 mm from edges and shadow boundaries are avoided where possible.
-    const std::vector<Probe> probes = {
+    const std::vector<probes::Probe> probes = {
         {"floor, front right", {420, 100, 90}, {0, -1, 0}},
         {"floor, back left", {180, 100, 470}, {0, -1, 0}},
         {"floor, between the blocks", {120, 100, 380}, {0, -1, 0}},
@@ -78,13 +73,8 @@ TEST(BakeProbes, RadianceAtTwentyPointsMatchesThePathTracerWithinThreePercent) {
         {"short block, front side", {210, 80, 20}, {0, 0, 1}},
     };
     ASSERT_EQ(probes.size(), 20u);
-    std::vector<SurfacePoint> points;
-    for (const Probe& p : probes) {
-        const auto s = locator.locate(p.origin, p.direction);
-        ASSERT_TRUE(s.has_value()) << p.where;
-        ASSERT_LT(s->normal.dot(p.direction), 0.0f) << p.where << ": not a front side";
-        points.push_back(*s);
-    }
+    const std::vector<SurfacePoint> points = radbake::probes::locate_all(locator, probes);
+    ASSERT_EQ(points.size(), probes.size());
     constexpr int k_spp = 1 << 16;
     std::vector<Rgb> reference(points.size());
     tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
@@ -94,8 +84,8 @@ TEST(BakeProbes, RadianceAtTwentyPointsMatchesThePathTracerWithinThreePercent) {
         const Rgb baked = baked_radiance(points[i]);
         const float rel = luminance(baked) / luminance(reference[i]) - 1.0f;
         std::printf("%-40s bake %.4f %.4f %.4f  path %.4f %.4f %.4f  luminance %+.2f%%\n",
-                    probes[i].where, baked[0], baked[1], baked[2], reference[i][0], reference[i][1],
-                    reference[i][2], 100.0f * rel);
+                    probes[i].where.c_str(), baked[0], baked[1], baked[2], reference[i][0],
+                    reference[i][1], reference[i][2], 100.0f * rel);
         EXPECT_LT(std::fabs(rel), 0.03f) << probes[i].where;
         // Each channel too, where it carries at least a tenth of the luminance (the red wall
         // reflects almost no blue).

@@ -17,13 +17,8 @@
 namespace radbake {
 namespace {
 
+using probes::Probe;
 using probes::SurfacePoint;
-
-struct Probe {
-    std::string where;
-    Point3 origin;
-    Vec3 direction;
-};
 
 /// Bakes `scene` at default settings and returns, per probe, the baked and the path-traced
 /// radiance at the surface point the probe's ray meets.
@@ -33,15 +28,9 @@ struct Measured {
 
 Measured measure(const mesh::Scene& scene, const radiosity::Bake& bake,
                  const std::vector<Probe>& list, float distance, float footprint, int spp) {
-    const probes::PatchLocator locator(bake.patches);
-    std::vector<SurfacePoint> points;
-    for (const Probe& p : list) {
-        const auto s = locator.locate(p.origin, p.direction);
-        EXPECT_TRUE(s.has_value()) << p.where;
-        if (!s) return {};
-        EXPECT_LT(s->normal.dot(p.direction), 0.0f) << p.where << ": not a front side";
-        points.push_back(*s);
-    }
+    const std::vector<SurfacePoint> points =
+        probes::locate_all(probes::PatchLocator(bake.patches), list);
+    if (points.size() != list.size()) return {};
     Measured m;
     m.traced.resize(points.size());
     tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {

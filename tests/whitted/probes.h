@@ -3,10 +3,13 @@
 // camera just off the surface, looking back at it), and the patch under a point of a bake.
 // Shared by bake_probes_slow_test (Cornell box), sky_bake_probes_slow_test (window room) and
 // contact_probes_slow_test (contact lines).
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "mesh/patches.h"
@@ -64,5 +67,32 @@ private:
     const mesh::PatchMesh& m_mesh;
     radiosity::RayScene m_scene;
 };
+
+/// A probe: a ray from inside the scene to the surface point it measures.
+struct Probe {
+    std::string where;
+    Point3 origin;
+    Vec3 direction;
+};
+
+/// The surface point each probe's ray meets first. A probe that meets nothing, or meets a back
+/// side, is a test failure, and then fewer points than probes come back.
+inline std::vector<SurfacePoint> locate_all(const PatchLocator& locator,
+                                            const std::vector<Probe>& list) {
+    std::vector<SurfacePoint> points;
+    for (const Probe& p : list) {
+        const auto s = locator.locate(p.origin, p.direction);
+        if (!s) {
+            ADD_FAILURE() << p.where << ": the probe meets no patch";
+            return points;
+        }
+        if (!(s->normal.dot(p.direction) < 0.0f)) {
+            ADD_FAILURE() << p.where << ": not a front side";
+            return points;
+        }
+        points.push_back(*s);
+    }
+    return points;
+}
 
 }  // namespace radbake::probes

@@ -66,13 +66,8 @@ TEST(SkyBakeProbes, TheSkyPowerIsReportedAndBalanced) {
 TEST(SkyBakeProbes, RadianceAtFixedPointsMatchesThePathTracerWithinThreePercent) {
     const radiosity::Bake& bake = room_bake();
     const probes::PatchLocator locator(bake.patches);
-    struct Probe {
-        const char* where;
-        Point3 origin;
-        Vec3 direction;
-    };
     // Rays from inside the room to points at least 0.3 m from edges and the window's outline.
-    const std::vector<Probe> probes = {
+    const std::vector<probes::Probe> probes = {
         {"floor, near the window", {2.0f, 1, 0.8f}, {0, -1, 0}},
         {"floor, middle", {2.2f, 1, 1.6f}, {0, -1, 0}},
         {"floor, back left", {0.6f, 1, 2.5f}, {0, -1, 0}},
@@ -87,13 +82,8 @@ TEST(SkyBakeProbes, RadianceAtFixedPointsMatchesThePathTracerWithinThreePercent)
         {"window wall, under the window", {1.93f, 0.37f, 1}, {0, 0, -1}},
         {"window wall, above the window", {1.5f, 2.3f, 1}, {0, 0, -1}},
     };
-    std::vector<SurfacePoint> points;
-    for (const Probe& p : probes) {
-        const auto s = locator.locate(p.origin, p.direction);
-        ASSERT_TRUE(s.has_value()) << p.where;
-        ASSERT_LT(s->normal.dot(p.direction), 0.0f) << p.where << ": not a front side";
-        points.push_back(*s);
-    }
+    const std::vector<SurfacePoint> points = radbake::probes::locate_all(locator, probes);
+    ASSERT_EQ(points.size(), probes.size());
     constexpr int k_spp = 1 << 14;
     std::vector<Rgb> reference(points.size());
     tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
@@ -103,8 +93,8 @@ TEST(SkyBakeProbes, RadianceAtFixedPointsMatchesThePathTracerWithinThreePercent)
         const Rgb baked = baked_radiance(points[i]);
         const float rel = luminance(baked) / luminance(reference[i]) - 1.0f;
         std::printf("%-32s bake %.4f %.4f %.4f  path %.4f %.4f %.4f  luminance %+.2f%%\n",
-                    probes[i].where, baked[0], baked[1], baked[2], reference[i][0], reference[i][1],
-                    reference[i][2], 100.0f * rel);
+                    probes[i].where.c_str(), baked[0], baked[1], baked[2], reference[i][0],
+                    reference[i][1], reference[i][2], 100.0f * rel);
         EXPECT_GT(luminance(reference[i]), 0.0f) << probes[i].where;
         EXPECT_LT(std::fabs(rel), 0.03f) << probes[i].where;
     }
