@@ -36,7 +36,7 @@ find_package(CGAL 5.5 REQUIRED)
 # harnesses in tests/fuzz, scripts/fuzz.sh) and RADBAKE_SANITIZE (the test suite under ASan and
 # UBSan, scripts/test.sh --sanitize). Both make every sanitizer report fatal.
 option(RADBAKE_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
-option(RADBAKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, -O1 -g" OFF)
+option(RADBAKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, -O1 -g1" OFF)
 if(RADBAKE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "RADBAKE_FUZZ needs clang (CC=clang-14 CXX=clang++-14; scripts/fuzz.sh)")
@@ -45,8 +45,10 @@ if(RADBAKE_FUZZ)
                       -fno-omit-frame-pointer -g -O1)
   add_link_options(-fsanitize=address,undefined)
 elseif(RADBAKE_SANITIZE)
+  # -g1: line tables and function names for the reports' stacks, without the full debug
+  # information that made this build take most of CI's time.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g -O1)
+                      -fno-omit-frame-pointer -g1 -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
-# The README's second command: set-up, build, then the whole test suite (ctest). With --sanitize,
-# the same sources built with AddressSanitizer and UndefinedBehaviorSanitizer into build-sanitize/
-# and the suite without the slow tests run there instead (docs/fuzzing.md); --all runs both. The
-# viewer's tests need an X server, so ctest runs under xvfb-run when there is no display.
-#   scripts/test.sh [ctest args]             the normal build and whole suite (what CI runs)
-#   scripts/test.sh --sanitize [args]        the sanitized build and suite only
-#   scripts/test.sh --all [args]             both, in that order
+# The README's second command (what CI runs): set-up, build, the whole test suite (ctest), then
+# the same sources built with AddressSanitizer and UndefinedBehaviorSanitizer into
+# build-sanitize/ and the suite without the slow tests run there (docs/fuzzing.md). The viewer's
+# tests need an X server, so ctest runs under xvfb-run when there is no display.
+#   scripts/test.sh [ctest args]             both suites, normal first
+#   scripts/test.sh --normal [ctest args]    the normal build and whole suite only
+#   scripts/test.sh --sanitize [ctest args]  the sanitized build and suite only
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 normal=1
-sanitized=0
+sanitized=1
 case "${1:-}" in
-  --sanitize) normal=0; sanitized=1; shift ;;
-  --all) sanitized=1; shift ;;
+  --normal) sanitized=0; shift ;;
+  --sanitize) normal=0; shift ;;
 esac
 run=()
 [ -n "${DISPLAY:-}" ] || run=(xvfb-run -a -s "-screen 0 1280x1024x24")

@@ -4,6 +4,10 @@
 # under xvfb-run.
 include(GoogleTest)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# The sanitized suite (scripts/test.sh --sanitize) runs without the slow tests: not built there.
+if(RADBAKE_SANITIZE)
+  list(FILTER test_sources EXCLUDE REGEX "_slow_test\\.cpp$")
+endif()
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)

@@ -9,9 +9,31 @@
 
 #include "mesh/errors.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#define RADBAKE_LEAK_CHECKED 1
+#else
+#define RADBAKE_LEAK_CHECKED 0
+#endif
+
 namespace radbake::tools {
 
 namespace {
+
+// Under LeakSanitizer (scripts/test.sh --sanitize) the allocations this thread makes while an
+// X connection is open are not leak-checked. The OpenGL driver VTK loads through GLX (Mesa's,
+// under Xvfb) keeps 240 bytes until exit, allocated from a library it has unloaded by then: the
+// report names no module ("<unknown module>"), so scripts/lsan.supp cannot suppress it by name.
+void pause_leak_checks() {
+#if RADBAKE_LEAK_CHECKED
+    __lsan_disable();
+#endif
+}
+void resume_leak_checks() {
+#if RADBAKE_LEAK_CHECKED
+    __lsan_enable();
+#endif
+}
 
 // libX11 is reached through dlopen so that this file needs neither its headers nor a link line
 // of its own; VTK's OpenGL module loads the same library anyway.
@@ -46,6 +68,7 @@ void close_display(void* library, void* display) {
 }  // namespace
 
 XDisplay::XDisplay(std::string_view command) {
+    pause_leak_checks();
     const char* name = display_name();
     if (name != nullptr) {
         m_library = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
@@ -53,6 +76,7 @@ XDisplay::XDisplay(std::string_view command) {
     }
     if (m_display != nullptr) return;
     if (m_library != nullptr) dlclose(m_library);
+    resume_leak_checks();
     const std::string why = name == nullptr ? "DISPLAY is not set"
                                             : "cannot open X display \"" + std::string(name) + "\"";
     const std::string example =
@@ -65,10 +89,12 @@ XDisplay::XDisplay(std::string_view command) {
 XDisplay::~XDisplay() {
     if (m_display != nullptr) close_display(m_library, m_display);
     if (m_library != nullptr) dlclose(m_library);
+    if (m_display != nullptr) resume_leak_checks();
 }
 
 XDisplay::XDisplay(XDisplay&& other) noexcept
     : m_display(other.m_display), m_library(other.m_library) {
+    // The pause moves with the connection: only the object that holds it resumes checks.
     other.m_display = nullptr;
     other.m_library = nullptr;
 }
