@@ -1,4 +1,5 @@
 #pragma once
+// Writing a file all at once or not at all, shared by every layer (namespace radbake).
 #include <filesystem>
 #include <functional>
 #include <string_view>

@@ -1,4 +1,6 @@
 #pragma once
+// The error vocabulary shared by every layer (namespace radbake): what is the user's input
+// at fault, as one line naming the file and line or key.
 #include <stdexcept>
 #include <string>
 

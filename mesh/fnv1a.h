@@ -1,7 +1,7 @@
 #pragma once
-// 64-bit FNV-1a (Fowler, Noll and Vo; offset basis 14695981039346656037, prime 1099511628211):
-// the scene's content hash and bake.bin's checksum. Stable across runs and machines; not a
-// cryptographic hash.
+// 64-bit FNV-1a (Fowler, Noll and Vo; offset basis 14695981039346656037, prime 1099511628211),
+// shared by every layer (namespace radbake): the scene's content hash and bake.bin's checksum.
+// Stable across runs and machines; not a cryptographic hash.
 #include <cstddef>
 #include <cstdint>
 

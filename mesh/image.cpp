@@ -96,11 +96,25 @@ void check_exr_header(const std::filesystem::path& path) {
     }
 }
 
-float srgb_encode(float linear) {
-    return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+}  // namespace
+
+double srgb_encode(double linear) {
+    return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
 }
 
-}  // namespace
+float srgb_encode(float linear) {
+    return static_cast<float>(srgb_encode(static_cast<double>(linear)));
+}
+
+float srgb_decode(float encoded) {
+    return encoded <= 0.04045f ? encoded / 12.92f : std::pow((encoded + 0.055f) / 1.055f, 2.4f);
+}
+
+std::uint8_t srgb_byte(float linear) {
+    // NaN-safe: std::clamp passes NaN through, and converting it to an integer is undefined.
+    const float c = linear >= 0.0f ? std::min(linear, 1.0f) : 0.0f;
+    return static_cast<std::uint8_t>(std::lround(255.0f * srgb_encode(c)));
+}
 
 void write_exr(const Image& image, const std::filesystem::path& path, ExrPixels pixels) {
     if (image.width <= 0 || image.height <= 0 ||
@@ -201,12 +215,7 @@ Picture to_srgb(const Image& image, float exposure_ev) {
     picture.rgb.resize(image.pixels.size() * 3);
     const float scale = std::exp2(exposure_ev);
     for (std::size_t p = 0; p < image.pixels.size(); ++p) {
-        for (int c = 0; c < 3; ++c) {
-            float v = image.pixels[p][c] * scale;
-            v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
-            picture.rgb[3 * p + c] =
-                static_cast<std::uint8_t>(std::lround(255.0f * srgb_encode(v)));
-        }
+        for (int c = 0; c < 3; ++c) picture.rgb[3 * p + c] = srgb_byte(image.pixels[p][c] * scale);
     }
     return picture;
 }

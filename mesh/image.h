@@ -39,6 +39,16 @@ void write_exr(const Image& image, const std::filesystem::path& path,
 Image read_exr(const std::filesystem::path& path);
 /// Throws InputError "file: pixel (x, y) is NaN" (or infinite) at the first such pixel.
 void check_finite(const Image& image, const std::filesystem::path& file);
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
+float srgb_encode(float linear);
+/// The same curve in double precision (image statistics such as SSIM).
+double srgb_encode(double linear);
+/// Its inverse, from an encoded value in [0, 1] to linear (8-bit textures are decoded by it).
+float srgb_decode(float encoded);
+/// 8-bit sRGB encoding of a linear value clamped to [0, 1] (NaN counts as 0): the one tone
+/// curve of every PNG, picture and baked vertex colour radbake writes.
+std::uint8_t srgb_byte(float linear);
+
 /// Tone maps radiance * 2^exposure_ev, clamps to [0, 1], sRGB-encodes, writes PNG atomically.
 Picture to_srgb(const Image& image, float exposure_ev);
 /// Writes `picture` as PNG atomically; a failed write (full disk, unwritable folder) throws

@@ -1,4 +1,6 @@
 #pragma once
+// How long-running work reports progress, shared by every layer (namespace radbake); only
+// tools/ draws bars.
 #include <cstdint>
 #include <functional>
 #include <string_view>

@@ -1,6 +1,7 @@
 #pragma once
-// Counter-based randomness: a generator is keyed by (seed, stream, index), e.g. (seed, pixel,
-// sample), so results do not depend on which thread draws them or in what order.
+// Counter-based randomness, shared by every layer (namespace radbake): a generator is keyed by
+// (seed, stream, index), e.g. (seed, pixel, sample), so results do not depend on which thread
+// draws them or in what order.
 #include <cstdint>
 
 namespace radbake {

@@ -1,11 +1,16 @@
 #pragma once
-// Warps from the unit square to the shapes radbake samples, with their densities. Every warp has
-// a chi-square test in tests/mesh/sampling_test.cpp.
+// Warps from the unit square to the shapes radbake samples, with their densities, and the
+// jittered strata of the bake's point pairs. Shared by every layer; every warp has a chi-square
+// test in tests/mesh/sampling_test.cpp. (The renderers' pixel samples are whitted/sampler.h's.)
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
 
 #include "mesh/math.h"
+#include "mesh/random.h"
 
 namespace radbake {
 
@@ -64,6 +69,45 @@ inline std::array<float, 3> sample_triangle(const Vec2& u) {
     const float b0 = 1.0f - su;
     const float b1 = u.y() * su;
     return {b0, b1, 1.0f - b0 - b1};
+}
+
+/// Side m of the largest grid of m x m strata that n samples fill (m * m <= n); 0 when n < 1.
+inline int strata_side(int n) {
+    if (n < 1) return 0;
+    int m = static_cast<int>(std::sqrt(static_cast<double>(n)));
+    while (static_cast<std::int64_t>(m + 1) * (m + 1) <= n) ++m;
+    while (static_cast<std::int64_t>(m) * m > n) --m;
+    return m;
+}
+
+/// A uniform point of cell `cell` (row-major) of the m x m grid over [0, 1)^2: two draws of
+/// `rng`, x then y.
+inline Vec2 jittered_cell(int cell, int m, Rng& rng) {
+    const float jx = rng.uniform();
+    const float jy = rng.uniform();
+    const float inv = 1.0f / static_cast<float>(m);
+    return Vec2(std::min((static_cast<float>(cell % m) + jx) * inv, 0x1.fffffep-1f),
+                std::min((static_cast<float>(cell / m) + jy) * inv, 0x1.fffffep-1f));
+}
+
+/// Sample k of a stratified set of n points with m = strata_side(n): the first m^2 fall one per
+/// cell, cell `cell` (k itself, or a permutation of it); the rest are plain uniform.
+inline Vec2 stratified_sample(int cell, int k, int m, Rng& rng) {
+    if (k < m * m) return jittered_cell(cell, m, rng);
+    const float jx = rng.uniform();
+    const float jy = rng.uniform();
+    return Vec2(jx, jy);
+}
+
+/// A uniformly random permutation of 0..n-1 (Fisher-Yates): it pairs the strata of one point
+/// set with those of another, so a 4D integrand is not sampled on the diagonal.
+inline void shuffle_strata(std::vector<int>& perm, int n, Rng& rng) {
+    perm.resize(static_cast<std::size_t>(std::max(n, 0)));
+    std::iota(perm.begin(), perm.end(), 0);
+    for (int i = n - 1; i > 0; --i) {
+        const int j = static_cast<int>(rng.next_u32() % static_cast<std::uint32_t>(i + 1));
+        std::swap(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
+    }
 }
 
 }  // namespace radbake

@@ -9,15 +9,12 @@
 
 #include "mesh/errors.h"
 #include "mesh/fnv1a.h"
+#include "mesh/image.h"
 #include "mesh/line_reader.h"
 #include "mesh/model_reader.h"
 
 namespace radbake::mesh {
 namespace {
-
-float srgb_decode(float encoded) {
-    return encoded <= 0.04045f ? encoded / 12.92f : std::pow((encoded + 0.055f) / 1.055f, 2.4f);
-}
 
 Image decode_8bit(const unsigned char* rgb, int width, int height) {
     // A table: 256 values, each decoded once.

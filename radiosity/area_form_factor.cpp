@@ -41,13 +41,6 @@ Point3 point_on(const mesh::PatchMesh& m, std::uint32_t patch, const Vec2& u) {
     return b[0] * m.positions[v[0]] + b[1] * m.positions[v[1]] + b[2] * m.positions[v[2]];
 }
 
-Vec2 cell_sample(int cell, int m, Rng& rng) {
-    const float inv = 1.0f / static_cast<float>(m);
-    const float x = (static_cast<float>(cell % m) + rng.uniform()) * inv;
-    const float y = (static_cast<float>(cell / m) + rng.uniform()) * inv;
-    return Vec2(std::min(x, 0x1.fffffep-1f), std::min(y, 0x1.fffffep-1f));
-}
-
 }  // namespace
 
 AreaFormFactor::AreaFormFactor(const mesh::PatchMesh& patches)
@@ -75,16 +68,11 @@ double AreaFormFactor::operator()(std::uint32_t from, std::uint32_t to,
 
     // Stratified pairs: sample k takes cell k on patch i and cell perm[k] on patch j of an
     // m x m grid (a random pairing, so the 4D integrand is not sampled on a diagonal).
-    int side = static_cast<int>(std::sqrt(static_cast<double>(options.samples)));
-    while (side * side > options.samples) --side;
+    const int side = strata_side(options.samples);
     const int strata = side * side;
     Rng perm_rng(options.seed, k_stream_pairs, hash_key(from, to));
-    std::vector<int> perm(static_cast<std::size_t>(strata));
-    std::iota(perm.begin(), perm.end(), 0);
-    for (int i = strata - 1; i > 0; --i) {
-        const int j = static_cast<int>(perm_rng.next_u32() % static_cast<std::uint32_t>(i + 1));
-        std::swap(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
-    }
+    std::vector<int> perm;
+    shuffle_strata(perm, strata, perm_rng);
 
     const int tasks = (options.samples + k_pairs_per_task - 1) / k_pairs_per_task;
     std::vector<double> partial(static_cast<std::size_t>(tasks), 0.0);
@@ -100,14 +88,9 @@ double AreaFormFactor::operator()(std::uint32_t from, std::uint32_t to,
             const int begin = task * k_pairs_per_task;
             const int end = std::min(options.samples, begin + k_pairs_per_task);
             for (int k = begin; k < end; ++k) {
-                Vec2 ui, uj;
-                if (k < strata) {
-                    ui = cell_sample(k, side, rng);
-                    uj = cell_sample(perm[static_cast<std::size_t>(k)], side, rng);
-                } else {
-                    ui = Vec2(rng.uniform(), rng.uniform());
-                    uj = Vec2(rng.uniform(), rng.uniform());
-                }
+                const int cell_j = k < strata ? perm[static_cast<std::size_t>(k)] : 0;
+                const Vec2 ui = stratified_sample(k, k, side, rng);
+                const Vec2 uj = stratified_sample(cell_j, k, side, rng);
                 const Point3 x = point_on(m, pi, ui);
                 const Point3 y = point_on(m, pj, uj);
                 const Eigen::Vector3d d = (y - x).cast<double>();

@@ -201,7 +201,7 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
               BakeCheckpoint* checkpoint) {
     using clock = std::chrono::steady_clock;
     if (!(options.crease_angle_degrees >= 0.0f && options.crease_angle_degrees <= 180.0f)) {
-        throw InputError("--crease-angle must be in [0, 180] degrees, got " +
+        throw InputError("crease angle must be in [0, 180] degrees, got " +
                          std::to_string(options.crease_angle_degrees));
     }
     const auto start = clock::now();

@@ -23,6 +23,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "radiosity/bake_file.h"
 #include "radiosity/bake_folder.h"
 #include "radiosity/gltf_writer.h"
@@ -66,12 +67,6 @@ std::string hex(std::uint64_t v) {
 }
 
 }  // namespace
-
-std::uint8_t srgb_byte(float linear) {
-    const float c = std::clamp(linear, 0.0f, 1.0f);
-    const float encoded = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-    return static_cast<std::uint8_t>(std::lround(encoded * 255.0f));
-}
 
 void write_vtp(const Bake& bake, const std::filesystem::path& file) {
     const mesh::PatchMesh& mesh = bake.patches;

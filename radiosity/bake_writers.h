@@ -23,7 +23,4 @@ void write_ply(const Bake& bake, const std::filesystem::path& file);
 /// iterations, residual history, energy balance and wall time of each phase.
 void write_bake_json(const Bake& bake, const std::filesystem::path& file);
 
-/// 8-bit sRGB encoding (IEC 61966-2-1) of a linear value clamped to [0, 1].
-std::uint8_t srgb_byte(float linear);
-
 }  // namespace radbake::radiosity

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "mesh/errors.h"
+#include "mesh/optics.h"
 #include "mesh/random.h"
 #include "mesh/sampling.h"
 #include "radiosity/ray_scene.h"
@@ -29,9 +30,6 @@ constexpr std::uint64_t k_stream_shoot = 3;
 // progress report.
 constexpr std::size_t k_row_grain = 4;
 constexpr std::size_t k_rows_per_report = 512;
-
-constexpr std::uint32_t k_patch_geom = 0;
-constexpr std::uint32_t k_specular_geom = 1;
 
 using Vec3d = Eigen::Vector3d;
 
@@ -52,55 +50,12 @@ void check_options(const FormFactorOptions& o) {
     }
 }
 
-/// Stratified 2D sample k of n: the first m^2 samples (m = floor(sqrt(n))) fall one per cell of an
-/// m x m grid, cell `cell`; the rest are plain uniform.
-Vec2 stratified(int cell, int k, int m, Rng& rng) {
-    const float jx = rng.uniform(), jy = rng.uniform();
-    if (k >= m * m) return Vec2(jx, jy);
-    const float inv = 1.0f / static_cast<float>(m);
-    return Vec2(std::min((static_cast<float>(cell % m) + jx) * inv, 0x1.fffffep-1f),
-                std::min((static_cast<float>(cell / m) + jy) * inv, 0x1.fffffep-1f));
-}
-
-int grid_side(int n) {
-    int m = static_cast<int>(std::sqrt(static_cast<double>(n)));
-    while ((m + 1) * (m + 1) <= n) ++m;
-    while (m * m > n) --m;
-    return m;
-}
-
-/// Random permutation of 0..n-1 (Fisher-Yates), pairing point strata with direction strata.
-void shuffle_strata(std::vector<int>& perm, int n, Rng& rng) {
-    perm.resize(static_cast<std::size_t>(n));
-    std::iota(perm.begin(), perm.end(), 0);
-    for (int i = n - 1; i > 0; --i) {
-        const int j = static_cast<int>(rng.next_u32() % static_cast<std::uint32_t>(i + 1));
-        std::swap(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
-    }
-}
-
-/// Exact unpolarised Fresnel reflectance of a smooth dielectric boundary (eta = eta_t / eta_i,
-/// cos_i > 0). 1 under total internal reflection; *cos_t gets the transmitted cosine.
-float fresnel_dielectric(float cos_i, float eta, float* cos_t) {
-    const float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
-    if (sin2_t >= 1.0f) {
-        *cos_t = 0.0f;
-        return 1.0f;
-    }
-    const float ct = std::sqrt(1.0f - sin2_t);
-    *cos_t = ct;
-    const float r_s = (cos_i - eta * ct) / (cos_i + eta * ct);
-    const float r_p = (eta * cos_i - ct) / (eta * cos_i + ct);
-    return 0.5f * (r_s * r_s + r_p * r_p);
-}
-
 /// The geometry every estimator reads: the Embree scene (patches as mesh 0, mirror and glass
 /// triangles as mesh 1, mirror and glass spheres) and per-unknown data.
 struct FormFactorScene {
     const mesh::PatchMesh& patches;
-    std::vector<std::array<std::uint32_t, 3>> patch_triangles;
-    SpecularGeometry specular;
-    std::unique_ptr<RayScene> rays;
+    PatchRayScene geometry;
+    const RayScene* rays;                 ///< geometry.rays
     std::vector<float> area;              ///< per unknown
     std::vector<std::uint8_t> emissive;   ///< per unknown
     std::vector<std::uint32_t> emitters;  ///< emitting unknowns, ascending
@@ -108,15 +63,8 @@ struct FormFactorScene {
     const mesh::Sky* sky;
 
     FormFactorScene(const mesh::Scene& scene, const mesh::PatchMesh& p)
-        : patches(p), sky(&scene.sky) {
-        patch_triangles.reserve(p.patches.size());
-        for (const mesh::Patch& patch : p.patches) patch_triangles.push_back(patch.vertices);
-        specular = collect_specular_geometry(scene);
-        has_specular = !specular.empty();
-        const std::array<TriangleSet, 2> sets{TriangleSet{p.positions, patch_triangles},
-                                              TriangleSet{specular.positions, specular.triangles}};
-        rays = std::make_unique<RayScene>(sets, specular.spheres);
-
+        : patches(p), geometry(scene, p), rays(&geometry.rays), sky(&scene.sky) {
+        has_specular = !geometry.specular.empty();
         area.resize(2 * p.patches.size());
         emissive.assign(2 * p.patches.size(), 0);
         for (std::size_t i = 0; i < p.patches.size(); ++i) {
@@ -141,9 +89,7 @@ struct FormFactorScene {
     }
     /// Specular material hit, or nullptr for a patch.
     const mesh::Material* specular_material(const Hit& hit) const {
-        if (hit.geom_id == k_specular_geom) return specular.triangle_material[hit.prim_id];
-        if (hit.geom_id == rays->sphere_geom_id()) return specular.sphere_material[hit.prim_id];
-        return nullptr;
+        return geometry.specular_material(hit);
     }
 };
 
@@ -153,22 +99,17 @@ bool scatter_specular(const mesh::Material& mat, const Hit& hit, Ray& ray, Rgb& 
     const Vec3 d = ray.direction.normalized();
     const Point3 p = ray.origin + hit.t * ray.direction;
     const Vec3& n = hit.normal;  // front (outside) normal
-    const float d_n = d.dot(n);
-    Vec3 out;
+    const Vec3 wo = -d;
+    const bool entering = wo.dot(n) > 0.0f;
+    const Vec3 facing = entering ? n : Vec3(-n);  // towards the incoming side
+    Vec3 out = reflect(wo, facing);
     if (mat.type == mesh::MaterialType::mirror) {
-        out = d - 2.0f * d_n * n;
         throughput *= mat.reflectance;
     } else {
-        const bool entering = d_n < 0.0f;
-        const Vec3 facing = entering ? n : Vec3(-n);  // towards the incoming side
-        const float cos_i = std::fabs(d_n);
         const float eta = entering ? mat.ior : 1.0f / mat.ior;  // eta_t / eta_i
-        float cos_t = 0.0f;
-        const float f = fresnel_dielectric(cos_i, eta, &cos_t);
-        if (rng.uniform() < f) {
-            out = d - 2.0f * d_n * n;
-        } else {
-            out = d / eta + (cos_i / eta - cos_t) * facing;
+        if (rng.uniform() >= fresnel_dielectric(wo.dot(facing), eta)) {
+            // Past the critical angle fresnel_dielectric is 1, so refract always succeeds here.
+            if (const std::optional<Vec3> t = refract(wo, facing, eta)) out = *t;
         }
     }
     if (!(throughput > 0.0f).any()) return false;
@@ -258,13 +199,14 @@ void make_side_rays(const FormFactorScene& fs, std::uint32_t u, int count, Rng& 
     const Vec3 n = fs.side_normal(u);
     const Frame frame = Frame::from_normal(n);
     const Point3 v0 = fs.vertex(patch, 0), v1 = fs.vertex(patch, 1), v2 = fs.vertex(patch, 2);
-    const int m = grid_side(count);
+    const int m = strata_side(count);
     shuffle_strata(perm, m * m, rng);
     rays.resize(static_cast<std::size_t>(count));
     for (int k = 0; k < count; ++k) {
         const int cell = k < m * m ? k : 0;
-        const Vec2 ud = stratified(cell, k, m, rng);
-        const Vec2 up = stratified(k < m * m ? perm[static_cast<std::size_t>(k)] : 0, k, m, rng);
+        const Vec2 ud = stratified_sample(cell, k, m, rng);
+        const Vec2 up =
+            stratified_sample(k < m * m ? perm[static_cast<std::size_t>(k)] : 0, k, m, rng);
         const std::array<float, 3> b = sample_triangle(up);
         Ray& r = rays[static_cast<std::size_t>(k)];
         r.origin = offset_ray_origin(b[0] * v0 + b[1] * v1 + b[2] * v2, n);
@@ -325,10 +267,10 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
 
     Rng rng(seed, k_stream_emitter_points, u);
     const int count = samples * multiplier;
-    const int m = grid_side(count);
+    const int m = strata_side(count);
     std::vector<Point3> xs(static_cast<std::size_t>(count));
     for (int k = 0; k < count; ++k)
-        xs[static_cast<std::size_t>(k)] = fs.point_on(rp, stratified(k, k, m, rng));
+        xs[static_cast<std::size_t>(k)] = fs.point_on(rp, stratified_sample(k, k, m, rng));
 
     std::vector<Ray> shadow;
     std::vector<float> weight;
@@ -346,7 +288,8 @@ void emitter_entries(const FormFactorScene& fs, std::uint32_t u, int samples, st
             const double f = point_triangle_form_factor(x, n, e0, e1, e2);
             if (!(f > 0.0)) continue;
             const Point3 y = fs.point_on(
-                ep, stratified(k < m * m ? perm[static_cast<std::size_t>(k)] : 0, k, m, rng));
+                ep,
+                stratified_sample(k < m * m ? perm[static_cast<std::size_t>(k)] : 0, k, m, rng));
             const Point3 from = offset_ray_origin(x, n);
             const Point3 to = offset_ray_origin(y, ne);
             shadow.push_back(Ray{from, to - from, 0.0f, 1.0f});

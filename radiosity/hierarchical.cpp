@@ -29,17 +29,6 @@ double seconds_since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-/// The Embree scene every ray of the hierarchical bake sees: the input faces (mesh 0), the
-/// scene's mirror and glass triangles (mesh 1) and its mirror and glass spheres.
-RayScene make_occluders(const mesh::PatchMesh& faces,
-                        std::vector<std::array<std::uint32_t, 3>>& face_triangles,
-                        const SpecularGeometry& specular) {
-    for (const mesh::Patch& p : faces.patches) face_triangles.push_back(p.vertices);
-    const std::array<TriangleSet, 2> sets{TriangleSet{faces.positions, face_triangles},
-                                          TriangleSet{specular.positions, specular.triangles}};
-    return RayScene(sets, specular.spheres);
-}
-
 /// Radiosity and irradiance of every node: three slots each (front, back, both sides).
 struct Field {
     std::vector<Rgb> radiosity;   ///< B per slot; slot 2 is the mean over both sides
@@ -131,9 +120,8 @@ public:
            const SolverOptions& solver, const ProgressFn& progress)
         : m_faces(faces),
           m_h(faces),
-          m_specular(collect_specular_geometry(scene)),
-          m_rays(make_occluders(faces, m_face_triangles, m_specular)),
-          m_estimator(m_h, m_rays, o.seed),
+          m_geometry(scene, faces),
+          m_estimator(m_h, m_geometry.rays, o.seed),
           m_options(o),
           m_solver(solver),
           m_progress(progress) {
@@ -516,7 +504,7 @@ private:
                         ray.t_near = 0;
                         ray.t_far = k_infinity;
                     }
-                    m_rays.intersect(rays, hits);
+                    m_geometry.rays.intersect(rays, hits);
                     int missed = 0;
                     for (const Hit& h : hits) missed += !h.valid();
                     lost[i] = float(missed) / float(count);
@@ -599,9 +587,8 @@ private:
 
     const mesh::PatchMesh& m_faces;
     Hierarchy m_h;
-    std::vector<std::array<std::uint32_t, 3>> m_face_triangles;
-    SpecularGeometry m_specular;
-    RayScene m_rays;
+    /// Every ray of the hierarchical bake sees the input faces and the scene's mirror and glass.
+    PatchRayScene m_geometry;
     LinkEstimator m_estimator;
     HierarchicalOptions m_options;
     SolverOptions m_solver;

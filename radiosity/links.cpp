@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mesh/random.h"
+#include "mesh/sampling.h"
 #include "radiosity/form_factors.h"
 
 namespace radbake::radiosity {
@@ -16,17 +17,11 @@ constexpr std::uint64_t k_stream_links = 11;
 /// End of a shadow ray between two offset points, in units of their distance.
 constexpr float k_shadow_t_far = 1.0f - 1e-4f;
 
-Vec2 cell_point(int cell, int m, Rng& rng) {
-    const float inv = 1.0f / static_cast<float>(m);
-    return Vec2(std::min((static_cast<float>(cell % m) + rng.uniform()) * inv, 0x1.fffffep-1f),
-                std::min((static_cast<float>(cell / m) + rng.uniform()) * inv, 0x1.fffffep-1f));
-}
-
 /// A point of node `id` in stratum `cell` of `count`: elements are stratified over their
 /// triangle, clusters over their faces' cumulative area (which face) and randomly inside it.
 SurfacePoint stratified_point(const Hierarchy& h, std::uint32_t id, int cell, int m, Rng& rng) {
     if (h.node(id).kind == NodeKind::element) {
-        const Vec2 u = cell_point(cell, m, rng);
+        const Vec2 u = jittered_cell(cell, m, rng);
         return h.sample(id, 0.0f, u.x(), u.y());
     }
     const float u0 = std::min(
@@ -90,12 +85,7 @@ std::vector<Link> LinkEstimator::evaluate(std::uint32_t a, std::uint32_t b, int 
             hash_key(std::min(a, b), std::max(a, b)));
     // Per-thread buffers, reused from link to link (they hold nothing between calls).
     thread_local std::vector<int> perm;
-    perm.resize(static_cast<std::size_t>(count));
-    std::iota(perm.begin(), perm.end(), 0);
-    for (int i = count - 1; i > 0; --i) {
-        const int j = static_cast<int>(rng.next_u32() % static_cast<std::uint32_t>(i + 1));
-        std::swap(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
-    }
+    shuffle_strata(perm, count, rng);
 
     struct Sample {
         float at_s = 0, at_o = 0;  ///< unoccluded coefficient at the s point, at the o point

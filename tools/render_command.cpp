@@ -61,6 +61,17 @@ constexpr std::uint64_t k_image_bytes_per_pixel = 12;
 constexpr std::uint64_t k_path_sums_bytes_per_pixel = 24;
 constexpr std::uint64_t k_png_bytes_per_pixel = 3;
 
+// The names of the Whitted renderer's modes, as --shading, --gi and --fresnel take them.
+const std::map<std::string, whitted::BakeShading> k_shadings{
+    {"smooth", whitted::BakeShading::smooth}, {"flat", whitted::BakeShading::flat}};
+const std::map<std::string, whitted::GiMode> k_gi_modes{
+    {"baked", whitted::GiMode::baked},
+    {"direct+baked", whitted::GiMode::direct_baked},
+    {"gather", whitted::GiMode::gather},
+    {"lightmap", whitted::GiMode::lightmap}};
+const std::map<std::string, whitted::FresnelMode> k_fresnel_modes{
+    {"exact", whitted::FresnelMode::exact}, {"schlick", whitted::FresnelMode::schlick}};
+
 // Refuses an image whose pixel count does not fit the renderers' 32-bit pixel index, or whose
 // buffers alone exceed --max-memory, before any of them is allocated.
 void check_image_plan(int width, int height, const RenderCommandOptions& options,
@@ -135,9 +146,9 @@ void run_whitted(const RenderCommandOptions& options, const CommonOptions& commo
     if (options.bake.empty()) throw InputError("--integrator whitted needs --bake DIR");
     if (options.output.empty()) throw InputError("-o: the Whitted renderer needs an output .exr");
     whitted::WhittedOptions render;
-    render.shading = whitted::parse_bake_shading(options.shading);
-    render.gi = whitted::parse_gi_mode(options.gi);
-    render.fresnel = whitted::parse_fresnel_mode(options.fresnel);
+    render.shading = k_shadings.at(options.shading);
+    render.gi = k_gi_modes.at(options.gi);
+    render.fresnel = k_fresnel_modes.at(options.fresnel);
     render.samples_per_pixel = options.spp;
     render.seed = options.seed;
     render.max_depth = options.max_depth.value_or(whitted::WhittedOptions{}.max_depth);
@@ -242,15 +253,18 @@ void add_render_command(CLI::App& app, const CommonOptions& common) {
                     "whitted: folder written by `radbake bake` for this scene (reads bake.bin)");
     cmd->add_option("--shading", options->shading,
                     "whitted: smooth (interpolated vertex radiance, default) or flat (each "
-                    "patch's own radiosity / pi)");
+                    "patch's own radiosity / pi)")
+        ->check(CLI::IsMember(k_shadings, CLI::ignore_case));
     cmd->add_option("--gi", options->gi,
                     "whitted: baked (default: all diffuse light from the bake), direct+baked "
                     "(direct light by shadow rays + the bake's indirect part) or gather (direct "
                     "light + one diffuse bounce reading the bake) or lightmap (diffuse light read "
-                    "bilinearly from the lightmap of `radbake bake --lightmap`)");
+                    "bilinearly from the lightmap of `radbake bake --lightmap`)")
+        ->check(CLI::IsMember(k_gi_modes, CLI::ignore_case));
     cmd->add_option("--fresnel", options->fresnel,
                     "whitted: glass weights by the exact dielectric equations (exact, default) or "
-                    "Schlick's approximation (schlick)");
+                    "Schlick's approximation (schlick)")
+        ->check(CLI::IsMember(k_fresnel_modes, CLI::ignore_case));
     cmd->add_option("--light-samples", options->light_samples,
                     "whitted, direct+baked and gather: shadow rays per diffuse hit per sample "
                     "(default 2)")

@@ -24,26 +24,9 @@ void check_sizes(const Image& test, const Image& reference) {
 // NaN-safe: std::clamp passes NaN through, and converting it to an integer is undefined.
 double clamp01(double v) { return v >= 0.0 ? std::min(v, 1.0) : 0.0; }
 
-// The sRGB transfer function (IEC 61966-2-1) of a clamped linear value; the curve of to_srgb.
-double encode_srgb(double linear) {
-    const double c = clamp01(linear);
-    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
-}
-
+// A colour-map value in [0, 1] (already display-encoded) as a byte.
 std::uint8_t to_byte(double encoded) {
     return static_cast<std::uint8_t>(std::lround(clamp01(encoded) * 255.0));
-}
-
-Picture tone_map(const Image& image, float exposure_ev) {
-    Picture picture{image.width, image.height, {}};
-    picture.rgb.resize(3 * image.pixels.size());
-    const double scale = std::exp2(static_cast<double>(exposure_ev));
-    for (std::size_t i = 0; i < image.pixels.size(); ++i) {
-        for (int c = 0; c < 3; ++c) {
-            picture.rgb[3 * i + c] = to_byte(encode_srgb(scale * image.pixels[i][c]));
-        }
-    }
-    return picture;
 }
 
 // Tone-mapped luminance in [0, 1] for SSIM.
@@ -51,7 +34,8 @@ std::vector<double> encoded_luminance(const Image& image, float exposure_ev) {
     const double scale = std::exp2(static_cast<double>(exposure_ev));
     std::vector<double> out(image.pixels.size());
     for (std::size_t i = 0; i < out.size(); ++i) {
-        out[i] = encode_srgb(scale * static_cast<double>(luminance(image.pixels[i])));
+        const double v = clamp01(scale * static_cast<double>(luminance(image.pixels[i])));
+        out[i] = srgb_encode(v);
     }
     return out;
 }
@@ -284,8 +268,8 @@ Picture make_heatmap(const Image& test, const Image& reference, const CompareOpt
 Picture make_sheet(const Image& test, const Image& reference, const ImageMetrics& metrics,
                    const CompareOptions& options, const std::string& test_label,
                    const std::string& reference_label) {
-    const Picture a = tone_map(test, options.exposure_ev);
-    const Picture b = tone_map(reference, options.exposure_ev);
+    const Picture a = to_srgb(test, options.exposure_ev);
+    const Picture b = to_srgb(reference, options.exposure_ev);
     const Picture heat = make_heatmap(test, reference, options);
     const int text_scale = test.height >= 200 ? 2 : 1;
     const int line = text_size("0", text_scale)[1] + 2 * text_scale;

@@ -1,9 +1,5 @@
 #include "whitted/path_tracer.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-
 #include <algorithm>
 #include <chrono>
 #include <span>
@@ -15,11 +11,11 @@
 #include "whitted/camera.h"
 #include "whitted/film.h"
 #include "whitted/sampler.h"
+#include "whitted/tiles.h"
 
 namespace radbake::whitted {
 namespace {
 
-constexpr int k_tile = 16;
 /// Paths traced together in one wave (trace_wave): enough to fill Embree's 16-wide packets
 /// while most paths live. 256, 2048 and 4096 were slower (docs/path-tracer.md).
 constexpr int k_wave_paths = 1024;
@@ -244,124 +240,90 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
 }
 
 void check_options(const RenderOptions& options) {
-    if (options.samples_per_pixel < 1) {
-        throw InputError("--spp: must be at least 1 (got " +
-                         std::to_string(options.samples_per_pixel) + ")");
-    }
-    if (options.width < 0 || options.height < 0) {
-        throw InputError("--width/--height: must be positive");
-    }
+    check_image_options(options.samples_per_pixel, options.width, options.height);
     if (options.max_depth < k_unlimited_depth) {
-        throw InputError("--max-depth: must be 0 or more (got " +
+        throw InputError("max depth must be 0 or more, or unlimited (got " +
                          std::to_string(options.max_depth) + ")");
     }
 }
+
+/// Per parallel task: the wave's buffers and paths and the pixel streams of the tile at hand.
+struct TileScratch {
+    WaveBuffers buffers;
+    std::vector<PixelStream> streams;
+    std::vector<Path> paths;
+};
 
 }  // namespace
 
 PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const RenderOptions& options,
                                       const ProgressFn& progress) {
     check_options(options);
-    mesh::Camera camera_record = geometry.scene().camera;
-    if (options.width > 0) camera_record.width = options.width;
-    if (options.height > 0) camera_record.height = options.height;
-    const Camera camera(camera_record);
+    const Camera camera = image_camera(geometry.scene().camera, options.width, options.height);
     const int width = camera.width(), height = camera.height();
     const auto start = std::chrono::steady_clock::now();
 
-    const int tiles_x = (width + k_tile - 1) / k_tile;
-    const int tiles_y = (height + k_tile - 1) / k_tile;
-    const int tile_count = tiles_x * tiles_y;
+    const TileGrid grid(width, height);
     const int spp = options.samples_per_pixel;
-    // Samples are taken in passes so that progress can be reported between them from this
-    // thread; each pixel still sums its samples in index order.
-    // A pass has at least a full wave's worth of samples per tile where spp allows.
-    constexpr int k_wave_samples = k_wave_paths / (k_tile * k_tile);
+    // Samples are taken in passes so that progress can be reported between them; a pass has at
+    // least a full wave's worth of samples per tile where spp allows.
+    constexpr int k_wave_samples = k_wave_paths / (TileGrid::k_size * TileGrid::k_size);
     const int passes = std::clamp(spp / k_wave_samples, 1, 64);
     Film film(width, height, PixelFilter(options.pixel_filter));
-    // One film tile per image tile for the whole render: each takes its samples in the same
-    // order whatever the threads, and they are merged in tile order at the end.
-    std::vector<FilmTile> film_tiles;
-    film_tiles.reserve(static_cast<std::size_t>(tile_count));
-    for (int tile = 0; tile < tile_count; ++tile) {
-        const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
-        film_tiles.push_back(
-            film.make_tile(x0, y0, std::min(x0 + k_tile, width), std::min(y0 + k_tile, height)));
-    }
-    std::vector<RayCounters> tile_counters(static_cast<std::size_t>(tile_count));
-    const std::uint64_t total = static_cast<std::uint64_t>(width) * height * spp;
-    if (progress) progress("path tracing", 0, total);
-
-    for (int pass = 0; pass < passes; ++pass) {
-        const int s_begin = static_cast<int>(static_cast<long long>(spp) * pass / passes);
-        const int s_end = static_cast<int>(static_cast<long long>(spp) * (pass + 1) / passes);
-        tbb::parallel_for(
-            tbb::blocked_range<int>(0, tile_count, 1),
-            [&](const tbb::blocked_range<int>& range) {
-                radiosity::prepare_thread_for_rays();
-                WaveBuffers buffers;
-                std::vector<PixelStream> streams;
-                std::vector<Path> paths;
-                for (int tile = range.begin(); tile != range.end(); ++tile) {
-                    RayCounters& counters = tile_counters[static_cast<std::size_t>(tile)];
-                    const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
-                    const int x1 = std::min(x0 + k_tile, width), y1 = std::min(y0 + k_tile, height);
-                    const int tile_width = x1 - x0;
-                    const int tile_pixels = tile_width * (y1 - y0);
-                    streams.clear();
-                    for (int y = y0; y < y1; ++y) {
-                        for (int x = x0; x < x1; ++x) {
-                            streams.emplace_back(options.sampler, options.seed,
-                                                 static_cast<std::uint32_t>(y * width + x));
-                        }
-                    }
-                    // Waves of whole samples of the tile, sample-major so that neighbouring
-                    // camera rays share a packet; each pixel still sums its samples in order.
-                    const int wave_samples = std::max(1, k_wave_paths / tile_pixels);
-                    for (int s0 = s_begin; s0 < s_end; s0 += wave_samples) {
-                        const int s1 = std::min(s0 + wave_samples, s_end);
-                        paths.clear();
-                        for (int s = s0; s < s1; ++s) {
-                            for (int p = 0; p < tile_pixels; ++p) {
-                                Path& path =
-                                    paths.emplace_back(streams[static_cast<std::size_t>(p)],
-                                                       static_cast<std::uint32_t>(s));
-                                const Vec2 u = path.sampler.next_2d();
-                                // Drawn only for a lens, so other cameras keep their streams.
-                                const Vec2 u_lens = camera.needs_lens_sample()
-                                                        ? path.sampler.next_2d()
-                                                        : Vec2(0.5f, 0.5f);
-                                path.film_offset = u;
-                                const float px = static_cast<float>(x0 + p % tile_width) + u.x();
-                                const float py = static_cast<float>(y0 + p / tile_width) + u.y();
-                                path.ray = camera.generate_ray(px, py, u_lens);
-                                path.differential = camera_differential(camera, px, py, u_lens);
-                                path.previous_point = path.ray.origin;
-                            }
-                        }
-                        trace_wave(geometry, paths, options.max_depth, buffers, counters);
-                        FilmTile& film_tile = film_tiles[static_cast<std::size_t>(tile)];
-                        for (int p = 0; p < tile_pixels; ++p) {
-                            const int x = x0 + p % tile_width, y = y0 + p / tile_width;
-                            for (int s = s0; s < s1; ++s) {
-                                const Path& path =
-                                    paths[static_cast<std::size_t>((s - s0) * tile_pixels + p)];
-                                film_tile.add_sample(x, y, path.film_offset, path.radiance);
-                            }
-                        }
+    std::vector<RayCounters> tile_counters(static_cast<std::size_t>(grid.count()));
+    grid.run<TileScratch>(
+        film, spp, passes, "path tracing", progress,
+        [&](TileScratch& scratch, int tile, const TileRect& r, int s_begin, int s_end,
+            FilmTile& film_tile) {
+            RayCounters& counters = tile_counters[static_cast<std::size_t>(tile)];
+            const int tile_width = r.width();
+            const int tile_pixels = r.pixels();
+            std::vector<PixelStream>& streams = scratch.streams;
+            std::vector<Path>& paths = scratch.paths;
+            streams.clear();
+            for (int y = r.y0; y < r.y1; ++y) {
+                for (int x = r.x0; x < r.x1; ++x) {
+                    streams.emplace_back(options.sampler, options.seed,
+                                         static_cast<std::uint32_t>(y * width + x));
+                }
+            }
+            // Waves of whole samples of the tile, sample-major so that neighbouring camera rays
+            // share a packet; each pixel still sums its samples in order.
+            const int wave_samples = std::max(1, k_wave_paths / tile_pixels);
+            for (int s0 = s_begin; s0 < s_end; s0 += wave_samples) {
+                const int s1 = std::min(s0 + wave_samples, s_end);
+                paths.clear();
+                for (int s = s0; s < s1; ++s) {
+                    for (int p = 0; p < tile_pixels; ++p) {
+                        Path& path = paths.emplace_back(streams[static_cast<std::size_t>(p)],
+                                                        static_cast<std::uint32_t>(s));
+                        const Vec2 u = path.sampler.next_2d();
+                        // Drawn only for a lens, so other cameras keep their streams.
+                        const Vec2 u_lens =
+                            camera.needs_lens_sample() ? path.sampler.next_2d() : Vec2(0.5f, 0.5f);
+                        path.film_offset = u;
+                        const float px = static_cast<float>(r.x0 + p % tile_width) + u.x();
+                        const float py = static_cast<float>(r.y0 + p / tile_width) + u.y();
+                        path.ray = camera.generate_ray(px, py, u_lens);
+                        path.differential = camera_differential(camera, px, py, u_lens);
+                        path.previous_point = path.ray.origin;
                     }
                 }
-            },
-            tbb::simple_partitioner());
-        if (progress) {
-            progress("path tracing", static_cast<std::uint64_t>(width) * height * s_end, total);
-        }
-    }
+                trace_wave(geometry, paths, options.max_depth, scratch.buffers, counters);
+                for (int p = 0; p < tile_pixels; ++p) {
+                    const int x = r.x0 + p % tile_width, y = r.y0 + p / tile_width;
+                    for (int s = s0; s < s1; ++s) {
+                        const Path& path =
+                            paths[static_cast<std::size_t>((s - s0) * tile_pixels + p)];
+                        film_tile.add_sample(x, y, path.film_offset, path.radiance);
+                    }
+                }
+            }
+        });
 
     PathTraceResult result;
-    for (const FilmTile& tile : film_tiles) film.merge(tile);
     result.image = film.resolve();
-    result.stats.samples = total;
+    result.stats.samples = static_cast<std::uint64_t>(width) * height * spp;
     for (const RayCounters& c : tile_counters) {
         result.stats.closest_rays += c.closest;
         result.stats.shadow_rays += c.shadow;

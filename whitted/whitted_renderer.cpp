@@ -1,54 +1,35 @@
 #include "whitted/whitted_renderer.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "mesh/emitters.h"
 #include "mesh/errors.h"
 #include "mesh/random.h"
 #include "mesh/sampling.h"
 #include "radiosity/ray_scene.h"
+#include "radiosity/specular_geometry.h"
 #include "whitted/bsdf.h"
 #include "whitted/camera.h"
 #include "whitted/film.h"
 #include "whitted/ray_differential.h"
 #include "whitted/sampler.h"
+#include "whitted/tiles.h"
 
 namespace radbake::whitted {
 namespace {
 
-constexpr int k_tile = 16;
-/// Tiles per parallel batch; progress is reported between batches from the calling thread.
-constexpr int k_tiles_per_batch = 32;
+/// Rounds of samples over the whole image (TileGrid::run), with progress reported after each.
+constexpr int k_passes = 16;
 /// Branches of the glass ray tree whose weight falls below this are dropped: after a few
 /// internal reflections (R ~ 0.04 each) they carry no visible radiance.
 constexpr float k_min_branch_weight = 1e-4f;
 /// Shadow rays stop this fraction of the way short of the light point, so the emitter's own
 /// patch (coplanar with the emitting triangle) does not occlude it.
 constexpr float k_shadow_t_far = 1.0f - 1e-4f;
-
-enum class SurfaceKind { patch, specular_triangle, specular_sphere };
-
-/// An emitting triangle or sphere of the scene, sampled uniformly by area.
-struct Light {
-    bool sphere = false;
-    Point3 p0 = Point3::Zero(), p1 = Point3::Zero(), p2 = Point3::Zero();
-    Point3 center = Point3::Zero();
-    float radius = 0;
-    Vec3 normal = Vec3::Zero();
-    float area = 0;
-    Rgb radiance = Rgb::Zero();  ///< L_e (a textured light's mean over its surface)
-    const mesh::TextureMap* emission_map = nullptr;
-    std::array<Vec2, 3> uv{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
-};
-
-/// Points of the midpoint rule that averages an emission texture over each emitting triangle.
-constexpr int k_light_mean_samples = 4096;
 
 /// rho and L_e where a ray meets a patch: the textures' values there, or the patch's own.
 struct PatchShading {
@@ -78,20 +59,12 @@ struct TileCounters {
 struct WhittedRenderer::Impl {
     const mesh::Scene* scene;
     const radiosity::Bake* bake;
-    std::vector<Point3> specular_positions;
-    std::vector<std::array<std::uint32_t, 3>> specular_triangles;
-    std::vector<std::uint32_t> specular_triangle_material;
-    std::vector<std::uint32_t> specular_sphere_material;
-    std::vector<radiosity::SphereShape> specular_spheres;
-    std::uint32_t specular_geom = radiosity::k_no_hit;
-    std::unique_ptr<radiosity::RayScene> rays;
-    std::vector<Light> lights;
-    std::vector<float> light_cdf;  ///< inclusive, last entry 1
-    std::vector<float> light_probability;
+    /// The bake's patches plus the scene's mirror and glass (prim_id of a patch hit = patch).
+    radiosity::PatchRayScene geometry;
+    mesh::EmitterSet lights;
 
     Impl(const mesh::Scene& s, const radiosity::Bake& b);
 
-    Point3 hit_position(const radiosity::Hit& hit) const;
     Rgb trace(const radiosity::Ray& ray, const RayDifferential& differential, int depth,
               float weight, bool first_diffuse, bool after_specular, const WhittedOptions& o,
               SampleKey& key, TileCounters& counters) const;
@@ -107,103 +80,8 @@ struct WhittedRenderer::Impl {
                      const WhittedOptions& o, const SampleKey& key, TileCounters& counters) const;
 };
 
-WhittedRenderer::Impl::Impl(const mesh::Scene& s, const radiosity::Bake& b) : scene(&s), bake(&b) {
-    // Mirror and dielectric triangles of every mesh go into one triangle set.
-    for (const mesh::TriangleMesh& m : s.meshes) {
-        for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-            const std::uint32_t material = m.face_material[t];
-            const mesh::Material& mat = s.materials[material];
-            if (mat.type == mesh::MaterialType::diffuse) {
-                if (mat.is_emissive()) {
-                    Light light;
-                    light.p0 = m.positions[m.triangles[t][0]];
-                    light.p1 = m.positions[m.triangles[t][1]];
-                    light.p2 = m.positions[m.triangles[t][2]];
-                    const Vec3 cross = (light.p1 - light.p0).cross(light.p2 - light.p0);
-                    light.area = 0.5f * cross.norm();
-                    if (!(light.area > 0)) continue;
-                    light.normal = cross.normalized();
-                    light.radiance = mat.emission;
-                    if (mat.emission_map) {
-                        light.emission_map = &mat.emission_map;
-                        light.uv = m.uvs[t];
-                        light.radiance =
-                            mat.emission_map.triangle_mean(light.uv, k_light_mean_samples);
-                    }
-                    lights.push_back(light);
-                }
-                continue;
-            }
-            std::array<std::uint32_t, 3> tri;
-            for (int k = 0; k < 3; ++k) {
-                tri[k] = static_cast<std::uint32_t>(specular_positions.size());
-                specular_positions.push_back(m.positions[m.triangles[t][k]]);
-            }
-            specular_triangles.push_back(tri);
-            specular_triangle_material.push_back(material);
-        }
-    }
-    std::vector<radiosity::SphereShape>& spheres = specular_spheres;
-    for (const mesh::Sphere& sphere : s.spheres) {
-        const mesh::Material& mat = s.materials[sphere.material];
-        if (mat.type == mesh::MaterialType::diffuse) {
-            // Diffuse spheres are in the bake as tessellated patches; emitters are sampled whole.
-            if (mat.is_emissive()) {
-                Light light;
-                light.sphere = true;
-                light.center = sphere.center;
-                light.radius = sphere.radius;
-                light.area = 4.0f * k_pi * sphere.radius * sphere.radius;
-                light.radiance = mat.emission;
-                if (mat.emission_map) light.emission_map = &mat.emission_map;
-                lights.push_back(light);
-            }
-            continue;
-        }
-        spheres.push_back({sphere.center, sphere.radius});
-        specular_sphere_material.push_back(sphere.material);
-    }
-    std::vector<radiosity::TriangleSet> meshes;
-    std::vector<std::array<std::uint32_t, 3>> patch_triangles;
-    patch_triangles.reserve(b.patches.patches.size());
-    for (const mesh::Patch& p : b.patches.patches) patch_triangles.push_back(p.vertices);
-    meshes.push_back({b.patches.positions, patch_triangles});
-    if (!specular_triangles.empty()) {
-        specular_geom = 1;
-        meshes.push_back({specular_positions, specular_triangles});
-    }
-    rays = std::make_unique<radiosity::RayScene>(meshes, spheres);
-
-    double total = 0;
-    for (const Light& l : lights) total += static_cast<double>(l.area) * luminance(l.radiance);
-    double running = 0;
-    for (const Light& l : lights) {
-        const double w = static_cast<double>(l.area) * luminance(l.radiance);
-        running += w;
-        light_cdf.push_back(static_cast<float>(running / total));
-        light_probability.push_back(static_cast<float>(w / total));
-    }
-    if (!light_cdf.empty()) light_cdf.back() = 1.0f;
-}
-
-// The hit point from the primitive itself (barycentrics, or the sphere's centre and normal)
-// rather than origin + t * direction, whose rounding error grows with t and would defeat
-// offset_ray_origin on surfaces near a coordinate plane far from the camera.
-Point3 WhittedRenderer::Impl::hit_position(const radiosity::Hit& hit) const {
-    auto interpolate = [&](const std::vector<Point3>& positions,
-                           const std::array<std::uint32_t, 3>& tri) {
-        return Point3((1.0f - hit.u - hit.v) * positions[tri[0]] + hit.u * positions[tri[1]] +
-                      hit.v * positions[tri[2]]);
-    };
-    if (hit.geom_id == 0) {
-        return interpolate(bake->patches.positions, bake->patches.patches[hit.prim_id].vertices);
-    }
-    if (hit.geom_id == specular_geom) {
-        return interpolate(specular_positions, specular_triangles[hit.prim_id]);
-    }
-    const radiosity::SphereShape& sphere = specular_spheres[hit.prim_id];
-    return sphere.center + sphere.radius * hit.normal;
-}
+WhittedRenderer::Impl::Impl(const mesh::Scene& s, const radiosity::Bake& b)
+    : scene(&s), bake(&b), geometry(s, b.patches), lights(s) {}
 
 Rgb WhittedRenderer::Impl::baked_radiance(std::uint32_t patch, bool front, float u, float v,
                                           bool indirect_only, const WhittedOptions& o) const {
@@ -212,11 +90,8 @@ Rgb WhittedRenderer::Impl::baked_radiance(std::uint32_t patch, bool front, float
         const Rgb& b = indirect_only ? bake->indirect[unknown] : bake->radiosity[unknown];
         return b * k_inv_pi;
     }
-    const radiosity::VertexRadiance& vr = bake->vertices;
-    const std::vector<Rgb>& values = indirect_only ? (front ? vr.indirect_front : vr.indirect_back)
-                                                   : (front ? vr.radiance_front : vr.radiance_back);
-    const std::array<std::uint32_t, 3>& c = vr.corners[patch];
-    return (1.0f - u - v) * values[c[0]] + u * values[c[1]] + v * values[c[2]];
+    return radiosity::interpolate_radiance(bake->vertices, patch, front ? 0 : 1, u, v,
+                                           indirect_only);
 }
 
 Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rgb& reflectance,
@@ -232,42 +107,17 @@ Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rg
     for (int k = 0; k < count; ++k) {
         const Vec2 u =
             scrambled_sobol_2d(key.sample * static_cast<std::uint32_t>(count) + k, stream);
-        const auto it = std::upper_bound(light_cdf.begin(), light_cdf.end(), u.x());
-        const std::size_t i = std::min<std::size_t>(it - light_cdf.begin(), lights.size() - 1);
-        const float lo = i == 0 ? 0.0f : light_cdf[i - 1];
-        const float u0 =
-            std::clamp((u.x() - lo) / std::max(light_cdf[i] - lo, 1e-30f), 0.0f, 0.99999994f);
-        const Light& light = lights[i];
-        Point3 y;
-        Vec3 ny;
-        mesh::UvFootprint at;
-        if (light.sphere) {
-            ny = sample_uniform_sphere(Vec2(u0, u.y()));
-            y = light.center + light.radius * ny;
-            if (light.emission_map) at.uv = mesh::sphere_uv(ny);
-        } else {
-            const std::array<float, 3> b = sample_triangle(Vec2(u0, u.y()));
-            y = b[0] * light.p0 + b[1] * light.p1 + b[2] * light.p2;
-            ny = light.normal;
-            if (light.emission_map)
-                at.uv = b[0] * light.uv[0] + b[1] * light.uv[1] + b[2] * light.uv[2];
-        }
-        const Vec3 d = y - x;
-        const float dist2 = d.squaredNorm();
-        if (!(dist2 > 0)) continue;
-        const Vec3 wi = d / std::sqrt(dist2);
-        const float cos_x = wi.dot(n), cos_y = -wi.dot(ny);
-        if (cos_x <= 0 || cos_y <= 0) continue;
+        const std::optional<mesh::LightSample> light = lights.sample(x, u, o.texture_filter);
+        if (!light) continue;
+        const float cos_x = light->direction.dot(n);
+        if (cos_x <= 0) continue;
         radiosity::Ray shadow;
         shadow.origin = origin;
-        shadow.direction = y - origin;
+        shadow.direction = light->position - origin;
         shadow.t_far = k_shadow_t_far;
         ++counters.shadow_rays;
-        if (rays->occluded(shadow)) continue;
-        // Area sampling: (rho / pi) L_e cos_x cos_y / r^2 / pdf_area, pdf_area = P(i) / A_i.
-        const Rgb radiance =
-            light.emission_map ? light.emission_map->value(at, o.texture_filter) : light.radiance;
-        sum += radiance * (cos_x * cos_y / dist2 * light.area / light_probability[i]);
+        if (geometry.rays.occluded(shadow)) continue;
+        sum += light->radiance * (cos_x / light->pdf);
     }
     return reflectance * k_inv_pi * sum / static_cast<float>(count);
 }
@@ -309,7 +159,7 @@ Rgb WhittedRenderer::Impl::shade_patch(const radiosity::Hit& hit, const radiosit
     const std::uint32_t patch_id = hit.prim_id;
     const mesh::Patch& patch = bake->patches.patches[patch_id];
     const bool front = ray.direction.dot(hit.normal) < 0.0f;
-    const Point3 x = hit_position(hit);
+    const Point3 x = geometry.hit_position(bake->patches, hit);
     const PatchShading shading = patch_shading(patch, x, hit.normal, differential, o);
     // Baked radiance with texture detail: its reflected part scaled by rho(texel) / rho(patch),
     // the patch's mean emission replaced by the texture's at the point.
@@ -365,20 +215,17 @@ Rgb WhittedRenderer::Impl::trace(const radiosity::Ray& ray, const RayDifferentia
                                  const WhittedOptions& o, SampleKey& key,
                                  TileCounters& counters) const {
     ++counters.rays;
-    const radiosity::Hit hit = rays->intersect(ray);
+    const radiosity::Hit hit = geometry.rays.intersect(ray);
     // A ray that leaves the scene sees the sky; in a gather that is light the bake's direct
     // term does not hold (the sky is part of its indirect light, docs/sky.md).
     if (!hit.valid()) return scene->sky.radiance_from(ray.direction.normalized());
-    if (hit.geom_id == 0) {
+    if (hit.geom_id == radiosity::k_patch_geom) {
         return shade_patch(hit, ray, differential, first_diffuse, after_specular, o, key, counters,
                            depth);
     }
     if (depth >= o.max_depth) return Rgb::Zero();
-    const std::uint32_t material_id = hit.geom_id == specular_geom
-                                          ? specular_triangle_material[hit.prim_id]
-                                          : specular_sphere_material[hit.prim_id];
-    const mesh::Material& material = scene->materials[material_id];
-    const Point3 x = hit_position(hit);
+    const mesh::Material& material = *geometry.specular_material(hit);
+    const Point3 x = geometry.hit_position(bake->patches, hit);
     const Vec3 wo = -ray.direction.normalized();
     const bool front = wo.dot(hit.normal) > 0.0f;
     const Vec3 n = front ? Vec3(hit.normal) : Vec3(-hit.normal);
@@ -445,12 +292,6 @@ WhittedRenderer::WhittedRenderer(const mesh::Scene& scene, const radiosity::Bake
     check_bake_matches(scene, bake, "bake");
     m_impl = std::make_unique<Impl>(scene, bake);
 }
-int square_strata(int spp) {
-    if (spp < 1) return 0;
-    const auto n = static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(spp))));
-    return n * n == spp ? static_cast<int>(n) : 0;
-}
-
 WhittedRenderer::~WhittedRenderer() = default;
 WhittedRenderer::WhittedRenderer(WhittedRenderer&&) noexcept = default;
 WhittedRenderer& WhittedRenderer::operator=(WhittedRenderer&&) noexcept = default;
@@ -461,94 +302,54 @@ Image WhittedRenderer::render(const WhittedOptions& options, const ProgressFn& p
 
 WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
                                                  const ProgressFn& progress) const {
-    if (o.samples_per_pixel < 1) throw InputError("--spp must be at least 1");
-    if (o.max_depth < 0) throw InputError("--max-depth must be 0 or more");
-    if (o.width < 0 || o.height < 0) throw InputError("--width and --height must be positive");
-    if (o.light_samples < 1) throw InputError("--light-samples must be at least 1");
-    if (o.gather_samples < 1) throw InputError("--gather-samples must be at least 1");
+    check_image_options(o.samples_per_pixel, o.width, o.height);
+    if (o.max_depth < 0) throw InputError("max depth must be 0 or more");
+    if (o.light_samples < 1) throw InputError("light samples must be at least 1");
+    if (o.gather_samples < 1) throw InputError("gather samples must be at least 1");
     if (o.gi == GiMode::lightmap && (!o.lightmap || o.lightmap->atlas.patch_chart.size() !=
                                                         m_impl->bake->patches.patches.size()))
         throw InputError("gi mode lightmap needs the bake's lightmap (bake with a lightmap)");
-    mesh::Camera camera_record = m_impl->scene->camera;
-    if (o.width > 0) camera_record.width = o.width;
-    if (o.height > 0) camera_record.height = o.height;
-    const Camera camera(camera_record);
+    const Camera camera = image_camera(m_impl->scene->camera, o.width, o.height);
     const int w = camera.width(), h = camera.height();
-    const int tiles_x = (w + k_tile - 1) / k_tile, tiles_y = (h + k_tile - 1) / k_tile;
-    const int tile_count = tiles_x * tiles_y;
+    const TileGrid grid(w, h);
     const int spp = o.samples_per_pixel;
-    const int strata = square_strata(spp);
-    const bool stratified = strata > 0;
 
     WhittedResult result;
     Film film(w, h, PixelFilter(o.pixel_filter));
-    std::vector<TileCounters> counters(static_cast<std::size_t>(tile_count));
+    std::vector<TileCounters> counters(static_cast<std::size_t>(grid.count()));
     const auto start = std::chrono::steady_clock::now();
-    const std::uint64_t total = static_cast<std::uint64_t>(w) * h * spp;
-    std::uint64_t done = 0;
-    if (progress) progress("whitted", 0, total);
-    std::vector<FilmTile> film_tiles;
-    for (int batch = 0; batch < tile_count; batch += k_tiles_per_batch) {
-        const int batch_end = std::min(tile_count, batch + k_tiles_per_batch);
-        film_tiles.clear();
-        for (int tile = batch; tile < batch_end; ++tile) {
-            const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
-            film_tiles.push_back(
-                film.make_tile(x0, y0, std::min(w, x0 + k_tile), std::min(h, y0 + k_tile)));
-        }
-        tbb::parallel_for(
-            tbb::blocked_range<int>(batch, batch_end, 1),
-            [&](const tbb::blocked_range<int>& range) {
-                radiosity::prepare_thread_for_rays();
-                for (int tile = range.begin(); tile != range.end(); ++tile) {
-                    TileCounters& c = counters[static_cast<std::size_t>(tile)];
-                    FilmTile& film_tile = film_tiles[static_cast<std::size_t>(tile - batch)];
-                    const int x0 = (tile % tiles_x) * k_tile, y0 = (tile / tiles_x) * k_tile;
-                    for (int y = y0; y < std::min(h, y0 + k_tile); ++y) {
-                        for (int x = x0; x < std::min(w, x0 + k_tile); ++x) {
-                            const auto pixel = static_cast<std::uint32_t>(y * w + x);
-                            // Lens points: a Sobol' stream of the pixel over its samples.
-                            const std::uint64_t lens_stream =
-                                hash_key(o.seed ^ 0x6c656e73ull, pixel);
-                            for (int s = 0; s < spp; ++s) {
-                                Rng rng(o.seed, pixel, static_cast<std::uint64_t>(s));
-                                float jx = rng.uniform(), jy = rng.uniform();
-                                if (stratified) {
-                                    jx = (static_cast<float>(s % strata) + jx) / strata;
-                                    jy = (static_cast<float>(s / strata) + jy) / strata;
-                                }
-                                const Vec2 u_lens =
-                                    camera.needs_lens_sample()
-                                        ? scrambled_sobol_2d(static_cast<std::uint32_t>(s),
-                                                             lens_stream)
-                                        : Vec2(0.5f, 0.5f);
-                                const float px = static_cast<float>(x) + jx;
-                                const float py = static_cast<float>(y) + jy;
-                                const radiosity::Ray ray = camera.generate_ray(px, py, u_lens);
-                                const RayDifferential differential =
-                                    camera_differential(camera, px, py, u_lens);
-                                SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
-                                film_tile.add_sample(x, y, Vec2(jx, jy),
-                                                     m_impl->trace(ray, differential, 0, 1.0f, true,
-                                                                   false, o, key, c));
-                            }
-                        }
+    struct NoScratch {};
+    grid.run<NoScratch>(
+        film, spp, k_passes, "whitted", progress,
+        [&](NoScratch&, int tile, const TileRect& r, int s_begin, int s_end, FilmTile& film_tile) {
+            TileCounters& c = counters[static_cast<std::size_t>(tile)];
+            for (int y = r.y0; y < r.y1; ++y) {
+                for (int x = r.x0; x < r.x1; ++x) {
+                    const auto pixel = static_cast<std::uint32_t>(y * w + x);
+                    // The path tracer's pixel sampler: the film offset, then the lens point.
+                    PixelStream stream(SamplerKind::sobol, o.seed, pixel);
+                    for (int s = s_begin; s < s_end; ++s) {
+                        PixelSampler sampler(stream, static_cast<std::uint32_t>(s));
+                        const Vec2 u = sampler.next_2d();
+                        const Vec2 u_lens =
+                            camera.needs_lens_sample() ? sampler.next_2d() : Vec2(0.5f, 0.5f);
+                        const float px = static_cast<float>(x) + u.x();
+                        const float py = static_cast<float>(y) + u.y();
+                        const radiosity::Ray ray = camera.generate_ray(px, py, u_lens);
+                        const RayDifferential differential =
+                            camera_differential(camera, px, py, u_lens);
+                        SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
+                        film_tile.add_sample(
+                            x, y, u,
+                            m_impl->trace(ray, differential, 0, 1.0f, true, false, o, key, c));
                     }
                 }
-            });
-        // Tiles join the film in index order, whatever thread rendered them.
-        for (const FilmTile& tile : film_tiles) film.merge(tile);
-        for (int tile = batch; tile < batch_end; ++tile) {
-            const int tw = std::min(k_tile, w - (tile % tiles_x) * k_tile);
-            const int th = std::min(k_tile, h - (tile / tiles_x) * k_tile);
-            done += static_cast<std::uint64_t>(tw) * th * spp;
-        }
-        if (progress) progress("whitted", done, total);
-    }
+            }
+        });
     result.image = film.resolve();
     result.stats.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    result.stats.camera_rays = total;
+    result.stats.camera_rays = static_cast<std::uint64_t>(w) * h * spp;
     for (const TileCounters& c : counters) {
         result.stats.rays += c.rays;
         result.stats.shadow_rays += c.shadow_rays;
@@ -559,29 +360,6 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
 Image render_whitted(const mesh::Scene& scene, const radiosity::Bake& bake,
                      const WhittedOptions& options, const ProgressFn& progress) {
     return WhittedRenderer(scene, bake).render(options, progress);
-}
-
-BakeShading parse_bake_shading(std::string_view name, std::string_view option) {
-    if (name == "smooth") return BakeShading::smooth;
-    if (name == "flat") return BakeShading::flat;
-    throw InputError(std::string(option) + ": unknown shading '" + std::string(name) +
-                     "' (smooth or flat)");
-}
-
-GiMode parse_gi_mode(std::string_view name, std::string_view option) {
-    if (name == "baked") return GiMode::baked;
-    if (name == "direct+baked") return GiMode::direct_baked;
-    if (name == "gather") return GiMode::gather;
-    if (name == "lightmap") return GiMode::lightmap;
-    throw InputError(std::string(option) + ": unknown mode '" + std::string(name) +
-                     "' (baked, direct+baked, gather or lightmap)");
-}
-
-FresnelMode parse_fresnel_mode(std::string_view name, std::string_view option) {
-    if (name == "exact") return FresnelMode::exact;
-    if (name == "schlick") return FresnelMode::schlick;
-    throw InputError(std::string(option) + ": unknown Fresnel '" + std::string(name) +
-                     "' (exact or schlick)");
 }
 
 }  // namespace radbake::whitted

@@ -34,7 +34,7 @@ enum class GiMode {
 enum class FresnelMode { exact, schlick };
 
 struct WhittedOptions {
-    int samples_per_pixel = 16;  ///< sub-pixel samples (stratified when a perfect square)
+    int samples_per_pixel = 16;  ///< sub-pixel samples (the path tracer's Sobol' pixel sampler)
     std::uint64_t seed = 0;
     int max_depth = 10;         ///< most specular bounces (mirror reflections, glass events)
     int width = 0, height = 0;  ///< image size; 0 keeps the scene camera's
@@ -99,16 +99,5 @@ private:
 /// One-shot: builds a WhittedRenderer and renders.
 Image render_whitted(const mesh::Scene& scene, const radiosity::Bake& bake,
                      const WhittedOptions& options, const ProgressFn& progress = {});
-
-/// Parse CLI names: "smooth"/"flat", "baked"/"direct+baked"/"gather"/"lightmap",
-/// "exact"/"schlick".
-/// Throw InputError naming `option` on anything else.
-BakeShading parse_bake_shading(std::string_view name, std::string_view option = "--shading");
-GiMode parse_gi_mode(std::string_view name, std::string_view option = "--gi");
-FresnelMode parse_fresnel_mode(std::string_view name, std::string_view option = "--fresnel");
-
-/// The side n of the n x n strata of a pixel's samples when `spp` = n^2 (computed in 64 bits,
-/// safe up to INT_MAX), else 0: the renderer stratifies perfect squares only.
-int square_strata(int spp);
 
 }  // namespace radbake::whitted

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -154,6 +155,34 @@ TEST(Sampling, FrameIsOrthonormalAndRightHanded) {
         const Vec3 v(0.3f, -0.5f, 0.8f);
         EXPECT_NEAR((f.to_local(f.to_world(v)) - v).norm(), 0.0f, 1e-5f);
     }
+}
+
+TEST(Strata, EachCellGetsItsPointAndThePairingIsAPermutation) {
+    EXPECT_EQ(strata_side(0), 0);
+    EXPECT_EQ(strata_side(1), 1);
+    EXPECT_EQ(strata_side(15), 3);
+    EXPECT_EQ(strata_side(16), 4);
+    EXPECT_EQ(strata_side(2147483647), 46340);  // 46341^2 overflows int: computed in 64 bits
+    Rng rng(7, 1, 2);
+    const int m = 5;
+    for (int cell = 0; cell < m * m; ++cell) {
+        for (int k = 0; k < 20; ++k) {
+            const Vec2 u = jittered_cell(cell, m, rng);
+            EXPECT_EQ(static_cast<int>(u.x() * m), cell % m);
+            EXPECT_EQ(static_cast<int>(u.y() * m), cell / m);
+        }
+    }
+    // Past the m^2 strata a sample is plain uniform, in [0, 1)^2.
+    const Vec2 extra = stratified_sample(0, 30, m, rng);
+    EXPECT_TRUE(extra.x() >= 0 && extra.x() < 1 && extra.y() >= 0 && extra.y() < 1);
+    std::vector<int> perm;
+    shuffle_strata(perm, 1000, rng);
+    std::vector<int> sorted = perm;
+    std::sort(sorted.begin(), sorted.end());
+    for (int i = 0; i < 1000; ++i) ASSERT_EQ(sorted[static_cast<std::size_t>(i)], i);
+    int fixed = 0;
+    for (int i = 0; i < 1000; ++i) fixed += perm[static_cast<std::size_t>(i)] == i;
+    EXPECT_LT(fixed, 8);  // a random permutation has one fixed point on average
 }
 
 }  // namespace

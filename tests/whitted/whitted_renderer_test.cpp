@@ -133,17 +133,6 @@ Rgb two_patch_value(const mesh::Patch& p, int side) {
     return k_pi * Rgb(base, base + 1, base + 2);
 }
 
-TEST(WhittedRenderer, SquareStrataIsSafeUpToTheLargestSpp) {
-    // --spp 2147483647 squared its rounded root (46341^2 > INT_MAX) in int: signed overflow.
-    EXPECT_EQ(square_strata(2147483647), 0);
-    EXPECT_EQ(square_strata(46340 * 46340), 46340);  // the largest square below INT_MAX
-    EXPECT_EQ(square_strata(46340 * 46340 + 1), 0);
-    EXPECT_EQ(square_strata(16), 4);
-    EXPECT_EQ(square_strata(1), 1);
-    EXPECT_EQ(square_strata(15), 0);
-    EXPECT_EQ(square_strata(0), 0);
-}
-
 TEST(WhittedRenderer, FlatShadingReadsEachSidesRadiosityOverPi) {
     for (int side = 0; side < 2; ++side) {
         mesh::Scene scene = two_patch_scene();
@@ -229,7 +218,9 @@ TEST(WhittedRenderer, MirrorShowsTheWallScaledByItsReflectance) {
 TEST(WhittedRenderer, GlassInAUniformEnclosureConservesRadiance) {
     // Inside a closed box of uniform radiance, every branch of the glass ray tree ends on the
     // wall, so the pixel is the wall radiance times the sum of the Fresnel weights (R + T = 1)
-    // less what the branch cut-off drops.
+    // less what the branch cut-off drops. The depth limit is lifted: near the silhouette a ray
+    // reflects inside the ball many times at almost total reflection, and the default of 10
+    // bounces drops up to 1% there.
     for (FresnelMode fresnel : {FresnelMode::exact, FresnelMode::schlick}) {
         mesh::Scene scene;
         const auto white = add_material(scene, MaterialType::diffuse, Rgb::Constant(0.5f));
@@ -243,6 +234,7 @@ TEST(WhittedRenderer, GlassInAUniformEnclosureConservesRadiance) {
         WhittedOptions options;
         options.fresnel = fresnel;
         options.samples_per_pixel = 4;
+        options.max_depth = 1000;
         const Image image = render_whitted(scene, bake, options);
         for (const Rgb& p : image.pixels) EXPECT_NEAR(p[0], 1.0f, 2e-3f);
     }
@@ -496,8 +488,6 @@ TEST(WhittedRenderer, BakeOfAnotherSceneIsRejected) {
     WhittedOptions bad;
     bad.samples_per_pixel = 0;
     EXPECT_THROW(render_whitted(scene, bake, bad), InputError);
-    EXPECT_THROW(parse_gi_mode("direct"), InputError);
-    EXPECT_EQ(parse_gi_mode("direct+baked"), GiMode::direct_baked);
 }
 
 }  // namespace

@@ -1,0 +1,104 @@
+#pragma once
+// The scene's emitters as lights: every emitting diffuse triangle and sphere with its radiance,
+// the power table that selects among them, and area (triangles) or solid-angle (spheres)
+// sampling with its density. Both renderers sample light through this one list.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "mesh/math.h"
+#include "mesh/scene.h"
+#include "mesh/texture.h"
+
+namespace radbake::mesh {
+
+inline constexpr std::uint32_t k_not_emitter = 0xffffffffu;
+
+/// An emitting triangle (front side) or sphere (outward): constant radiance L_e, or L_e(u, v)
+/// from the material's emission texture.
+struct Emitter {
+    enum class Shape { triangle, sphere } shape = Shape::triangle;
+    /// Triangle corners (counter-clockwise from the front).
+    Point3 p0 = Point3::Zero(), p1 = Point3::Zero(), p2 = Point3::Zero();
+    Point3 center = Point3::Zero();  ///< sphere
+    float radius = 0.0f;
+    Vec3 normal = Vec3::Zero();  ///< triangle: unit front normal
+    float area = 0.0f;           ///< scene units squared
+    /// L_e (W sr^-1 m^-2); for a textured emitter its area-weighted mean over the triangle
+    /// (the texture's plain mean on a sphere), which sets the emitter's share of the power.
+    Rgb radiance = Rgb::Zero();
+    const TextureMap* emission_map = nullptr;  ///< into Scene::materials; null: constant
+    std::array<Vec2, 3> uv{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};  ///< triangle corners
+};
+
+/// A point chosen on an emitter, seen from a reference point.
+struct LightSample {
+    Point3 position = Point3::Zero();
+    Vec3 normal = Vec3::Zero();     ///< unit, the emitting side
+    Vec3 direction = Vec3::Zero();  ///< unit, from the reference point to `position`
+    float distance = 0.0f;
+    Rgb radiance = Rgb::Zero();  ///< L_e arriving along -direction
+    float pdf = 0.0f;            ///< solid-angle density at the reference point, selection included
+    std::uint32_t emitter = k_not_emitter;
+};
+
+/// The emitters of a scene with their selection table. The scene must outlive it (texture
+/// pointers). Queries are const and thread-safe; `filter`, when given, replaces each emission
+/// texture's own filter for the lookup.
+class EmitterSet {
+public:
+    EmitterSet() = default;
+    explicit EmitterSet(const Scene& scene);
+
+    std::span<const Emitter> emitters() const { return m_emitters; }
+    bool empty() const { return m_emitters.empty(); }
+    /// The emitter of triangle `triangle` of mesh `mesh_index`, or k_not_emitter.
+    std::uint32_t triangle_emitter(std::size_t mesh_index, std::size_t triangle) const {
+        return m_triangle_emitter[m_first_triangle[mesh_index] + triangle];
+    }
+    /// The emitter of sphere `sphere`, or k_not_emitter.
+    std::uint32_t sphere_emitter(std::size_t sphere) const { return m_sphere_emitter[sphere]; }
+
+    /// Sum over emitters of area * luminance(L_e) (L_e the emitter's mean radiance): the weight of
+    /// light selection, so textured emitters are chosen in proportion to their power. Emitters
+    /// of zero luminance (pure-colour corner cases) are selected by area instead.
+    double total_power() const { return m_total_power; }
+    /// Probability that sample() picks emitter i.
+    float selection_probability(std::uint32_t emitter) const { return m_selection_pdf[emitter]; }
+
+    /// Picks an emitter by power with `u_select`, then a point on it with `u`: uniform by area
+    /// on triangles, uniform over the visible cone on spheres (Shirley and Wang 1996). Empty when
+    /// there is no emitter or `reference` cannot receive light from the chosen one.
+    std::optional<LightSample> sample(const Point3& reference, float u_select, const Vec2& u,
+                                      std::optional<TextureFilter> filter = std::nullopt) const;
+    /// As above with one pair: u.x() picks the emitter and is then stretched back to [0, 1)
+    /// within the chosen emitter's share, so a stratified pair stays stratified on each light.
+    std::optional<LightSample> sample(const Point3& reference, const Vec2& u,
+                                      std::optional<TextureFilter> filter = std::nullopt) const;
+    /// Solid-angle density with which sample(), called at `reference`, returns the point
+    /// `position` on the emitting side of emitter `emitter` (selection included).
+    float pdf(const Point3& reference, std::uint32_t emitter, const Point3& position) const;
+
+private:
+    std::uint32_t select(float u) const;
+    std::optional<LightSample> sample_emitter(std::uint32_t index, const Point3& reference,
+                                              const Vec2& u,
+                                              std::optional<TextureFilter> filter) const;
+
+    std::vector<Emitter> m_emitters;
+    /// Flattened per-triangle emitter index: m_first_triangle[mesh] + triangle.
+    std::vector<std::uint32_t> m_first_triangle;
+    std::vector<std::uint32_t> m_triangle_emitter;
+    std::vector<std::uint32_t> m_sphere_emitter;
+    std::vector<float> m_selection_cdf;  ///< inclusive, last entry 1
+    std::vector<float> m_selection_pdf;
+    double m_total_power = 0.0;
+};
+
+/// Solid-angle density of a direction chosen uniformly in the cone of half-angle theta_max
+/// (cos_theta_max < 1): 1 / (2 pi (1 - cos_theta_max)).
+float uniform_cone_pdf(float cos_theta_max);
+
+}  // namespace radbake::mesh

@@ -1,0 +1,94 @@
+#pragma once
+// The image loop both renderers share: the options every image needs, the camera at the asked
+// size, and a parallel loop over 16 x 16 tiles whose image does not depend on the threads.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "mesh/progress.h"
+#include "mesh/scene.h"
+#include "radiosity/ray_scene.h"
+#include "whitted/camera.h"
+#include "whitted/film.h"
+
+namespace radbake::whitted {
+
+/// Pixels [x0, x1) x [y0, y1) of one tile.
+struct TileRect {
+    int x0, y0, x1, y1;
+    int width() const { return x1 - x0; }
+    int pixels() const { return (x1 - x0) * (y1 - y0); }
+};
+
+/// Throws InputError unless there is at least one sample per pixel and neither size is
+/// negative (0 keeps the camera's size).
+void check_image_options(int samples_per_pixel, int width, int height);
+
+/// The scene's camera with its width and height replaced where `width` or `height` is > 0.
+Camera image_camera(const mesh::Camera& record, int width, int height);
+
+/// The image cut into k_size x k_size tiles (the last row and column may be smaller).
+class TileGrid {
+public:
+    static constexpr int k_size = 16;
+
+    TileGrid(int width, int height)
+        : m_width(width),
+          m_height(height),
+          m_tiles_x((width + k_size - 1) / k_size),
+          m_tiles_y((height + k_size - 1) / k_size) {}
+
+    int count() const { return m_tiles_x * m_tiles_y; }
+    TileRect rect(int tile) const {
+        const int x0 = (tile % m_tiles_x) * k_size, y0 = (tile / m_tiles_x) * k_size;
+        return {x0, y0, std::min(x0 + k_size, m_width), std::min(y0 + k_size, m_height)};
+    }
+
+    /// Takes `spp` samples in every pixel of `film`, in `passes` rounds (progress is reported
+    /// to `progress` as `phase` after each, from the calling thread, in pixel samples). In each
+    /// round every tile takes the next contiguous range of sample indices:
+    /// `render(scratch, tile, rect, s_begin, s_end, film_tile)` adds those samples of the tile's
+    /// pixels to its film tile. A Scratch is made per parallel task and reused across its tiles
+    /// (ray buffers); tiles are merged in index order, so the image is the same for any threads.
+    template <class Scratch, class Render>
+    void run(Film& film, int spp, int passes, std::string_view phase, const ProgressFn& progress,
+             Render&& render) const {
+        std::vector<FilmTile> film_tiles;
+        film_tiles.reserve(static_cast<std::size_t>(count()));
+        for (int tile = 0; tile < count(); ++tile) {
+            const TileRect r = rect(tile);
+            film_tiles.push_back(film.make_tile(r.x0, r.y0, r.x1, r.y1));
+        }
+        const std::uint64_t pixels = static_cast<std::uint64_t>(m_width) * m_height;
+        const std::uint64_t total = pixels * static_cast<std::uint64_t>(spp);
+        if (progress) progress(phase, 0, total);
+        passes = std::clamp(passes, 1, std::max(1, spp));
+        for (int pass = 0; pass < passes; ++pass) {
+            const int s_begin = static_cast<int>(static_cast<long long>(spp) * pass / passes);
+            const int s_end = static_cast<int>(static_cast<long long>(spp) * (pass + 1) / passes);
+            tbb::parallel_for(
+                tbb::blocked_range<int>(0, count(), 1),
+                [&](const tbb::blocked_range<int>& range) {
+                    radiosity::prepare_thread_for_rays();
+                    Scratch scratch;
+                    for (int tile = range.begin(); tile != range.end(); ++tile) {
+                        render(scratch, tile, rect(tile), s_begin, s_end,
+                               film_tiles[static_cast<std::size_t>(tile)]);
+                    }
+                },
+                tbb::simple_partitioner());
+            if (progress) progress(phase, pixels * static_cast<std::uint64_t>(s_end), total);
+        }
+        for (const FilmTile& tile : film_tiles) film.merge(tile);
+    }
+
+private:
+    int m_width, m_height, m_tiles_x, m_tiles_y;
+};
+
+}  // namespace radbake::whitted
