@@ -10,6 +10,7 @@
 #include <queue>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "mesh/errors.h"
 #include "mesh/repair.h"
@@ -621,6 +622,45 @@ PatchMesh refine_patches(const Scene& scene, const PatchMesh& in,
         i = end;
     }
     fill_patch_records(scene, out);
+    return out;
+}
+
+std::vector<std::array<std::uint32_t, 3>> edge_neighbours(const PatchMesh& mesh) {
+    struct EdgeUse {
+        std::uint64_t key;
+        std::uint32_t patch;
+        std::uint8_t corner;
+        bool operator<(const EdgeUse& o) const {
+            return std::tie(key, patch, corner) < std::tie(o.key, o.patch, o.corner);
+        }
+    };
+    std::vector<EdgeUse> uses;
+    uses.reserve(3 * mesh.patches.size());
+    for (std::uint32_t p = 0; p < mesh.patches.size(); ++p) {
+        const Patch& patch = mesh.patches[p];
+        for (std::uint8_t c = 0; c < 3; ++c) {
+            const std::uint64_t a = patch.vertices[c], b = patch.vertices[(c + 1) % 3];
+            uses.push_back({std::min(a, b) << 32 | std::max(a, b), p, c});
+        }
+    }
+    std::sort(uses.begin(), uses.end());
+    std::vector<std::array<std::uint32_t, 3>> out(mesh.patches.size(),
+                                                  {k_no_neighbour, k_no_neighbour, k_no_neighbour});
+    for (std::size_t i = 0; i < uses.size();) {
+        std::size_t j = i;
+        while (j < uses.size() && uses[j].key == uses[i].key) ++j;
+        if (j - i == 2) {
+            const EdgeUse &u = uses[i], &w = uses[i + 1];
+            const Patch &a = mesh.patches[u.patch], &b = mesh.patches[w.patch];
+            const bool contact =
+                (a.contact_edges >> u.corner & 1) || (b.contact_edges >> w.corner & 1);
+            if (a.object == b.object && !contact) {
+                out[u.patch][u.corner] = w.patch;
+                out[w.patch][w.corner] = u.patch;
+            }
+        }
+        i = j;
+    }
     return out;
 }
 

@@ -94,4 +94,12 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
 PatchMesh refine_patches(const Scene& scene, const PatchMesh& in,
                          const std::vector<float>& max_edge);
 
+inline constexpr std::uint32_t k_no_neighbour = 0xffffffffu;
+
+/// The one edge adjacency of a patch mesh (lightmap charts, contrast refinement, the
+/// hierarchy's planar clusters): neighbours[p][e] is the patch across edge e (vertices[e] to
+/// vertices[e + 1]) of patch p when exactly two patches of one object share that edge and
+/// neither marks it a contact edge; else k_no_neighbour.
+std::vector<std::array<std::uint32_t, 3>> edge_neighbours(const PatchMesh& mesh);
+
 }  // namespace radbake::mesh

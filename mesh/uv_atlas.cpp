@@ -14,7 +14,7 @@
 namespace radbake::mesh {
 namespace {
 
-constexpr std::uint32_t k_none = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t k_none = k_no_neighbour;
 /// Normals within this angle of a chart's first patch make a flat chart (projected): the
 /// projection shrinks lengths by at most 1 - cos(1 degree) = 1.5e-4.
 const float k_planar_cos = std::cos(1.0f * k_pi / 180.0f);
@@ -28,46 +28,6 @@ const float k_continues_cos = std::cos(20.0f * k_pi / 180.0f);
 /// At most 2^26 texels in all (64 pages of 1024^2): as float RGB, 805 MB while the lightmap is
 /// made.
 constexpr double k_max_texels = double(1 << 26);
-
-/// neighbours[p][c]: the patch across edge c (vertices[c], vertices[c + 1]) of patch p when
-/// exactly two patches of one object share that edge and it is no contact line; else k_none.
-std::vector<std::array<std::uint32_t, 3>> chart_neighbours(const PatchMesh& mesh) {
-    struct EdgeUse {
-        std::uint64_t key;
-        std::uint32_t patch;
-        std::uint8_t corner;
-        bool operator<(const EdgeUse& o) const {
-            return std::tie(key, patch, corner) < std::tie(o.key, o.patch, o.corner);
-        }
-    };
-    std::vector<EdgeUse> uses;
-    uses.reserve(3 * mesh.patches.size());
-    for (std::uint32_t p = 0; p < mesh.patches.size(); ++p) {
-        const Patch& patch = mesh.patches[p];
-        for (std::uint8_t c = 0; c < 3; ++c) {
-            const std::uint64_t a = patch.vertices[c], b = patch.vertices[(c + 1) % 3];
-            uses.push_back({std::min(a, b) << 32 | std::max(a, b), p, c});
-        }
-    }
-    std::sort(uses.begin(), uses.end());
-    std::vector<std::array<std::uint32_t, 3>> out(mesh.patches.size(), {k_none, k_none, k_none});
-    for (std::size_t i = 0; i < uses.size();) {
-        std::size_t j = i;
-        while (j < uses.size() && uses[j].key == uses[i].key) ++j;
-        if (j - i == 2) {
-            const EdgeUse &u = uses[i], &w = uses[i + 1];
-            const Patch &a = mesh.patches[u.patch], &b = mesh.patches[w.patch];
-            const bool contact =
-                (a.contact_edges >> u.corner & 1) || (b.contact_edges >> w.corner & 1);
-            if (a.object == b.object && !contact) {
-                out[u.patch][u.corner] = w.patch;
-                out[w.patch][w.corner] = u.patch;
-            }
-        }
-        i = j;
-    }
-    return out;
-}
 
 /// Patches reachable from `seed` through unassigned neighbours whose normals are within
 /// acos(min_cos) of the seed's, in breadth-first order.
@@ -211,7 +171,7 @@ void orient(FlatChart& chart) {
 }
 
 std::vector<FlatChart> make_charts(const PatchMesh& mesh) {
-    const auto neighbours = chart_neighbours(mesh);
+    const auto neighbours = edge_neighbours(mesh);
     const std::size_t n = mesh.patches.size();
     std::vector<std::uint32_t> chart_of(n, k_none);
     std::vector<std::uint8_t> visited(n, 0), curved(n, 0);

@@ -1,11 +1,11 @@
 #include "radiosity/contrast.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace radbake::radiosity {
 
@@ -43,20 +43,14 @@ ContrastMarks mark_contrast(const mesh::PatchMesh& patches, const std::vector<Rg
     }
     const float floor = static_cast<float>(1e-3 * mean / double(2 * n));
 
-    // Edge -> first patch seen on it; the second one to arrive is its neighbour across it.
+    // Each shared edge once (from its lower patch); contact edges, resolved discontinuities,
+    // have no neighbour across them.
     std::vector<float> contrast(n, 0.0f);
-    std::unordered_map<std::uint64_t, std::uint32_t> first;
-    first.reserve(3 * n);
+    const std::vector<std::array<std::uint32_t, 3>> neighbours = mesh::edge_neighbours(patches);
     for (std::uint32_t i = 0; i < n; ++i) {
-        const mesh::Patch& p = patches.patches[i];
         for (int e = 0; e < 3; ++e) {
-            if (p.contact_edges >> e & 1) continue;  // a resolved discontinuity
-            const std::uint32_t a = p.vertices[e], b = p.vertices[(e + 1) % 3];
-            const std::uint64_t key =
-                a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
-            const auto [it, fresh] = first.try_emplace(key, i);
-            if (fresh) continue;
-            const std::uint32_t j = it->second;
+            const std::uint32_t j = neighbours[i][static_cast<std::size_t>(e)];
+            if (j == mesh::k_no_neighbour || j < i) continue;
             float c = 0;
             for (int side = 0; side < 2; ++side) {
                 const float yi = y[2 * i + side], yj = y[2 * j + side];

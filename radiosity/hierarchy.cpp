@@ -61,16 +61,11 @@ Hierarchy::Hierarchy(const mesh::PatchMesh& faces) : m_faces(faces) {
         while (parent[f] != f) f = parent[f] = parent[parent[f]];
         return f;
     };
-    std::unordered_map<std::uint64_t, std::uint32_t> edge_face;
+    const std::vector<std::array<std::uint32_t, 3>> neighbours = mesh::edge_neighbours(faces);
     for (std::uint32_t f = 0; f < n; ++f) {
-        const mesh::Patch& p = faces.patches[f];
-        for (int e = 0; e < 3; ++e) {
-            if (p.contact_edges >> e & 1) continue;
-            const std::uint64_t a = p.vertices[e], b = p.vertices[(e + 1) % 3];
-            const auto [it, fresh] =
-                edge_face.try_emplace(std::min(a, b) << 32 | std::max(a, b), f);
-            if (fresh || plane_of[it->second] != plane_of[f]) continue;
-            const std::uint32_t ra = find(it->second), rb = find(f);
+        for (const std::uint32_t g : neighbours[f]) {
+            if (g == mesh::k_no_neighbour || plane_of[g] != plane_of[f]) continue;
+            const std::uint32_t ra = find(g), rb = find(f);
             if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
         }
     }

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -199,18 +198,22 @@ mesh::PatchMesh atlas_patches(const Bake& bake) {
     mesh::PatchMesh out = bake.patches;
     const auto& corners = bake.vertices.corners;
     if (corners.size() != out.patches.size()) return out;
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<std::size_t, int>> first;
     for (mesh::Patch& p : out.patches) p.contact_edges = 0;
+    const std::vector<std::array<std::uint32_t, 3>> neighbours = mesh::edge_neighbours(out);
     for (std::size_t p = 0; p < out.patches.size(); ++p) {
         const auto& v = out.patches[p].vertices;
         for (int k = 0; k < 3; ++k) {
-            const auto key = std::minmax(v[k], v[(k + 1) % 3]);
-            const auto [it, fresh] = first.try_emplace(key, p, k);
-            if (fresh) continue;
-            const auto [q, m] = it->second;
-            // The edge runs k -> k+1 in p and m+1 -> m in q (opposite windings).
-            const bool shared = corners[p][k] == corners[q][(m + 1) % 3] &&
-                                corners[p][(k + 1) % 3] == corners[q][m];
+            const std::uint32_t q = neighbours[p][static_cast<std::size_t>(k)];
+            if (q == mesh::k_no_neighbour || q < p) continue;
+            int m = 0;  // the same edge in q
+            while (m < 2 && neighbours[q][static_cast<std::size_t>(m)] != p) ++m;
+            const auto corner_in_q = [&](std::uint32_t vertex) {
+                int c = 0;
+                while (c < 2 && out.patches[q].vertices[static_cast<std::size_t>(c)] != vertex) ++c;
+                return corners[q][static_cast<std::size_t>(c)];
+            };
+            const bool shared = corners[p][k] == corner_in_q(v[k]) &&
+                                corners[p][(k + 1) % 3] == corner_in_q(v[(k + 1) % 3]);
             if (shared) continue;
             out.patches[p].contact_edges |= std::uint8_t(1u << k);
             out.patches[q].contact_edges |= std::uint8_t(1u << m);
