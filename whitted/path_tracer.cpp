@@ -297,10 +297,10 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                     for (int p = 0; p < tile_pixels; ++p) {
                         Path& path = paths.emplace_back(streams[static_cast<std::size_t>(p)],
                                                         static_cast<std::uint32_t>(s));
-                        const Vec2 u = path.sampler.next_2d();
-                        // Drawn only for a lens, so other cameras keep their streams.
-                        const Vec2 u_lens =
-                            camera.needs_lens_sample() ? path.sampler.next_2d() : Vec2(0.5f, 0.5f);
+                        const CameraSample cs =
+                            camera_sample(path.sampler, camera.needs_lens_sample());
+                        const Vec2& u = cs.film;
+                        const Vec2& u_lens = cs.lens;
                         path.film_offset = u;
                         const float px = static_cast<float>(r.x0 + p % tile_width) + u.x();
                         const float py = static_cast<float>(r.y0 + p / tile_width) + u.y();

@@ -70,6 +70,55 @@ std::uint32_t sobol_dimension1(std::uint32_t index) {
     return r;
 }
 
+namespace {
+
+// Direction numbers V_1..V_32 (V_k in the top k bits) of a Sobol' dimension with Joe and Kuo's
+// (s, a, m_1..m_s): V_k = m_k 2^(32-k) for k <= s, then their recurrence.
+constexpr std::array<std::uint32_t, 32> sobol_directions(int s, std::uint32_t a,
+                                                         std::array<std::uint32_t, 3> m) {
+    std::array<std::uint32_t, 32> v{};
+    for (int k = 1; k <= 32; ++k) {
+        std::uint32_t x = 0;
+        if (k <= s) {
+            x = m[static_cast<std::size_t>(k - 1)] << (32 - k);
+        } else {
+            const std::uint32_t back = v[static_cast<std::size_t>(k - s - 1)];
+            x = back ^ (back >> s);
+            for (int i = 1; i <= s - 1; ++i) {
+                if ((a >> (s - 1 - i)) & 1u) x ^= v[static_cast<std::size_t>(k - i - 1)];
+            }
+        }
+        v[static_cast<std::size_t>(k - 1)] = x;
+    }
+    return v;
+}
+
+// XOR tables over the four bytes of the index, as for reversed_sobol1.
+constexpr ByteTables make_sobol_tables(const std::array<std::uint32_t, 32>& v) {
+    ByteTables tables{};
+    for (int b = 0; b < 4; ++b) {
+        for (std::uint32_t e = 0; e < 256; ++e) {
+            std::uint32_t r = 0;
+            for (int j = 0; j < 8; ++j) {
+                if (e & (1u << j)) r ^= v[static_cast<std::size_t>(8 * b + j)];
+            }
+            tables[static_cast<std::size_t>(b)][e] = r;
+        }
+    }
+    return tables;
+}
+constexpr ByteTables k_sobol2 = make_sobol_tables(sobol_directions(2, 1, {1, 3, 0}));
+constexpr ByteTables k_sobol3 = make_sobol_tables(sobol_directions(3, 1, {1, 3, 1}));
+
+std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
+    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
+}
+
+}  // namespace
+
+std::uint32_t sobol_dimension2(std::uint32_t index) { return apply(k_sobol2, index); }
+std::uint32_t sobol_dimension3(std::uint32_t index) { return apply(k_sobol3, index); }
+
 std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
     return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
 }
@@ -127,6 +176,24 @@ Vec2 PixelSampler::next_2d() {
         return uniform_pair();
     }
     return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(pair));
+}
+
+std::array<Vec2, 2> PixelSampler::next_4d() {
+    if (m_stream->kind() == SamplerKind::independent || m_pair + 1 >= PixelStream::k_sobol_pairs) {
+        const Vec2 first = next_2d();
+        return {first, next_2d()};
+    }
+    const SobolSeeds& a = m_stream->pair_seeds(m_pair);
+    const SobolSeeds& b = m_stream->pair_seeds(m_pair + 1);
+    m_pair += 2;
+    // Dimensions 0 and 1 exactly as next_2d draws them; 2 and 3 at the same shuffled index
+    // with the second pair's scrambles (its shuffle is not used).
+    const Vec2 first = scrambled_sobol_2d_reversed(m_reversed_sample, a);
+    const std::uint32_t shuffled =
+        reverse_bits(laine_karras_permutation(m_reversed_sample, a.shuffle));
+    const std::uint32_t z = owen_scramble(sobol_dimension2(shuffled), b.x);
+    const std::uint32_t w = owen_scramble(sobol_dimension3(shuffled), b.y);
+    return {first, Vec2(to_unit_float(z), to_unit_float(w))};
 }
 
 }  // namespace radbake::whitted

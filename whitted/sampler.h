@@ -15,6 +15,11 @@ namespace radbake::whitted {
 /// dimension 0 is van der Corput (bit reversal), dimension 1 Sobol's second generator matrix.
 std::uint32_t sobol_dimension0(std::uint32_t index);
 std::uint32_t sobol_dimension1(std::uint32_t index);
+/// Dimensions 2 and 3 of the Sobol' sequence, from Joe and Kuo's direction numbers (their
+/// dimensions 3 and 4: s = 2, a = 1, m = 1, 3 and s = 3, a = 1, m = 1, 3, 1). With dimensions 0
+/// and 1 they make the 4D points of a camera sample (film offset and lens point) one net.
+std::uint32_t sobol_dimension2(std::uint32_t index);
+std::uint32_t sobol_dimension3(std::uint32_t index);
 
 /// Owen scrambling of a 32-bit fixed-point value by a hash keyed by `seed` (Burley 2020,
 /// "Practical Hash-based Owen Scrambling", nested_uniform_scramble with the Laine-Karras hash).
@@ -76,6 +81,11 @@ public:
     Vec2 next_2d();
     /// Next single value in [0, 1) (uses up one dimension pair).
     float next_1d() { return next_2d().x(); }
+    /// The next two pairs as one 4D point: Sobol' dimensions 0 to 3 at the pair's shuffled
+    /// index, each Owen-scrambled, so that the four values together are stratified (a camera
+    /// sample's film offset and lens point: a defocused pixel integrates over both). Uses up two
+    /// dimension pairs; past the Sobol' pairs, or with the independent sampler, two plain pairs.
+    std::array<Vec2, 2> next_4d();
 
 private:
     Vec2 uniform_pair() {
@@ -89,5 +99,20 @@ private:
     std::uint32_t m_pair = 0;
     std::optional<Rng> m_rng;  ///< started only when needed: it costs several hashes
 };
+
+/// Where a camera ray starts: its offset in the pixel, in [0, 1)^2, and its lens point.
+struct CameraSample {
+    Vec2 film;
+    Vec2 lens;
+};
+
+/// The first draw of every pixel sample in both renderers. With a lens, one 4D point
+/// (next_4d); without, the film offset alone and the lens centre, so pinhole and orthographic
+/// renders keep their streams.
+inline CameraSample camera_sample(PixelSampler& sampler, bool lens) {
+    if (!lens) return {sampler.next_2d(), Vec2(0.5f, 0.5f)};
+    const std::array<Vec2, 2> u = sampler.next_4d();
+    return {u[0], u[1]};
+}
 
 }  // namespace radbake::whitted

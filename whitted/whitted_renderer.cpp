@@ -330,9 +330,9 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
                     PixelStream stream(SamplerKind::sobol, o.seed, pixel);
                     for (int s = s_begin; s < s_end; ++s) {
                         PixelSampler sampler(stream, static_cast<std::uint32_t>(s));
-                        const Vec2 u = sampler.next_2d();
-                        const Vec2 u_lens =
-                            camera.needs_lens_sample() ? sampler.next_2d() : Vec2(0.5f, 0.5f);
+                        const CameraSample cs = camera_sample(sampler, camera.needs_lens_sample());
+                        const Vec2& u = cs.film;
+                        const Vec2& u_lens = cs.lens;
                         const float px = static_cast<float>(x) + u.x();
                         const float py = static_cast<float>(y) + u.y();
                         const radiosity::Ray ray = camera.generate_ray(px, py, u_lens);

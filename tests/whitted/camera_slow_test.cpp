@@ -70,13 +70,14 @@ TEST(CameraReference, ThinLensAndOrthographicBoxesConvergeLikeThePlainBox) {
         errors_at_256_spp("scenes/cornell-thin-lens.json", "cornell-thin-lens-128.exr");
     const Errors ortho =
         errors_at_256_spp("scenes/cornell-orthographic.json", "cornell-orthographic-128.exr");
-    // Measured at this commit: box 5.15e-4 (5.10e-4 away from the lamp), thin lens 9.73e-4
-    // (5.84e-4), orthographic 3.64e-4. The thin lens's extra error is its blurred lamp: pixels
+    // Measured at this commit: box 5.15e-4 (5.10e-4 away from the lamp), thin lens 7.53e-4
+    // (5.80e-4), orthographic 3.64e-4. The thin lens's extra error is its blurred lamp: pixels
     // that see the lamp (L_e 18) through part of the lens; elsewhere it is within 15% of the box.
+    // With film and lens drawn as two independent Sobol' pairs it was 9.73e-4.
     EXPECT_LT(box.relmse, 1e-3);
     EXPECT_LT(ortho.relmse, 1.5 * box.relmse);
     EXPECT_LT(lens.away_from_lamp, 1.5 * box.away_from_lamp);
-    EXPECT_LT(lens.relmse, 3.0 * box.relmse);
+    EXPECT_LT(lens.relmse, 2.0 * box.relmse);
 }
 
 }  // namespace

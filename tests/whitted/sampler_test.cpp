@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <set>
 #include <vector>
 
@@ -113,6 +115,55 @@ TEST(PixelSampler, EachPairOfAPixelIsStratified) {
         }
         EXPECT_TRUE(is_zero_net(points, 8)) << "pair " << pair;
     }
+}
+
+TEST(Sobol, DimensionsTwoAndThreeAreJoeAndKuos) {
+    // The third and fourth dimensions of the Sobol' sequence (Joe and Kuo's 3 and 4), first
+    // eight points in index order, in eighths.
+    const int third[8] = {0, 4, 6, 2, 3, 7, 5, 1};
+    const int fourth[8] = {0, 4, 6, 2, 1, 5, 7, 3};
+    for (std::uint32_t i = 0; i < 8; ++i) {
+        EXPECT_EQ(sobol_dimension2(i), static_cast<std::uint32_t>(third[i]) << 29) << i;
+        EXPECT_EQ(sobol_dimension3(i), static_cast<std::uint32_t>(fourth[i]) << 29) << i;
+    }
+}
+
+TEST(PixelSampler, CameraSamplesAreStratifiedAcrossFilmAndLens) {
+    // A defocused pixel integrates over film and lens together, so every 2D projection of the
+    // 4D camera samples, the film-lens ones too, puts its 256 points 16 to each cell of a 4 x 4
+    // grid. Two independently scrambled pairs (the next_2d draws) do not.
+    PixelStream stream(SamplerKind::sobol, 3, 777);
+    std::vector<std::array<float, 4>> points;
+    int unpaired_max = 0;
+    std::array<int, 16> unpaired{};
+    for (std::uint32_t s = 0; s < 256; ++s) {
+        PixelSampler joint(stream, s);
+        const CameraSample cs = camera_sample(joint, true);
+        points.push_back({cs.film.x(), cs.film.y(), cs.lens.x(), cs.lens.y()});
+        PixelSampler plain(stream, s);
+        const Vec2 film = plain.next_2d(), lens = plain.next_2d();
+        EXPECT_EQ(film, cs.film);  // the film offset is the same as without a lens
+        ++unpaired[static_cast<std::size_t>(int(film.x() * 4) + 4 * int(lens.x() * 4))];
+    }
+    for (int c : unpaired) unpaired_max = std::max(unpaired_max, c);
+    EXPECT_GT(unpaired_max, 16);  // the test can tell stratified from not
+    for (int i = 0; i < 4; ++i) {
+        for (int j = i + 1; j < 4; ++j) {
+            std::array<int, 16> cells{};
+            for (const auto& p : points) {
+                const int a = static_cast<int>(p[static_cast<std::size_t>(i)] * 4);
+                const int b = static_cast<int>(p[static_cast<std::size_t>(j)] * 4);
+                ++cells[static_cast<std::size_t>(a + 4 * b)];
+            }
+            for (int c : cells) EXPECT_EQ(c, 16) << "dimensions " << i << " and " << j;
+        }
+    }
+    // The next pair after a camera sample is the third of the pixel's pairs either way.
+    PixelSampler after_joint(stream, 9), after_plain(stream, 9);
+    camera_sample(after_joint, true);
+    after_plain.next_2d();
+    after_plain.next_2d();
+    EXPECT_EQ(after_joint.next_2d(), after_plain.next_2d());
 }
 
 }  // namespace
