@@ -129,9 +129,14 @@ std::string one_line(std::string text) {
     return out;
 }
 
-// Images are not scene data yet: keep tinygltf from decoding them.
-bool skip_image(tg::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
-                int, void*) {
+// Images are decoded by radbake's texture reader, not by tinygltf: keep each image's encoded
+// bytes (embedded in a bufferView or a data: URI; external files are read again by name).
+bool keep_image_bytes(tg::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+    if (image->uri.empty() || image->uri.rfind("data:", 0) == 0) {
+        if (bytes != nullptr && size > 0) image->image.assign(bytes, bytes + size);
+        image->as_is = true;
+    }
     return true;
 }
 
@@ -508,10 +513,11 @@ private:
         return m;
     }
 
-    // baseColorTexture and emissiveTexture of a diffuse material, when the image is a file next
-    // to the model (an external uri) and the texture reads TEXCOORD_0; the factor (the clamped
-    // base colour, the emission) becomes the map's scale, and the sampler's wrapS and minFilter
-    // pick wrap mode and filter (docs/textures.md). Embedded images are dropped with a warning.
+    // baseColorTexture and emissiveTexture of a diffuse material, when the texture reads
+    // TEXCOORD_0; the image is a file next to the model (an external uri) or embedded (a
+    // bufferView of a .glb, or a data: URI). The factor (the clamped base colour, the emission)
+    // becomes the map's scale, and the sampler's wrapS and minFilter pick wrap mode and filter
+    // (docs/textures.md).
     void read_textures(const tg::Material& g, const std::string& where, Material& m,
                        std::vector<std::string>& dropped) const {
         struct Slot {
@@ -528,26 +534,32 @@ private:
             const std::string key = where + "." + slot.name;
             const tg::Texture& texture =
                 element(m_model.textures, slot.info.index, "texture", key + ".index");
-            const bool external =
+            const tg::Image* image =
                 texture.source >= 0 &&
-                static_cast<std::size_t>(texture.source) < m_model.images.size() &&
-                !m_model.images[texture.source].uri.empty() &&
-                m_model.images[texture.source].uri.rfind("data:", 0) != 0;
-            if (m.type != MaterialType::diffuse || slot.info.texCoord != 0 || !external) {
+                        static_cast<std::size_t>(texture.source) < m_model.images.size()
+                    ? &m_model.images[static_cast<std::size_t>(texture.source)]
+                    : nullptr;
+            const bool external =
+                image != nullptr && !image->uri.empty() && image->uri.rfind("data:", 0) != 0;
+            if (m.type != MaterialType::diffuse || slot.info.texCoord != 0 || image == nullptr) {
                 dropped.push_back(std::string(slot.name) + (m.type != MaterialType::diffuse ? ""
                                                             : slot.info.texCoord != 0
                                                                 ? " (not TEXCOORD_0)"
-                                                                : " (embedded image)"));
+                                                                : " (no image)"));
                 continue;
             }
-            const std::filesystem::path file =
-                m_path.parent_path() / m_model.images[texture.source].uri;
+            const std::string image_key = "images[" + std::to_string(texture.source) + "]";
             try {
-                slot.map.texture = m_textures.get(file);
+                if (external) {
+                    slot.map.file = m_path.parent_path() / image->uri;
+                    slot.map.texture = m_textures.get(slot.map.file);
+                } else {
+                    slot.map.file = m_path.string() + ": " + image_key;
+                    slot.map.texture = m_textures.get_encoded(slot.map.file.string(), image->image);
+                }
             } catch (const InputError& e) {
                 fail(key, e.what());
             }
-            slot.map.file = file;
             slot.map.scale = slot.scale;
             if (texture.sampler >= 0 &&
                 static_cast<std::size_t>(texture.sampler) < m_model.samplers.size()) {
@@ -876,7 +888,7 @@ GltfModel read_gltf(const std::filesystem::path& path) {
     if (!std::filesystem::is_regular_file(path, ec)) throw InputError(file + ": cannot open file");
     check_index_accessors(path);
     tg::TinyGLTF loader;
-    loader.SetImageLoader(&skip_image, nullptr);
+    loader.SetImageLoader(&keep_image_bytes, nullptr);
     tg::Model model;
     std::string error, warning;
     bool ok = false;

@@ -248,22 +248,54 @@ Rgb Texture::triangle_mean(const std::array<Vec2, 3>& uv, TextureWrap wrap, int 
     return (sum / static_cast<double>(n) / static_cast<double>(n)).cast<float>();
 }
 
+std::shared_ptr<const Texture> TextureCache::add(const std::string& key, Image image,
+                                                 const std::string& name) {
+    check_finite(image, name);
+    if (image.width <= 0 || image.height <= 0) throw InputError(name + ": empty image");
+    for (const Rgb& p : image.pixels) {
+        if ((p < 0.0f).any()) throw InputError(name + ": negative texel value");
+    }
+    return m_textures.emplace(key, std::make_shared<const Texture>(std::move(image))).first->second;
+}
+
 std::shared_ptr<const Texture> TextureCache::get(const std::filesystem::path& file) {
     std::error_code ec;
     const std::filesystem::path canonical = std::filesystem::weakly_canonical(file, ec);
     const std::string key = ec ? file.lexically_normal().string() : canonical.string();
-    auto it = m_textures.find(key);
-    if (it == m_textures.end()) {
-        Image image = read_texture_image(file);
-        check_finite(image, file);
-        if (image.width <= 0 || image.height <= 0)
-            throw InputError(file.string() + ": empty image");
-        for (const Rgb& p : image.pixels) {
-            if ((p < 0.0f).any()) throw InputError(file.string() + ": negative texel value");
-        }
-        it = m_textures.emplace(key, std::make_shared<const Texture>(std::move(image))).first;
+    if (const auto it = m_textures.find(key); it != m_textures.end()) return it->second;
+    return add(key, read_texture_image(file), file.string());
+}
+
+std::shared_ptr<const Texture> TextureCache::get_encoded(const std::string& name,
+                                                         std::span<const unsigned char> bytes) {
+    const std::string key = "encoded:" + name;
+    if (const auto it = m_textures.find(key); it != m_textures.end()) return it->second;
+    return add(key, decode_texture_image(bytes, name), name);
+}
+
+Image decode_texture_image(std::span<const unsigned char> bytes, const std::string& name) {
+    int width = 0, height = 0, channels = 0;
+    if (bytes.empty() || bytes.size() > static_cast<std::size_t>(INT32_MAX)) {
+        throw InputError(name + ": not a PNG or JPEG image (" + std::to_string(bytes.size()) +
+                         " bytes)");
     }
-    return it->second;
+    if (!stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &width, &height,
+                               &channels)) {
+        throw InputError(name + ": not a PNG or JPEG image (" + stbi_failure_reason() + ")");
+    }
+    // stb decodes to 3 bytes per texel: refuse sizes whose decoded image is absurd first.
+    if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > (1ull << 28)) {
+        throw InputError(name + ": image of " + std::to_string(width) + "x" +
+                         std::to_string(height) + " texels is too large");
+    }
+    unsigned char* data = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()),
+                                                &width, &height, &channels, 3);
+    if (!data) {
+        throw InputError(name + ": cannot decode the image (" + stbi_failure_reason() + ")");
+    }
+    Image image = decode_8bit(data, width, height);
+    stbi_image_free(data);
+    return image;
 }
 
 Image read_texture_image(const std::filesystem::path& path) {

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -101,14 +102,25 @@ public:
     /// The texture of `file`, read on first use (read_texture_image). Throws InputError naming
     /// the file when it is missing or unreadable.
     std::shared_ptr<const Texture> get(const std::filesystem::path& file);
+    /// The texture of an encoded PNG or JPEG held in memory (an image embedded in a glTF
+    /// model), decoded on first use; `name` keys the cache and names it in messages
+    /// ("room.glb: images[2]").
+    std::shared_ptr<const Texture> get_encoded(const std::string& name,
+                                               std::span<const unsigned char> bytes);
 
 private:
+    std::shared_ptr<const Texture> add(const std::string& key, Image image,
+                                       const std::string& name);
+
     std::map<std::string, std::shared_ptr<const Texture>> m_textures;
 };
 
 /// Reads a texture: PNG or JPEG through stb (8-bit sRGB, decoded to linear), EXR as stored
 /// (linear). Throws InputError naming the file on a missing or unreadable file.
 Image read_texture_image(const std::filesystem::path& path);
+/// Decodes an encoded 8-bit PNG or JPEG from memory through stb (sRGB decoded to linear).
+/// Throws InputError naming `name` when the bytes are no such image.
+Image decode_texture_image(std::span<const unsigned char> bytes, const std::string& name);
 
 /// A material's use of a texture: value(u, v) = scale * lookup.
 struct TextureMap {

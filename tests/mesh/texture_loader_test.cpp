@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "mesh/errors.h"
@@ -159,6 +161,85 @@ TEST(TextureLoader, FacesWithoutCoordinatesAreAnError) {
     EXPECT_EQ(without_dir(input_error([&] { load_scene(path); })),
               "plain.obj:4: face has no texture coordinates but its material \"tex\" is "
               "textured");
+}
+
+std::string base64(const std::string& bytes) {
+    static const char* k_digits =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (std::size_t i = 0; i < bytes.size(); i += 3) {
+        std::uint32_t v = static_cast<std::uint8_t>(bytes[i]) << 16;
+        if (i + 1 < bytes.size()) v |= static_cast<std::uint8_t>(bytes[i + 1]) << 8;
+        if (i + 2 < bytes.size()) v |= static_cast<std::uint8_t>(bytes[i + 2]);
+        out += k_digits[v >> 18 & 63];
+        out += k_digits[v >> 12 & 63];
+        out += i + 1 < bytes.size() ? k_digits[v >> 6 & 63] : '=';
+        out += i + 2 < bytes.size() ? k_digits[v & 63] : '=';
+    }
+    return out;
+}
+
+TEST(TextureLoader, GltfEmbeddedImagesInADataUriOrABufferViewAreRead) {
+    write_texture();
+    std::ifstream in(radbake_test::scratch_file("tex.png"), std::ios::binary);
+    const std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(png.size(), 8u);
+    TextureCache cache;
+    const std::shared_ptr<const Texture> from_file =
+        cache.get(radbake_test::scratch_file("tex.png"));
+    const char* material = R"({"pbrMetallicRoughness": {"metallicFactor": 0,
+        "baseColorFactor": [0.5, 0.5, 0.5, 1], "baseColorTexture": {"index": 0}}})";
+    // As a data: URI...
+    std::string doc = gltf_triangle(material);
+    const std::string external = R"("images": [{"uri": "tex.png"}])";
+    doc.replace(doc.find(external), external.size(),
+                R"("images": [{"uri": "data:image/png;base64,)" + base64(png) + "\"}]");
+    // ...and in a bufferView of the model's buffer, after the triangle's 60 bytes.
+    std::string geometry;
+    const float values[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1};
+    geometry.append(reinterpret_cast<const char*>(values), sizeof values);
+    std::string view_doc = gltf_triangle(material);
+    view_doc.replace(view_doc.find(external), external.size(),
+                     R"("images": [{"bufferView": 2, "mimeType": "image/png"}])");
+    const std::string buffer_from = R"("buffers": [{"byteLength": 60, "uri": ")";
+    const std::size_t b0 = view_doc.find(buffer_from);
+    const std::size_t b1 = view_doc.find("\"}]", b0);
+    view_doc.replace(b0, b1 + 3 - b0,
+                     R"("buffers": [{"byteLength": )" + std::to_string(60 + png.size()) +
+                         R"(, "uri": "data:application/octet-stream;base64,)" +
+                         base64(geometry + png) + "\"}]");
+    const std::string views_end = R"({"buffer": 0, "byteOffset": 36, "byteLength": 24}])";
+    view_doc.replace(view_doc.find(views_end), views_end.size(),
+                     R"({"buffer": 0, "byteOffset": 36, "byteLength": 24},
+                        {"buffer": 0, "byteOffset": 60, "byteLength": )" +
+                         std::to_string(png.size()) + "}]");
+    for (const std::string& text : {doc, view_doc}) {
+        const Scene s = load_scene(write_file("embedded.gltf", text));
+        ASSERT_EQ(s.materials.size(), 1u);
+        const Material& m = s.materials[0];
+        ASSERT_TRUE(m.reflectance_map);
+        const Texture& t = *m.reflectance_map.texture;
+        ASSERT_EQ(t.width(), 2);
+        ASSERT_EQ(t.height(), 2);
+        for (int y = 0; y < 2; ++y) {
+            for (int x = 0; x < 2; ++x) {
+                for (int c = 0; c < 3; ++c) {
+                    EXPECT_EQ(t.level(0).at(x, y)[c], from_file->level(0).at(x, y)[c]);
+                }
+            }
+        }
+        EXPECT_NEAR(m.reflectance[0], 0.5f * from_file->mean()[0], 1e-6f);
+        for (const std::string& w : s.warnings)
+            EXPECT_EQ(w.find("baseColorTexture"), std::string::npos) << w;
+    }
+    // Bytes that are no image are one line naming the model and the image.
+    std::string broken = doc;
+    const std::size_t at = broken.find("image/png;base64,") + 17;
+    broken.replace(at, 8, "AAAAAAAA");
+    const std::string message =
+        without_dir(input_error([&] { load_scene(write_file("broken.gltf", broken)); }));
+    EXPECT_NE(message.find("broken.gltf: images[0]: not a PNG or JPEG image"), std::string::npos)
+        << message;
 }
 
 TEST(TextureLoader, MissingTextureFileNamesTheKey) {
