@@ -283,10 +283,15 @@ Image decode_texture_image(std::span<const unsigned char> bytes, const std::stri
                                &channels)) {
         throw InputError(name + ": not a PNG or JPEG image (" + stbi_failure_reason() + ")");
     }
-    // stb decodes to 3 bytes per texel: refuse sizes whose decoded image is absurd first.
-    if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > (1ull << 28)) {
-        throw InputError(name + ": image of " + std::to_string(width) + "x" +
-                         std::to_string(height) + " texels is too large");
+    // Refuse what the bytes cannot hold before stb allocates it: zlib (PNG) packs at most
+    // about 1032 bytes into one, and stb decodes to 3 bytes per texel.
+    const std::uint64_t texels =
+        static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+    if (texels > (1ull << 28) ||
+        3 * texels > 1032 * static_cast<std::uint64_t>(bytes.size()) + 65536) {
+        throw InputError(name + ": an image of " + std::to_string(width) + "x" +
+                         std::to_string(height) + " texels does not fit in its " +
+                         std::to_string(bytes.size()) + " bytes");
     }
     unsigned char* data = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()),
                                                 &width, &height, &channels, 3);

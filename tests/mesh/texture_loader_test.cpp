@@ -240,6 +240,16 @@ TEST(TextureLoader, GltfEmbeddedImagesInADataUriOrABufferViewAreRead) {
         without_dir(input_error([&] { load_scene(write_file("broken.gltf", broken)); }));
     EXPECT_NE(message.find("broken.gltf: images[0]: not a PNG or JPEG image"), std::string::npos)
         << message;
+    // A PNG header that claims 16384 x 16384 texels in 45 bytes is refused before decoding.
+    std::string bomb("\x89PNG\r\n\x1a\n", 8);
+    bomb += std::string("\0\0\0\x0dIHDR\0\0\x40\0\0\0\x40\0\x08\x02\0\0\0", 21);
+    bomb += std::string("\0\0\0\0", 4);  // CRC (stb does not check it)
+    bomb += std::string("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+    const std::string claim = without_dir(input_error([&] {
+        decode_texture_image({reinterpret_cast<const unsigned char*>(bomb.data()), bomb.size()},
+                             "bomb.png");
+    }));
+    EXPECT_EQ(claim, "bomb.png: an image of 16384x16384 texels does not fit in its 45 bytes");
 }
 
 TEST(TextureLoader, MissingTextureFileNamesTheKey) {
