@@ -129,14 +129,17 @@ std::string one_line(std::string text) {
     return out;
 }
 
-// Images are decoded by radbake's texture reader, not by tinygltf: keep each image's encoded
-// bytes (embedded in a bufferView or a data: URI; external files are read again by name).
+// Images are decoded by radbake's texture reader, not by tinygltf: keep the bytes of a data: URI
+// image, which tinygltf has decoded into a buffer of its own. An image in a bufferView is read
+// from the view after the view is checked against its buffer (tinygltf hands the loader the
+// view's declared length unchecked); an external file is read again by name.
 bool keep_image_bytes(tg::Image* image, const int, std::string*, std::string*, int, int,
                       const unsigned char* bytes, int size, void*) {
-    if (image->uri.empty() || image->uri.rfind("data:", 0) == 0) {
-        if (bytes != nullptr && size > 0) image->image.assign(bytes, bytes + size);
-        image->as_is = true;
+    // (tinygltf calls this before it records a data: URI, so the test is on the bufferView.)
+    if (image->bufferView < 0 && bytes != nullptr && size > 0) {
+        image->image.assign(bytes, bytes + size);
     }
+    image->as_is = true;
     return true;
 }
 
@@ -208,6 +211,21 @@ private:
         }
     }
 
+    // The bytes of bufferViews[index], checked to lie inside its buffer.
+    std::span<const unsigned char> view_bytes(int index, const std::string& where) const {
+        const tg::BufferView& bv = element(m_model.bufferViews, index, "bufferView", where);
+        const std::string bv_name = at("bufferViews", static_cast<std::size_t>(index));
+        const tg::Buffer& buffer = element(m_model.buffers, bv.buffer, "buffer", bv_name);
+        const std::size_t size = buffer.data.size();
+        if (bv.byteOffset > size || bv.byteLength > size - bv.byteOffset) {
+            fail(bv_name, "bytes " + std::to_string(bv.byteOffset) + " to " +
+                              std::to_string(bv.byteOffset + bv.byteLength) +
+                              " lie outside buffers[" + std::to_string(bv.buffer) + "] (" +
+                              std::to_string(size) + " bytes)");
+        }
+        return {buffer.data.data() + bv.byteOffset, bv.byteLength};
+    }
+
     // `where` is the glTF path of the reference ("meshes[0].primitives[1].indices").
     AccessorView accessor(int index, const std::string& where, int expected_type,
                           std::initializer_list<int> component_types) const {
@@ -238,17 +256,9 @@ private:
         // for geometry, and its count would be bounded by nothing in the file.
         if (a.bufferView < 0) fail(where, name + " has no bufferView (not supported)");
         const std::string bv_where = where + " (" + name + ")";
-        const tg::BufferView& bv =
-            element(m_model.bufferViews, a.bufferView, "bufferView", bv_where);
+        const std::span<const unsigned char> bytes = view_bytes(a.bufferView, bv_where);
+        const tg::BufferView& bv = m_model.bufferViews[static_cast<std::size_t>(a.bufferView)];
         const std::string bv_name = at("bufferViews", static_cast<std::size_t>(a.bufferView));
-        const tg::Buffer& buffer = element(m_model.buffers, bv.buffer, "buffer", bv_name);
-        const std::size_t size = buffer.data.size();
-        if (bv.byteOffset > size || bv.byteLength > size - bv.byteOffset) {
-            fail(bv_name, "bytes " + std::to_string(bv.byteOffset) + " to " +
-                              std::to_string(bv.byteOffset + bv.byteLength) +
-                              " lie outside buffers[" + std::to_string(bv.buffer) + "] (" +
-                              std::to_string(size) + " bytes)");
-        }
         view.stride = bv.byteStride != 0 ? bv.byteStride : element_size;
         if (view.stride < element_size) {
             fail(bv_name, "byteStride " + std::to_string(bv.byteStride) +
@@ -265,7 +275,7 @@ private:
                             std::to_string(a.byteOffset) + ") runs past the end of " + bv_name +
                             " (" + std::to_string(bv.byteLength) + " bytes)");
         }
-        view.bytes = buffer.data.data() + bv.byteOffset + a.byteOffset;
+        view.bytes = bytes.data() + a.byteOffset;
         return view;
     }
 
@@ -549,13 +559,18 @@ private:
                 continue;
             }
             const std::string image_key = "images[" + std::to_string(texture.source) + "]";
+            // An image in a bufferView: the view checked against its buffer (its own message).
+            const std::span<const unsigned char> embedded =
+                external || image->bufferView < 0
+                    ? std::span<const unsigned char>(image->image)
+                    : view_bytes(image->bufferView, key + " (" + image_key + ")");
             try {
                 if (external) {
                     slot.map.file = m_path.parent_path() / image->uri;
                     slot.map.texture = m_textures.get(slot.map.file);
                 } else {
                     slot.map.file = m_path.string() + ": " + image_key;
-                    slot.map.texture = m_textures.get_encoded(slot.map.file.string(), image->image);
+                    slot.map.texture = m_textures.get_encoded(slot.map.file.string(), embedded);
                 }
             } catch (const InputError& e) {
                 fail(key, e.what());
