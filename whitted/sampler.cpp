@@ -40,10 +40,12 @@ constexpr ByteTables make_reversed_sobol1_tables() {
 }
 constexpr ByteTables k_reversed_sobol1 = make_reversed_sobol1_tables();
 
-std::uint32_t reversed_sobol1(std::uint32_t s) {
-    return k_reversed_sobol1[0][s & 0xffu] ^ k_reversed_sobol1[1][(s >> 8) & 0xffu] ^
-           k_reversed_sobol1[2][(s >> 16) & 0xffu] ^ k_reversed_sobol1[3][s >> 24];
+// The linear map a ByteTables holds, applied to s.
+std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
+    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
 }
+
+std::uint32_t reversed_sobol1(std::uint32_t s) { return apply(k_reversed_sobol1, s); }
 
 // Laine and Karras (2011): a hash in which each bit depends only on the bits below it, so on
 // bit-reversed values it acts as an Owen scramble (Burley 2020, listing 1).
@@ -109,10 +111,6 @@ constexpr ByteTables make_sobol_tables(const std::array<std::uint32_t, 32>& v) {
 }
 constexpr ByteTables k_sobol2 = make_sobol_tables(sobol_directions(2, 1, {1, 3, 0}));
 constexpr ByteTables k_sobol3 = make_sobol_tables(sobol_directions(3, 1, {1, 3, 1}));
-
-std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
-    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
-}
 
 }  // namespace
 

@@ -26,16 +26,7 @@ SceneGeometry::SceneGeometry(const mesh::Scene& scene,
       m_texture_filter(texture_filter),
       m_rays(build_rays(scene)),
       m_lights(scene),
-      m_sky(scene.sky) {
-    std::uint32_t first = 0;
-    for (const mesh::TriangleMesh& m : scene.meshes) {
-        m_first_triangle.push_back(first);
-        first += static_cast<std::uint32_t>(m.triangles.size());
-        for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-            m_triangle_material.push_back(t < m.face_material.size() ? m.face_material[t] : 0);
-        }
-    }
-}
+      m_sky(scene.sky) {}
 
 std::optional<SurfaceHit> SceneGeometry::intersect(const radiosity::Ray& ray) const {
     return surface_hit(ray, m_rays.intersect(ray));
@@ -59,7 +50,7 @@ std::optional<SurfaceHit> SceneGeometry::surface_hit(const radiosity::Ray& ray,
         const auto& tri = m.triangles[h.prim_id];
         s.position = (1.0f - h.u - h.v) * m.positions[tri[0]] + h.u * m.positions[tri[1]] +
                      h.v * m.positions[tri[2]];
-        s.material = m_triangle_material[m_first_triangle[h.geom_id] + h.prim_id];
+        s.material = h.prim_id < m.face_material.size() ? m.face_material[h.prim_id] : 0;
         s.emitter = m_lights.triangle_emitter(h.geom_id, h.prim_id);
     }
     s.front = ray.direction.dot(h.normal) < 0.0f;

@@ -94,9 +94,6 @@ private:
     const mesh::Scene* m_scene;
     std::optional<mesh::TextureFilter> m_texture_filter;
     radiosity::RayScene m_rays;
-    /// Flattened per-triangle material: m_first_triangle[mesh] + prim_id.
-    std::vector<std::uint32_t> m_first_triangle;
-    std::vector<std::uint32_t> m_triangle_material;
     mesh::EmitterSet m_lights;
     SkyLight m_sky;
 };
