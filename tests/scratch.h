@@ -10,7 +10,16 @@
 
 namespace radbake_test {
 
-/// RADBAKE_TEST_TMP/<Suite.Test> (created), or .../pid-<pid> outside a test body.
+/// RADBAKE_TEST_TMP_ROOT/<test program>: the running program's own folder (not created). The
+/// root is one path for every program, so that they can share one precompiled header.
+inline std::filesystem::path program_tmp() {
+    static const std::filesystem::path dir =
+        std::filesystem::path(RADBAKE_TEST_TMP_ROOT) /
+        std::filesystem::read_symlink("/proc/self/exe").filename();
+    return dir;
+}
+
+/// program_tmp()/<Suite.Test> (created), or .../pid-<pid> outside a test body.
 inline std::filesystem::path scratch_dir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string leaf = info ? std::string(info->test_suite_name()) + "." + info->name()
@@ -18,7 +27,7 @@ inline std::filesystem::path scratch_dir() {
     for (char& c : leaf) {
         if (c == '/') c = '_';  // parameterised tests
     }
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / leaf;
+    const std::filesystem::path dir = program_tmp() / leaf;
     std::filesystem::create_directories(dir);
     return dir;
 }

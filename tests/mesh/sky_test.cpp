@@ -104,25 +104,33 @@ TEST(SkyMapping, ConstantSkyAndScale) {
 const char* k_objects = R"("materials": {"white": {"type": "diffuse", "reflectance": 0.5}},
     "objects": [{"mesh": "tri.obj", "material": "white"}])";
 
+/// A scene file's text: k_objects and the given sky. Appended piece by piece: GCC 12 at -O1
+/// warns (-Warray-bounds, a false positive) about the chain of string + string.
+std::string scene_with_sky(const std::string& sky) {
+    std::string text = "{";
+    text += k_objects;
+    text += ", \"sky\": ";
+    text += sky;
+    text += "}";
+    return text;
+}
+
 std::string sky_error(const std::string& sky) {
     write_file("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    const auto path =
-        write_file("bad.json", std::string("{") + k_objects + ", \"sky\": " + sky + "}");
+    const auto path = write_file("bad.json", scene_with_sky(sky));
     return without_dir(input_error([&] { load_scene(path); }));
 }
 
 TEST(SkyLoader, ReadsConstantAndMapSkies) {
     write_file("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    const auto constant = write_file(
-        "constant.json", std::string("{") + k_objects + R"(, "sky": {"radiance": [1, 2, 3]}})");
+    const auto constant = write_file("constant.json", scene_with_sky(R"({"radiance": [1, 2, 3]})"));
     const Scene a = load_scene(constant);
     EXPECT_EQ(a.sky.kind, Sky::Kind::constant);
     EXPECT_TRUE((a.sky.radiance == Rgb(1, 2, 3)).all());
     EXPECT_TRUE(a.warnings.empty()) << "a sky lights the scene: no \"no emitter\" warning";
     write_exr(labelled_sky(0).map, radbake_test::scratch_dir() / "sky.exr");
     const auto mapped = write_file(
-        "map.json", std::string("{") + k_objects +
-                        R"(, "sky": {"texture": "sky.exr", "rotate_y": 30, "scale": 0.5}})");
+        "map.json", scene_with_sky(R"({"texture": "sky.exr", "rotate_y": 30, "scale": 0.5})"));
     const Scene b = load_scene(mapped);
     EXPECT_EQ(b.sky.kind, Sky::Kind::map);
     EXPECT_EQ(b.sky.map.width, 8);

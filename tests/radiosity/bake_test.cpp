@@ -22,6 +22,7 @@
 #include "mesh/scene_loader.h"
 #include "radiosity/bake_file.h"
 #include "radiosity/bake_writers.h"
+#include "scratch.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -29,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(RADBAKE_TEST_TMP) / name;
+    const fs::path dir = radbake_test::program_tmp() / name;
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;
@@ -383,7 +384,7 @@ TEST(Bake, BadOptionsAndEmptyScenesThrowInputError) {
     mirrors_only.materials.push_back(chrome);
     mirrors_only.spheres.push_back({"ball", Point3::Zero(), 1.0f, 0});
     EXPECT_THROW(run_bake(mirrors_only, small_options()), InputError);
-    EXPECT_THROW(write_bake(small_bake(), fs::path(RADBAKE_TEST_TMP) / "no" / "such" / "dir"),
+    EXPECT_THROW(write_bake(small_bake(), radbake_test::program_tmp() / "no" / "such" / "dir"),
                  InputError);
 }
 

@@ -10,6 +10,7 @@
 #include "mesh/errors.h"
 #include "mesh/scene_loader.h"
 #include "radiosity/bake_fixtures.h"
+#include "scratch.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -272,7 +273,7 @@ TEST(Lightmap, IrradianceTurnsBackIntoRadiance) {
 
 TEST(Lightmap, FilesRoundTripAtHalfPrecision) {
     const Bake bake = cornell_bake();
-    const std::filesystem::path dir = std::filesystem::path(RADBAKE_TEST_TMP) / "round-trip";
+    const std::filesystem::path dir = radbake_test::program_tmp() / "round-trip";
     std::filesystem::create_directories(dir);
     const Lightmap lightmap = make_lightmap(bake, page(256));
     write_lightmap(lightmap, bake, dir);

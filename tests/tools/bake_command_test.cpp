@@ -15,6 +15,7 @@
 #include <string>
 
 #include "radiosity/bake.h"
+#include "scratch.h"
 
 namespace radbake::tools {
 namespace {
@@ -42,7 +43,7 @@ CommandRun radbake(const std::string& arguments) {
 const std::string k_scene = RADBAKE_DATA_DIR "/cornell-box/scene.json";
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(RADBAKE_TEST_TMP) / name;
+    const fs::path dir = radbake_test::program_tmp() / name;
     fs::remove_all(dir);
     fs::create_directories(dir.parent_path());
     return dir;

@@ -10,13 +10,14 @@
 #include <string>
 
 #include "mesh/image.h"
+#include "scratch.h"
 
 namespace {
 
 const std::filesystem::path k_data = RADBAKE_DATA_DIR;
 // ctest runs each test case as its own process, possibly in parallel: one folder per process.
 const std::filesystem::path k_tmp =
-    std::filesystem::path(RADBAKE_TEST_TMP) / ("run-" + std::to_string(getpid()));
+    radbake_test::program_tmp() / ("run-" + std::to_string(getpid()));
 
 struct RunResult {
     int code;
