@@ -46,9 +46,11 @@ if(RADBAKE_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 elseif(RADBAKE_SANITIZE)
   # -g1: line tables and function names for the reports' stacks, without the full debug
-  # information that made this build take most of CI's time.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g1 -O1)
+  # information that made this build take most of CI's time. UBSan's null and alignment checks
+  # are left out here (not in the fuzz build): with GCC at -O1 they nearly doubled the compile
+  # time, and a null dereference still stops the run as ASan's SEGV report (docs/fuzzing.md).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -g1 -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

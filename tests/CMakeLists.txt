@@ -8,19 +8,38 @@ file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_t
 if(RADBAKE_SANITIZE)
   list(FILTER test_sources EXCLUDE REGEX "_slow_test\\.cpp$")
 endif()
+# A test program's own code is set-up and checks; the hot loops are in the libraries, built at
+# the build type's level. Test programs are compiled at -O1, which cut their build time by a
+# quarter. In the sanitized build they are not instrumented themselves (the libraries and the
+# radbake they run are): instrumenting them doubled that build's test half (docs/fuzzing.md).
+if(RADBAKE_SANITIZE)
+  set(test_compile_options -O1 -fno-sanitize=all)
+else()
+  set(test_compile_options -O1)
+endif()
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(layer ${dir} NAME)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${test_compile_options})
   target_link_libraries(${name} PRIVATE radbake_cli GTest::gtest_main
                                         OpenEXR::OpenEXR TinyGLTF::TinyGLTF ${VTK_LIBRARIES})
   target_compile_definitions(${name} PRIVATE
     RADBAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     RADBAKE_BINARY="$<TARGET_FILE:radbake>"
-    RADBAKE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp/${name}")
+    RADBAKE_TEST_TMP_ROOT="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+    $<$<BOOL:${RADBAKE_SANITIZE}>:RADBAKE_SANITIZED_TESTS>)
   add_dependencies(${name} radbake)
+  # One precompiled header for every test program (the first builds it): a fifth of each
+  # program's compile time. Their flags and definitions must therefore stay identical.
+  if(NOT DEFINED first_test)
+    set(first_test ${name})
+    target_precompile_headers(${name} PRIVATE precompiled.h)
+  else()
+    target_precompile_headers(${name} REUSE_FROM ${first_test})
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${layer})
   vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
   # One label per test (the discovery script cannot carry a list): the layer, or <layer>_slow.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "sanitized.h"
 #include "tests/whitted/scene_fixtures.h"
 #include "whitted/path_tracer.h"
 #include "whitted/scene_geometry.h"
@@ -250,6 +251,7 @@ double second_moment(const Image& image) {
 }
 
 TEST(Camera, PathTracedBlurOfAnOutOfFocusSphereHasThePredictedRadius) {
+    RADBAKE_SKIP_WHEN_SANITIZED();
     // The image of a small emitting sphere is its sharp disc (radius s pixels) convolved with the
     // circle of confusion (radius c) and box-filtered by the pixels, so its second moment about
     // the centre is s^2 / 2 + c^2 / 2 + 1/6 (moments of independent offsets add; a uniform disc

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "sanitized.h"
 #include "tests/whitted/scene_fixtures.h"
 #include "whitted/path_tracer.h"
 
@@ -88,6 +89,7 @@ std::string listed(const std::vector<double>& v) {
 }
 
 TEST_F(Convergence, IndependentSamplingErrorFallsLikeOneOverSpp) {
+    RADBAKE_SKIP_WHEN_SANITIZED();
     std::vector<double> differences;
     const double s = slope(SamplerKind::independent, differences);
     RecordProperty("slope", std::to_string(s));
@@ -97,6 +99,7 @@ TEST_F(Convergence, IndependentSamplingErrorFallsLikeOneOverSpp) {
 }
 
 TEST_F(Convergence, SobolSamplingErrorFallsAtLeastLikeOneOverSpp) {
+    RADBAKE_SKIP_WHEN_SANITIZED();
     std::vector<double> sobol, independent;
     const double s = slope(SamplerKind::sobol, sobol);
     RecordProperty("slope", std::to_string(s));

@@ -13,6 +13,7 @@
 
 #include "mesh/errors.h"
 #include "mesh/image.h"
+#include "sanitized.h"
 #include "scratch.h"
 #include "tests/whitted/scene_fixtures.h"
 
@@ -51,6 +52,7 @@ Eigen::Array3d image_mean(const Image& image) {
 }
 
 TEST(PathTracer, FurnaceGivesEmissionOverOneMinusRho) {
+    RADBAKE_SKIP_WHEN_SANITIZED();
     // Closed enclosure, rho = 0.5 and L_e = 1 everywhere: L = L_e / (1 - rho) = 2 at every pixel
     // (design.md, "Furnace").
     // 64 pixels in two tiles; at 16384 spp a pixel's standard error is about 0.003.

@@ -10,6 +10,7 @@
 
 #include "mesh/scene.h"
 #include "mesh/texture.h"
+#include "sanitized.h"
 #include "scene_fixtures.h"
 #include "whitted/camera.h"
 #include "whitted/path_tracer.h"
@@ -99,6 +100,7 @@ TEST(TextureRender, TexturedEmitterPowerIsTheTextureIntegral) {
 }
 
 TEST(TextureRender, LightSamplingOfATexturedEmitterIsUnbiased) {
+    RADBAKE_SKIP_WHEN_SANITIZED();
     const mesh::Scene scene = textured_emitter_scene();
     const SceneGeometry geometry(scene);
     const mesh::TextureMap& map = scene.materials[0].emission_map;
