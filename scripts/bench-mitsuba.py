@@ -12,10 +12,22 @@ samples/s (docs/benchmarks.md, "Against Mitsuba 3"). Not part of the test suite;
     export DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1
 
 Without --reference it first renders the reference itself (16384 spp, seed 1000, ~8 min on 2
-cores). Run it on an idle machine: every figure is a wall-clock time.
+cores); with --mitsuba-reference-spp N Mitsuba renders it instead (independent sampler, N spp in
+passes of --reference-pass-spp, pass i with seed 1000 + i). Run it on an idle machine: every
+figure is a wall-clock time.
+
+Scene conversion: pinhole, thin-lens and orthographic cameras (Mitsuba's perspective, thinlens
+and orthographic sensors, docs/scene-format.md "camera"), diffuse materials with one-sided
+emission, and a sky (docs/sky.md: a texture sky becomes an envmap emitter turned about +y by
+rotate_y, a radiance sky a constant emitter). --width/--height override the camera's image size
+for both renderers.
+
+--relmse-only skips the timing: each sampler (and radbake, unless --no-radbake) renders once per
+seed of --seeds without a warm-up, and the script prints each relMSE and their mean per renderer.
 """
 
 import argparse
+import contextlib
 import json
 import os
 import re
@@ -51,7 +63,25 @@ def parse_args():
     p.add_argument("--seed", type=int, default=0, help="seed of the test renders (default 0)")
     p.add_argument("--samplers", default=",".join(MITSUBA_SAMPLERS),
                    help="comma-separated Mitsuba samplers (default all four)")
-    return p.parse_args()
+    p.add_argument("--width", type=int, help="image width for both renderers (default the scene camera's)")
+    p.add_argument("--height", type=int, help="image height for both renderers (default the scene camera's)")
+    p.add_argument("--mitsuba-reference-spp", type=int, metavar="N",
+                   help="without --reference: render the reference with Mitsuba (independent sampler, "
+                        f"N spp, seed {REFERENCE_SEED} + pass) instead of radbake")
+    p.add_argument("--reference-pass-spp", type=int, default=1024,
+                   help="spp of each pass of a Mitsuba reference (default 1024; bounds its memory)")
+    p.add_argument("--relmse-only", action="store_true",
+                   help="no warm-up and no timing: render once per seed of --seeds and print relMSE")
+    p.add_argument("--seeds", help="comma-separated seeds for --relmse-only (default --seed)")
+    p.add_argument("--no-radbake", action="store_true", help="with --relmse-only: Mitsuba renders only")
+    args = p.parse_args()
+    for name in ("width", "height", "mitsuba_reference_spp", "reference_pass_spp"):
+        value = getattr(args, name)
+        if value is not None and value <= 0:
+            p.error(f"--{name.replace('_', '-')} must be positive")
+    if args.no_radbake and not args.relmse_only:
+        p.error("--no-radbake needs --relmse-only (the timing table compares against radbake)")
+    return args
 
 
 def import_mitsuba():
@@ -67,33 +97,79 @@ def import_mitsuba():
     return mi, dr
 
 
-def mitsuba_scene_dict(mi, scene_path, sampler, spp):
+def image_size(cam, width=None, height=None):
+    """The film size: the scene camera's (radbake's default 256) unless overridden."""
+    return (int(width if width is not None else cam.get("width", 256)),
+            int(height if height is not None else cam.get("height", 256)))
+
+
+def mitsuba_sensor(mi, cam, width, height, sampler, spp):
+    """The radbake camera as a Mitsuba sensor (docs/scene-format.md, "camera")."""
+    kind = cam.get("type", "pinhole")
+    # Mitsuba's look_at puts camera +x (world +x here) on the film's left, as radbake does:
+    # no mirroring needed (checked: the red wall, x = 556, is on the left in both).
+    to_world = mi.ScalarTransform4f().look_at(
+        origin=cam["position"], target=cam["look_at"], up=cam.get("up", [0, 1, 0]))
+    if kind == "pinhole":
+        sensor = {"type": "perspective", "fov": float(cam["fov_y"]), "fov_axis": "y"}
+    elif kind == "thin-lens":
+        # Both focus on the plane at focus_distance along forward and sample the lens disc with
+        # the concentric map; Mitsuba's disc x is radbake's -right, which the symmetric disc hides.
+        sensor = {"type": "thinlens", "fov": float(cam["fov_y"]), "fov_axis": "y",
+                  "aperture_radius": float(cam["aperture_radius"]),
+                  "focus_distance": float(cam["focus_distance"])}
+    elif kind == "orthographic":
+        # Mitsuba's film spans camera x in [-1, 1] and y in [-1/aspect, 1/aspect]
+        # (orthographic_projection in mitsuba/render/sensor.h); radbake's spans view_height x
+        # aspect by view_height: scale x and y by view_height x aspect / 2 (view_height / 2 for a
+        # square film), not z, so the clip planes stay in world units.
+        s = float(cam["view_height"]) * width / height / 2.0
+        to_world = to_world @ mi.ScalarTransform4f().scale([s, s, 1.0])
+        sensor = {"type": "orthographic"}
+    else:
+        sys.exit(f"bench-mitsuba.py: camera type {kind} is not supported")
+    sensor.update({
+        "to_world": to_world,
+        "film": {
+            "type": "hdrfilm",
+            "width": width,
+            "height": height,
+            "pixel_format": "rgb",
+            "component_format": "float32",
+            "rfilter": {"type": "box"},
+        },
+        "sampler": {"type": sampler, "sample_count": spp},
+    })
+    return sensor
+
+
+def mitsuba_sky(mi, sky, folder):
+    """The radbake sky as a Mitsuba emitter (docs/sky.md)."""
+    if "radiance" in sky:
+        return {"type": "constant",
+                "radiance": {"type": "rgb", "value": [float(c) for c in sky["radiance"]]}}
+    # radbake looks world direction w up at d = R_y(-rotate_y) w with Mitsuba's envmap mapping,
+    # and Mitsuba's envmap at to_world^-1 w: to_world is the right-handed R_y(rotate_y).
+    # (Mitsuba interpolates the map bilinearly, radbake takes the nearest pixel.)
+    return {"type": "envmap",
+            "filename": str(folder / sky["texture"]),
+            "scale": float(sky.get("scale", 1.0)),
+            "to_world": mi.ScalarTransform4f().rotate(axis=[0, 1, 0], angle=float(sky.get("rotate_y", 0.0)))}
+
+
+def mitsuba_scene_dict(mi, scene_path, sampler, spp, width=None, height=None):
     """The radbake scene as a Mitsuba scene dict with the given sampler."""
     desc = json.loads(scene_path.read_text())
     folder = scene_path.parent
     cam = desc["camera"]
+    width, height = image_size(cam, width, height)
     scene = {
         "type": "scene",
         "integrator": {"type": "path", "max_depth": -1},  # rr_depth: Mitsuba's default 5
-        "sensor": {
-            "type": "perspective",
-            "fov": float(cam["fov_y"]),
-            "fov_axis": "y",
-            # Mitsuba's look_at puts camera +x (world +x here) on the film's left, as radbake does:
-            # no mirroring needed (checked: the red wall, x = 556, is on the left in both).
-            "to_world": mi.ScalarTransform4f().look_at(
-                origin=cam["position"], target=cam["look_at"], up=cam["up"]),
-            "film": {
-                "type": "hdrfilm",
-                "width": int(cam["width"]),
-                "height": int(cam["height"]),
-                "pixel_format": "rgb",
-                "component_format": "float32",
-                "rfilter": {"type": "box"},
-            },
-            "sampler": {"type": sampler, "sample_count": spp},
-        },
+        "sensor": mitsuba_sensor(mi, cam, width, height, sampler, spp),
     }
+    if "sky" in desc:
+        scene["sky"] = mitsuba_sky(mi, desc["sky"], folder)
     for i, obj in enumerate(desc["objects"]):
         mat = desc["materials"][obj["material"]]
         if mat.get("type", "diffuse") != "diffuse":
@@ -114,27 +190,80 @@ def mitsuba_scene_dict(mi, scene_path, sampler, spp):
     return scene
 
 
-def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr):
-    scene = mi.load_dict(mitsuba_scene_dict(mi, scene_path, sampler, spp))
+@contextlib.contextmanager
+def exr_io_threads(dr):
+    """At least two Dr.Jit worker threads for OpenEXR I/O: Mitsuba 3.9.1's EXR reader and writer
+    wait on Dr.Jit's thread pool and never return when dr.set_thread_count(1) left one worker
+    (measured with --threads 1: Bitmap.write and loading the sky's envmap hung, no CPU used).
+    Renders keep the count --threads asked for."""
+    threads = dr.thread_count()
+    if threads < 2:
+        dr.set_thread_count(2)
+    try:
+        yield
+    finally:
+        if threads < 2:
+            dr.set_thread_count(threads)
+
+
+def load_scene(mi, dr, scene_dict):
+    with exr_io_threads(dr):  # an envmap sky reads its EXR here
+        return mi.load_dict(scene_dict)
+
+
+def write_exr(mi, dr, img, out_exr):
+    """Write float32 RGB, channels R G B, as radbake compare reads them."""
+    with exr_io_threads(dr):
+        mi.Bitmap(img, mi.Bitmap.PixelFormat.RGB).write(str(out_exr))
+
+
+def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, height=None,
+                   warm_up=True):
+    scene = load_scene(mi, dr, mitsuba_scene_dict(mi, scene_path, sampler, spp, width, height))
     actual_spp = scene.sensors()[0].sampler().sample_count()
-    # Warm-up: the first render of these settings traces and compiles the kernels.
-    img = mi.render(scene, spp=actual_spp, seed=seed)
-    dr.eval(img)
-    dr.sync_thread()
+    if warm_up:
+        # Warm-up: the first render of these settings traces and compiles the kernels.
+        img = mi.render(scene, spp=actual_spp, seed=seed)
+        dr.eval(img)
+        dr.sync_thread()
     t0 = time.perf_counter()
     img = mi.render(scene, spp=actual_spp, seed=seed)
     dr.eval(img)
     dr.sync_thread()  # waits for the result
     seconds = time.perf_counter() - t0
-    # float32 RGB, channels R G B, as radbake compare reads them
-    mi.Bitmap(img, mi.Bitmap.PixelFormat.RGB).write(str(out_exr))
+    write_exr(mi, dr, img, out_exr)
     return seconds, actual_spp
 
 
-def radbake_render(radbake, threads, scene_path, spp, seed, out_exr):
+def render_mitsuba_reference(mi, dr, scene_path, spp, pass_spp, out_exr, width=None, height=None):
+    """Mitsuba's independent sampler, spp in passes of at most pass_spp (pass i: seed
+    REFERENCE_SEED + i), averaged in double precision."""
+    passes = []
+    left = spp
+    while left > 0:
+        passes.append(min(pass_spp, left))
+        left -= passes[-1]
+    scene = load_scene(mi, dr, mitsuba_scene_dict(mi, scene_path, "independent", passes[0], width,
+                                                  height))
+    total = None
+    for i, n in enumerate(passes):
+        img = mi.render(scene, spp=n, seed=REFERENCE_SEED + i)
+        part = mi.TensorXf64(img) * n
+        total = part if total is None else total + part
+        dr.eval(total)
+        print(f"  reference pass {i + 1}/{len(passes)} ({n} spp, seed {REFERENCE_SEED + i})",
+              file=sys.stderr)
+    write_exr(mi, dr, mi.TensorXf(total / spp), out_exr)
+
+
+def radbake_render(radbake, threads, scene_path, spp, seed, out_exr, width=None, height=None):
     """Render with radbake; return (render time it prints, process wall time)."""
     cmd = [str(radbake), "--threads", str(threads), "render", str(scene_path),
            "--integrator", "path", "--spp", str(spp), "--seed", str(seed), "-o", str(out_exr)]
+    if width is not None:
+        cmd += ["--width", str(width)]
+    if height is not None:
+        cmd += ["--height", str(height)]
     t0 = time.perf_counter()
     run = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - t0
@@ -158,6 +287,43 @@ def fmt(x, digits=3):
     return f"{x:.{digits}g}"
 
 
+def relmse_only(args, mi, dr, samplers, ref, width, height):
+    """Render each sampler (and radbake) once per seed, without warm-up or timing; print relMSE."""
+    seeds = [int(s) for s in (args.seeds or str(args.seed)).split(",") if s]
+    rows = []  # (name, spp, [compare metrics per seed])
+    for s in samplers:
+        values = []
+        for seed in seeds:
+            exr = args.out / f"mitsuba-{s}-seed{seed}.exr"
+            print(f"Mitsuba {s}, {args.spp} spp, seed {seed} ...", file=sys.stderr)
+            _, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, seed, exr, args.width,
+                                    args.height, warm_up=False)
+            values.append(compare(args.radbake, exr, ref))
+        rows.append((f"Mitsuba {mi.__version__}, {s}", spp, values))
+    if not args.no_radbake:
+        values = []
+        for seed in seeds:
+            exr = args.out / f"radbake-sobol-seed{seed}.exr"
+            print(f"radbake Sobol', {args.spp} spp, seed {seed} ...", file=sys.stderr)
+            radbake_render(args.radbake, args.threads, args.scene, args.spp, seed, exr,
+                           args.width, args.height)
+            values.append(compare(args.radbake, exr, ref))
+        rows.append(("radbake, Sobol' (default)", args.spp, values))
+
+    print(f"{args.scene} {width}x{height}, {args.spp} spp requested, seeds "
+          f"{', '.join(map(str, seeds))}; reference {ref}")
+    print()
+    print("| renderer | spp | relMSE per seed | mean relMSE | mean R G B (first seed) |")
+    print("|---|---|---|---|---|")
+    for name, spp, values in rows:
+        per_seed = " ".join(f"{m['relmse']:.3e}" for m in values)
+        mean = sum(m["relmse"] for m in values) / len(values)
+        means = " ".join(f"{c:.4f}" for c in values[0]["test_mean"])
+        print(f"| {name} | {spp} | {per_seed} | {mean:.3e} | {means} |")
+    ref_means = " ".join(f"{c:.4f}" for c in rows[0][2][0]["reference_mean"])
+    print(f"| reference | | | | {ref_means} |")
+
+
 def main():
     args = parse_args()
     samplers = [s for s in args.samplers.split(",") if s]
@@ -170,27 +336,41 @@ def main():
         dr.set_thread_count(args.threads)
     args.out.mkdir(parents=True, exist_ok=True)
     cam = json.loads(args.scene.read_text())["camera"]
-    pixels = int(cam["width"]) * int(cam["height"])
+    width, height = image_size(cam, args.width, args.height)
+    pixels = width * height
 
     ref = args.reference
-    if ref is None:
+    if ref is None and args.mitsuba_reference_spp:
+        ref = args.out / f"mitsuba-ref{args.mitsuba_reference_spp}.exr"
+        print(f"rendering the reference: Mitsuba independent, {args.mitsuba_reference_spp} spp, "
+              f"seed {REFERENCE_SEED} + pass -> {ref}", file=sys.stderr)
+        render_mitsuba_reference(mi, dr, args.scene, args.mitsuba_reference_spp,
+                                 args.reference_pass_spp, ref, args.width, args.height)
+    elif ref is None:
         ref = args.out / f"ref{REFERENCE_SPP}.exr"
         print(f"rendering the reference: radbake {REFERENCE_SPP} spp, seed {REFERENCE_SEED} -> {ref}",
               file=sys.stderr)
-        radbake_render(args.radbake, args.threads, args.scene, REFERENCE_SPP, REFERENCE_SEED, ref)
+        radbake_render(args.radbake, args.threads, args.scene, REFERENCE_SPP, REFERENCE_SEED, ref,
+                       args.width, args.height)
+
+    if args.relmse_only:
+        relmse_only(args, mi, dr, samplers, ref, width, height)
+        return
 
     rows = []  # (name, spp, seconds, metrics)
     for s in samplers:
         exr = args.out / f"mitsuba-{s}.exr"
         print(f"Mitsuba {s}, {args.spp} spp (after a warm-up render) ...", file=sys.stderr)
-        seconds, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, args.seed, exr)
+        seconds, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, args.seed, exr, args.width,
+                                      args.height)
         rows.append((f"Mitsuba {mi.__version__}, {s}", spp, seconds, compare(args.radbake, exr, ref)))
     exr = args.out / "radbake-sobol.exr"
     print(f"radbake Sobol', {args.spp} spp ...", file=sys.stderr)
-    seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp, args.seed, exr)
+    seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp, args.seed, exr,
+                                   args.width, args.height)
     rows.append(("radbake, Sobol' (default)", args.spp, seconds, compare(args.radbake, exr, ref)))
 
-    print(f"Cornell box {cam['width']}x{cam['height']}, {args.spp} spp requested, seed {args.seed}, "
+    print(f"Cornell box {width}x{height}, {args.spp} spp requested, seed {args.seed}, "
           f"threads {args.threads or 'all'}; reference {ref}")
     print(f"Mitsuba {mi.__version__} {mi.variant()}: path, max_depth -1, Russian roulette from depth 5 "
           f"(its default); radbake: roulette from bounce 3. Time: Mitsuba mi.render + the wait for "
