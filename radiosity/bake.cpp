@@ -152,10 +152,12 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
 /// conformingly (mesh::make_patches), which tessellates diffuse spheres and keeps the element
 /// trees shallow.
 RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions& options,
-                                    const ProgressFn& progress, Bake& bake) {
+                                    const ProgressFn& progress, Bake& bake,
+                                    std::optional<VertexRadiance>& vertices) {
     BakeStats& stats = bake.stats;
     auto phase = std::chrono::steady_clock::now();
     HierarchicalOptions h = options.hierarchical;
+    h.crease_angle = options.crease_angle_degrees;
     if (!(h.min_edge >= 0) || !std::isfinite(h.min_edge)) {
         throw InputError("min_edge must be a length >= 0, got " + std::to_string(h.min_edge));
     }
@@ -175,6 +177,7 @@ RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions&
         seconds_since(phase) - s.stats.refine_seconds - s.stats.solve_seconds;
     stats.hierarchy = std::move(s.stats);
     bake.patches = std::move(s.patches);
+    vertices = std::move(s.vertices);
     return std::move(s.solution);
 }
 
@@ -214,9 +217,11 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
     stats.options = options;
 
     stats.method = options.method;
-    RadiositySolution solution = stats.method == BakeMethod::flat
-                                     ? bake_flat(scene, options, progress, checkpoint, bake)
-                                     : bake_hierarchical(scene, options, progress, bake);
+    std::optional<VertexRadiance> hierarchical_vertices;
+    RadiositySolution solution =
+        stats.method == BakeMethod::flat
+            ? bake_flat(scene, options, progress, checkpoint, bake)
+            : bake_hierarchical(scene, options, progress, bake, hierarchical_vertices);
 
     auto phase = clock::now();
     const std::size_t unknowns = 2 * bake.patches.patches.size();
@@ -229,8 +234,12 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
         bake.indirect[u] = (solution.radiosity[u] - emittance - direct).max(0.0f);
     }
     bake.radiosity = std::move(solution.radiosity);
-    bake.vertices = compute_vertex_radiance(bake.patches, bake.radiosity, bake.indirect,
-                                            options.crease_angle_degrees);
+    if (hierarchical_vertices) {
+        bake.vertices = std::move(*hierarchical_vertices);
+    } else {
+        bake.vertices = compute_vertex_radiance(bake.patches, bake.radiosity, bake.indirect,
+                                                options.crease_angle_degrees);
+    }
     stats.seconds.vertex_radiance = seconds_since(phase);
 
     stats.patches = bake.patches.patches.size();

@@ -45,7 +45,7 @@ struct PhaseSeconds {
     double refine = 0;  ///< hierarchical: link refinement (its rays included)
     double form_factors = 0;
     double solve = 0;
-    double vertex_radiance = 0;
+    double vertex_radiance = 0;  ///< the final gather included
     double total = 0;
 };
 

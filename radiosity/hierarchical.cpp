@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "mesh/errors.h"
 #include "mesh/random.h"
 #include "mesh/sampling.h"
+#include "radiosity/final_gather.h"
 #include "radiosity/hierarchy.h"
 #include "radiosity/links.h"
 #include "radiosity/ray_scene.h"
@@ -118,7 +120,8 @@ class Solver {
 public:
     Solver(const mesh::Scene& scene, const mesh::PatchMesh& faces, const HierarchicalOptions& o,
            const SolverOptions& solver, const ProgressFn& progress)
-        : m_faces(faces),
+        : m_scene(scene),
+          m_faces(faces),
           m_h(faces),
           m_geometry(scene, faces),
           m_estimator(m_h, m_geometry.rays, o.seed),
@@ -521,18 +524,16 @@ private:
         return escaped;
     }
 
-    HierarchicalSolution finish() {
-        HierarchicalSolution out;
-        const std::vector<std::uint32_t> ids = leaves();
-        const std::vector<Rgb> direct_h = direct_irradiance();
-        mesh::PatchMesh& pm = out.patches;
+    /// The leaves `ids` as a patch mesh (positions: the input faces' vertices and the bisection
+    /// midpoints, so that T-vertices can be found), with their radiosity per side.
+    mesh::PatchMesh leaf_mesh(const std::vector<std::uint32_t>& ids,
+                              std::vector<Rgb>& radiosity) const {
+        mesh::PatchMesh pm;
         pm.positions = m_h.positions();
         pm.midpoint_of = m_h.midpoint_of();
         pm.repair = m_faces.repair;
-        RadiositySolution& sol = out.solution;
-        HierarchyStats& stats = m_stats;
-        EnergyBalance& energy = sol.energy;
         pm.patches.reserve(ids.size());
+        radiosity.clear();
         for (const std::uint32_t id : ids) {
             const Node& n = m_h.node(id);
             mesh::Patch p = m_faces.patches[n.root_face];
@@ -546,8 +547,94 @@ private:
             pm.level.push_back(n.level);
             pm.input_face.push_back(n.root_face);
             pm.max_edge = std::max(pm.max_edge, n.longest_edge);
+            for (int s = 0; s < 2; ++s) radiosity.push_back(m_field.radiosity[3 * id + s]);
+        }
+        return pm;
+    }
+
+    /// The final gather at the leaves' shading vertices (final_gather.h), and refinement of the
+    /// leaves whose corners it finds to differ by more than the gather contrast: each pass
+    /// splits those and gathers again, so shadow edges and corners get small leaves where the
+    /// measured radiance bends, and nowhere else.
+    VertexRadiance gather_and_refine() {
+        const auto t = Clock::now();
+        FinalGatherOptions g = m_options.gather;
+        g.seed = m_options.seed;
+        const float floor = static_cast<float>(m_average / std::numbers::pi);
+        // Leaves may be split to half the solve's minimum size: the gather measures radiance at
+        // points, so its refinement is not limited by the noise of small links.
+        const float min_edge = 0.5f * m_min_edge;
+        const int passes = m_options.gather_passes;
+        const float contrast =
+            m_options.gather_contrast > 0 ? m_options.gather_contrast : 0.25f * m_error;
+        m_stats.gather_contrast = contrast;
+        VertexRadiance vertices, previous;
+        mesh::PatchMesh previous_mesh;
+        // Passes that only decide splits gather with a quarter of the rays; the last, whose
+        // values are the bake's, with all of them.
+        FinalGatherOptions coarse = g;
+        coarse.rays = std::max(1, g.rays / 4);
+        bool last = passes == 0;
+        for (int pass = 0;; ++pass) {
+            const std::vector<std::uint32_t> ids = leaves();
+            std::vector<Rgb> radiosity;
+            mesh::PatchMesh pm = leaf_mesh(ids, radiosity);
+            vertices = compute_vertex_radiance(pm, radiosity, radiosity, m_options.crease_angle);
+            // The first pass reads the solved leaves; later ones the pass before, whose
+            // direct light was measured at its vertices rather than estimated through links.
+            // Lights are the input faces: coarser than the leaves, they stratify light samples.
+            if (pass == 0) previous = vertices;
+            const FinalGatherStats fs =
+                final_gather(m_scene, m_faces, pass == 0 ? pm : previous_mesh, previous, pm,
+                             vertices, last ? g : coarse, m_progress);
+            m_stats.gather.vertex_sides += fs.vertex_sides;
+            m_stats.gather.gather_rays += fs.gather_rays;  // all passes
+            m_stats.gather.shadow_rays += fs.shadow_rays;
+            ++m_stats.gather_passes;
+            if (last) break;
+            std::vector<std::uint32_t> marked;
+            for (std::size_t i = 0; i < ids.size(); ++i) {
+                if (!m_h.can_split(ids[i], min_edge)) continue;
+                const auto& c = vertices.corners[i];
+                for (int side = 0; side < 2; ++side) {
+                    const auto& l = side == 0 ? vertices.radiance_front : vertices.radiance_back;
+                    const float l0 = luminance(l[c[0]]), l1 = luminance(l[c[1]]),
+                                l2 = luminance(l[c[2]]);
+                    const float spread = std::max({l0, l1, l2}) - std::min({l0, l1, l2});
+                    if (spread > contrast * ((l0 + l1 + l2) / 3.0f + floor)) {
+                        marked.push_back(ids[i]);
+                        break;
+                    }
+                }
+            }
+            m_stats.gather_splits += marked.size();
+            previous = vertices;
+            previous_mesh = std::move(pm);
+            last = marked.empty() || pass + 1 >= passes;
+            if (marked.empty()) continue;
+            for (const std::uint32_t id : marked) split(id);
+            // The new leaves' irradiance and radiosity from the links of their ancestors.
+            gather(m_field.radiosity, m_field.gathered);
+            push_pull(m_h, m_h.root(), Rgb::Zero(), Rgb::Zero(), m_field);
+        }
+        m_stats.gather.seconds = seconds_since(t);
+        return vertices;
+    }
+
+    HierarchicalSolution finish() {
+        HierarchicalSolution out;
+        if (m_options.gather.rays > 0) out.vertices = gather_and_refine();
+        const std::vector<std::uint32_t> ids = leaves();
+        const std::vector<Rgb> direct_h = direct_irradiance();
+        std::vector<Rgb> leaf_radiosity;
+        out.patches = leaf_mesh(ids, leaf_radiosity);
+        RadiositySolution& sol = out.solution;
+        sol.radiosity = std::move(leaf_radiosity);
+        HierarchyStats& stats = m_stats;
+        EnergyBalance& energy = sol.energy;
+        for (const std::uint32_t id : ids) {
+            const Node& n = m_h.node(id);
             for (int s = 0; s < 2; ++s) {
-                sol.radiosity.push_back(m_field.radiosity[3 * id + s]);
                 sol.direct.push_back(n.reflectance * direct_h[2 * id + s]);
                 const Rgb& h = m_field.irradiance[2 * id + s];
                 for (int c = 0; c < 3; ++c)
@@ -581,10 +668,13 @@ private:
         stats.min_edge = m_min_edge;
         stats.link_samples = m_link_samples;
         stats.cluster_samples = m_cluster_samples;
+        stats.gather_rays = m_options.gather.rays;
+        stats.gather_light_samples = m_options.gather.rays > 0 ? m_options.gather.light_samples : 0;
         out.stats = std::move(stats);
         return out;
     }
 
+    const mesh::Scene& m_scene;
     const mesh::PatchMesh& m_faces;
     Hierarchy m_h;
     /// Every ray of the hierarchical bake sees the input faces and the scene's mirror and glass.
@@ -615,6 +705,10 @@ void check(const HierarchicalOptions& o) {
     if (o.cluster_samples < 0 || o.cluster_samples > 4096)
         bad("cluster_samples must be in [0, 4096]");
     if (o.max_rounds < 1) bad("max_rounds must be at least 1");
+    if (o.gather_passes < 0 || o.gather_passes > 16) bad("gather_passes must be in [0, 16]");
+    if (!(o.gather_contrast >= 0) || !std::isfinite(o.gather_contrast))
+        bad("gather_contrast must be a number >= 0");
+    if (o.gather.rays < 0 || o.gather.rays > 65536) bad("gather rays must be in [0, 65536]");
 }
 
 }  // namespace

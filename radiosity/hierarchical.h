@@ -4,16 +4,19 @@
 // through the hierarchy (Hanrahan, Salzman and Aupperle 1991; Smits, Arvo and Greenberg 1994).
 // docs/radiosity.md describes the oracle and the estimators.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "mesh/patches.h"
 #include "mesh/progress.h"
 #include "mesh/scene.h"
+#include "radiosity/final_gather.h"
 #include "radiosity/solvers.h"
+#include "radiosity/vertex_radiance.h"
 
 namespace radbake::radiosity {
 
-inline constexpr float k_default_link_error = 0.1f;
+inline constexpr float k_default_link_error = 0.2f;
 inline constexpr int k_default_link_samples = 16;
 inline constexpr int k_default_cluster_samples = 64;
 
@@ -30,6 +33,15 @@ struct HierarchicalOptions {
     /// Refinement stops (links are kept as they are) past this many links; 0: 64 M.
     std::size_t max_links = 0;
     std::uint64_t seed = 1;
+    /// The final gather at the leaves' vertices (final_gather.h); rays 0: none, the vertex
+    /// radiance is then the mean of the leaves around each vertex (the caller's).
+    FinalGatherOptions gather;
+    /// Passes of gather-driven refinement: leaves whose gathered corner radiance (luminance)
+    /// spreads by more than gather_contrast times (their mean + the scene's average radiance)
+    /// are split, down to half min_edge, and the vertices gathered again.
+    int gather_passes = 4;
+    float gather_contrast = 0;   ///< 0: error / 4
+    float crease_angle = 30.0f;  ///< of the shading vertices the gather measures
 };
 
 /// Links counted by the kinds of their two ends.
@@ -63,6 +75,11 @@ struct HierarchyStats {
     float error = 0, min_edge = 0;  ///< as used (defaults resolved)
     int link_samples = 0, cluster_samples = 0;
     double refine_seconds = 0, solve_seconds = 0, escape_seconds = 0;
+    FinalGatherStats gather;  ///< summed over the gather passes; seconds: all of them
+    int gather_rays = 0, gather_light_samples = 0;  ///< per vertex side; rays 0: no gather
+    float gather_contrast = 0;                      ///< as used
+    int gather_passes = 0;                          ///< gathers run
+    std::size_t gather_splits = 0;                  ///< leaves split by gather-driven refinement
 };
 
 struct HierarchicalSolution {
@@ -70,6 +87,8 @@ struct HierarchicalSolution {
     /// bisection midpoints (PatchMesh::midpoint_of), so that T-vertices can be found.
     mesh::PatchMesh patches;
     RadiositySolution solution;  ///< per leaf side (unknown 2 * leaf + side)
+    /// The shading vertices with their gathered radiance (when the final gather is on).
+    std::optional<VertexRadiance> vertices;
     HierarchyStats stats;
 };
 

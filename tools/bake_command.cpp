@@ -45,6 +45,7 @@ struct BakeCommandOptions {
     std::optional<double> error;
     std::optional<double> min_patch_size;
     std::optional<long long> link_samples;
+    std::optional<long long> gather_rays;
     double checkpoint_interval = 30;
     bool resume = false;
     bool lightmap = false;
@@ -90,11 +91,19 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
     } catch (const InputError& e) {
         throw InputError(std::string("--method: ") + e.what());
     }
-    const bool hierarchical_options =
-        o.error.has_value() || o.min_patch_size.has_value() || o.link_samples.has_value();
+    const bool hierarchical_options = o.error.has_value() || o.min_patch_size.has_value() ||
+                                      o.link_samples.has_value() || o.gather_rays.has_value();
     if (hierarchical_options && options.method == radiosity::BakeMethod::flat) {
         throw InputError(
-            "--error, --min-patch-size and --link-samples belong to --method hierarchical");
+            "--error, --min-patch-size, --link-samples and --gather-rays belong to --method "
+            "hierarchical");
+    }
+    if (o.gather_rays) {
+        if (*o.gather_rays < 0 || *o.gather_rays > 65536) {
+            throw InputError("--gather-rays must be in [0, 65536], got " +
+                             std::to_string(*o.gather_rays));
+        }
+        options.hierarchical.gather.rays = static_cast<int>(*o.gather_rays);
     }
     if (o.error) {
         if (!(*o.error > 0) || !std::isfinite(*o.error)) {
@@ -175,12 +184,15 @@ void print_summary(const radiosity::BakeStats& s, const BakeCommandOptions& o) {
         std::printf(
             "baked %zu leaves of %zu input faces (hierarchical, error %.3g, min edge %.4g) of %s: "
             "%zu links (%.1f MB), %zu clusters, %d rounds, %.3g M rays, %d sweeps to residual "
-            "%.2g; patching %.2f s, refine %.2f s, solve %.2f s, total %.2f s -> %s\n",
+            "%.2g; patching %.2f s, refine %.2f s, solve %.2f s, final gather %.2f s (%d passes, "
+            "%.3g M rays), total %.2f s -> %s\n",
             h.leaves, h.input_faces, double(h.error), double(h.min_edge), o.scene.string().c_str(),
             h.links.total(), double(h.link_bytes) / (1024.0 * 1024.0), h.clusters,
             int(h.rounds.size()), double(h.link_rays + h.escape_rays) / 1e6, s.iterations,
             s.final_residual, s.seconds.patching, s.seconds.refine, s.seconds.solve,
-            s.seconds.total, o.out.string().c_str());
+            h.gather.seconds, h.gather_passes,
+            double(h.gather.gather_rays + h.gather.shadow_rays) / 1e6, s.seconds.total,
+            o.out.string().c_str());
         return;
     }
     std::printf(
@@ -419,12 +431,17 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
                     "the sky is not gathered)");
     cmd->add_option("--error", options->error,
                     "Hierarchical: refine links whose estimated error exceeds this times the "
-                    "scene's average radiosity (default 0.1)");
+                    "scene's average radiosity (default 0.2); the final gather refines leaves "
+                    "whose corners differ by more than a quarter of it");
     cmd->add_option("--min-patch-size", options->min_patch_size,
                     "Hierarchical: elements are not split below this edge, scene units "
                     "(default: scene diagonal / 200)");
     cmd->add_option("--link-samples", options->link_samples,
                     "Hierarchical: shadow rays per link between elements (default 16)");
+    cmd->add_option("--gather-rays", options->gather_rays,
+                    "Hierarchical: final-gather rays per shading vertex side, which measure each "
+                    "vertex's radiance where it is (default 400; 0: the mean of the leaves "
+                    "around it)");
     auto* size =
         cmd->add_option("--patch-size", options->patch_size, "Longest patch edge, in scene units");
     auto* count = cmd->add_option("--patches", options->patches,

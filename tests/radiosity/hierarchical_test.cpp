@@ -18,6 +18,8 @@ namespace {
 
 using testing::PatchBuilder;
 
+PatchBuilder welded(PatchBuilder b);
+
 HierarchicalSolution hierarchical(const PatchBuilder& b, float error = 0.1f, float min_edge = 0) {
     HierarchicalOptions o;
     o.error = error;
@@ -182,6 +184,81 @@ TEST(Hierarchical, SmallEmitterOverAFloorSendsItsClosedForm) {
     }
 }
 
+/// Shading vertices of `v` that the final gather measured (T-vertices take their coarse edge's
+/// values instead).
+std::vector<std::uint8_t> gathered_vertices(const VertexRadiance& v) {
+    std::vector<std::uint8_t> gathered(v.positions.size(), 1);
+    for (const TAnchor& a : v.anchors) gathered[a.vertex] = 0;
+    return gathered;
+}
+
+// The final gather measures the direct light at each vertex: on a floor under a small square
+// lamp, radiance minus its indirect part is rho / pi * E * F(vertex -> lamp), F the exact
+// point-to-polygon factor (a second estimator: the gather samples the lamp with shadow rays).
+TEST(Hierarchical, FinalGatherMeasuresTheDirectLightAtEachVertex) {
+    PatchBuilder b;
+    const float rho = 0.5f, e = 10.0f, h = 0.1f;
+    b.quad({-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, 1, Rgb::Constant(rho));  // +y
+    b.quad({-h, 1, -h}, {h, 1, -h}, {h, 1, h}, {-h, 1, h}, 1, Rgb::Constant(0.5f),
+           Rgb::Constant(e));  // -y
+    const HierarchicalSolution s = hierarchical(welded(b), 0.1f);
+    ASSERT_TRUE(s.vertices.has_value());
+    const VertexRadiance& v = *s.vertices;
+    const std::vector<std::uint8_t> gathered = gathered_vertices(v);
+    const Point3 l0(-h, 1, -h), l1(h, 1, -h), l2(h, 1, h), l3(-h, 1, h);
+    std::size_t checked = 0;
+    double worst = 0, mean = 0;
+    for (std::size_t i = 0; i < v.positions.size(); ++i) {
+        const Point3& x = v.positions[i];
+        if (!gathered[i] || x.y() != 0.0f) continue;
+        const Vec3 up(0, 1, 0);
+        const double f = point_triangle_form_factor(x, up, l0, l1, l2) +
+                         point_triangle_form_factor(x, up, l0, l2, l3);
+        const double expected = rho / 3.14159265358979 * e * f;
+        const double direct = v.radiance_front[i][1] - v.indirect_front[i][1];
+        worst = std::max(worst, std::fabs(direct / expected - 1.0));
+        mean += direct / expected - 1.0;
+        ++checked;
+    }
+    mean /= double(std::max<std::size_t>(checked, 1));
+    EXPECT_GT(checked, 20u);
+    // 64 light samples per vertex: each vertex within 2%, no bias over all of them.
+    EXPECT_LT(worst, 0.02) << checked << " floor vertices";
+    EXPECT_LT(std::fabs(mean), 0.002);
+    RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+// In a closed sphere the light reflected at least once is uniform (DESIGN.md): the indirect
+// part the gather measures at every vertex is rho / pi * rho Phi / (A (1 - rho)).
+TEST(Hierarchical, FinalGatherIndirectInAnIntegratingSphereIsUniform) {
+    PatchBuilder b;
+    const Rgb rho(0.6f, 0.4f, 0.75f);
+    b.sphere_inward({0, 0, 0}, 1.0f, 4, rho);
+    b.mesh.patches[17].emittance = Rgb(50, 40, 30);
+    // The lamp is its own material, as emission is in a scene: shading vertices do not average
+    // its emission into the wall around it.
+    b.mesh.patches[17].material = 7;
+    const double area = b.area_of(0, b.mesh.patches.size());
+    const Rgb phi = b.mesh.patches[17].emittance * b.mesh.patches[17].area;
+    const HierarchicalSolution h = hierarchical(welded(b));
+    ASSERT_TRUE(h.vertices.has_value());
+    const VertexRadiance& v = *h.vertices;
+    double worst = 0, mean = 0;
+    for (std::size_t i = 0; i < v.positions.size(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+            const double expected =
+                rho[c] / 3.14159265358979 * rho[c] * phi[c] / (area * (1.0 - rho[c]));
+            worst = std::max(worst, std::fabs(v.indirect_front[i][c] / expected - 1.0));
+            mean += (v.indirect_front[i][c] / expected - 1.0) / (3.0 * v.positions.size());
+        }
+    }
+    // Each vertex reads leaves that carry up to 3% (the test above) through 400 rays; over all
+    // vertices the level is right.
+    EXPECT_LT(worst, 0.05);
+    EXPECT_LT(std::fabs(mean), 0.005);
+    RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
 }  // namespace
 }  // namespace radbake::radiosity
 
@@ -206,17 +283,23 @@ PatchBuilder lit_room() {
 // gathered in a fixed order.
 TEST(Hierarchical, SameResultForOneAndTwoThreads) {
     const PatchBuilder b = lit_room();
-    std::vector<Rgb> first;
+    std::vector<Rgb> first, first_vertices;
     for (const int threads : {1, 2}) {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
         const HierarchicalSolution h = hierarchical(b, 0.05f);
+        ASSERT_TRUE(h.vertices.has_value());
         if (first.empty()) {
             first = h.solution.radiosity;
+            first_vertices = h.vertices->radiance_front;
             continue;
         }
         ASSERT_EQ(h.solution.radiosity.size(), first.size());
         EXPECT_EQ(
             std::memcmp(h.solution.radiosity.data(), first.data(), first.size() * sizeof(Rgb)), 0);
+        ASSERT_EQ(h.vertices->radiance_front.size(), first_vertices.size());
+        EXPECT_EQ(std::memcmp(h.vertices->radiance_front.data(), first_vertices.data(),
+                              first_vertices.size() * sizeof(Rgb)),
+                  0);
     }
 }
 
@@ -258,49 +341,55 @@ TEST(Hierarchical, SmoothShadingIsContinuousAcrossTVertices) {
     const HierarchicalSolution h = hierarchical(b, 0.3f);
     const mesh::PatchMesh& m = h.patches;
     std::vector<Rgb> indirect(h.solution.radiosity.size(), Rgb::Zero());
-    const VertexRadiance v = compute_vertex_radiance(m, h.solution.radiosity, indirect, 30.0f);
-    ASSERT_FALSE(v.anchors.empty());  // the mesh has T-vertices
-    std::size_t shared = 0;
-    double worst = 0;
-    for (std::size_t i = 0; i < m.patches.size(); ++i) {
-        for (std::size_t j = 0; j < m.patches.size(); ++j) {
-            if (i == j || m.patches[i].material != m.patches[j].material ||
-                m.patches[i].normal.dot(m.patches[j].normal) < 0.99f)
-                continue;
-            for (int ei = 0; ei < 3; ++ei) {
-                const Point3 p = m.positions[m.patches[i].vertices[ei]];
-                const Point3 q = m.positions[m.patches[i].vertices[(ei + 1) % 3]];
-                for (int ej = 0; ej < 3; ++ej) {
-                    // Edge (r, s) of patch j inside edge (p, q) of patch i, not the same edge.
-                    const Point3 r = m.positions[m.patches[j].vertices[ej]];
-                    const Point3 s = m.positions[m.patches[j].vertices[(ej + 1) % 3]];
-                    const Vec3 pq = q - p;
-                    const float len2 = pq.squaredNorm();
-                    auto on = [&](const Point3& x) {
-                        const float t = (x - p).dot(pq) / len2;
-                        return t > -1e-5f && t < 1 + 1e-5f &&
-                               (x - p - t * pq).squaredNorm() < 1e-10f * len2;
-                    };
-                    if (!on(r) || !on(s) || (r - s).squaredNorm() > 0.999f * len2) continue;
-                    ++shared;
-                    for (const float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
-                        const Point3 x = r + t * (s - r);
-                        const auto [a1, a2] = barycentrics(m, i, x);
-                        const auto [c1, c2] = barycentrics(m, j, x);
-                        for (int side = 0; side < 2; ++side) {
-                            const Rgb li = interpolate_radiance(v, i, side, a1, a2);
-                            const Rgb lj = interpolate_radiance(v, j, side, c1, c2);
-                            worst = std::max(worst, double((li - lj).abs().maxCoeff() /
-                                                           std::max(1e-3f, li.maxCoeff())));
+    const VertexRadiance averaged =
+        compute_vertex_radiance(m, h.solution.radiosity, indirect, 30.0f);
+    ASSERT_TRUE(h.vertices.has_value());
+    // Both the leaves' means and the final gather's values (anchored the same way).
+    for (const VertexRadiance* vp : {&averaged, &*h.vertices}) {
+        const VertexRadiance& v = *vp;
+        ASSERT_FALSE(v.anchors.empty());  // the mesh has T-vertices
+        std::size_t shared = 0;
+        double worst = 0;
+        for (std::size_t i = 0; i < m.patches.size(); ++i) {
+            for (std::size_t j = 0; j < m.patches.size(); ++j) {
+                if (i == j || m.patches[i].material != m.patches[j].material ||
+                    m.patches[i].normal.dot(m.patches[j].normal) < 0.99f)
+                    continue;
+                for (int ei = 0; ei < 3; ++ei) {
+                    const Point3 p = m.positions[m.patches[i].vertices[ei]];
+                    const Point3 q = m.positions[m.patches[i].vertices[(ei + 1) % 3]];
+                    for (int ej = 0; ej < 3; ++ej) {
+                        // Edge (r, s) of patch j inside edge (p, q) of patch i, not the same edge.
+                        const Point3 r = m.positions[m.patches[j].vertices[ej]];
+                        const Point3 s = m.positions[m.patches[j].vertices[(ej + 1) % 3]];
+                        const Vec3 pq = q - p;
+                        const float len2 = pq.squaredNorm();
+                        auto on = [&](const Point3& x) {
+                            const float t = (x - p).dot(pq) / len2;
+                            return t > -1e-5f && t < 1 + 1e-5f &&
+                                   (x - p - t * pq).squaredNorm() < 1e-10f * len2;
+                        };
+                        if (!on(r) || !on(s) || (r - s).squaredNorm() > 0.999f * len2) continue;
+                        ++shared;
+                        for (const float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+                            const Point3 x = r + t * (s - r);
+                            const auto [a1, a2] = barycentrics(m, i, x);
+                            const auto [c1, c2] = barycentrics(m, j, x);
+                            for (int side = 0; side < 2; ++side) {
+                                const Rgb li = interpolate_radiance(v, i, side, a1, a2);
+                                const Rgb lj = interpolate_radiance(v, j, side, c1, c2);
+                                worst = std::max(worst, double((li - lj).abs().maxCoeff() /
+                                                               std::max(1e-3f, li.maxCoeff())));
+                            }
                         }
                     }
                 }
             }
         }
+        EXPECT_GT(shared, 0u);
+        EXPECT_LT(worst, 1e-4) << shared << " edges along coarser edges";
+        RecordProperty("t_junction_edges", std::to_string(shared));
     }
-    EXPECT_GT(shared, 0u);
-    EXPECT_LT(worst, 1e-4) << shared << " edges along coarser edges";
-    RecordProperty("t_junction_edges", std::to_string(shared));
 }
 
 }  // namespace

@@ -1,0 +1,52 @@
+#pragma once
+// Final gather at the shading vertices of a solved bake: each vertex's radiance is measured
+// where it is, from the emitters (light sampling with shadow rays) and from the solved surfaces
+// (cosine rays that read the bake's interpolated radiance where they land), instead of the
+// area-weighted mean of the patches around it. The hierarchical method uses it: its leaves'
+// radiosity carries the noise of few links each, and a patch's mean says little about the
+// corner or the shadow edge its vertex sits on. docs/radiosity.md gives the estimator.
+#include <cstdint>
+
+#include "mesh/patches.h"
+#include "mesh/progress.h"
+#include "mesh/scene.h"
+#include "radiosity/vertex_radiance.h"
+
+namespace radbake::radiosity {
+
+inline constexpr int k_default_gather_rays = 400;
+inline constexpr int k_default_gather_light_samples = 64;
+
+struct FinalGatherOptions {
+    int rays = k_default_gather_rays;                    ///< cosine rays per vertex side
+    int light_samples = k_default_gather_light_samples;  ///< shadow rays per vertex side
+    std::uint64_t seed = 1;
+};
+
+struct FinalGatherStats {
+    std::size_t vertex_sides = 0;  ///< shading vertex sides gathered (T-vertices are not)
+    std::uint64_t gather_rays = 0, shadow_rays = 0;
+    double seconds = 0;
+};
+
+/// Replaces the radiance of every shading vertex of `vertices` (made for `patches` and averaged
+/// from their solved radiosity, average_to_vertices) by a gather at the vertex:
+/// L = E / pi + rho (E_direct / pi + mean L_hit), with E_direct from the emitting patches and
+/// L_hit the averaged bake's radiance, less emission, where each cosine ray lands (mirrors,
+/// glass and misses give nothing, as in the hierarchical solve). Sides whose averaged radiance
+/// is zero stay zero; T-vertices are re-anchored afterwards. The same bytes for any thread
+/// count. Progress phase: "final gather".
+FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& patches,
+                              VertexRadiance& vertices, const FinalGatherOptions& options,
+                              const ProgressFn& progress = {});
+
+/// The same with the lights taken from the emitting patches of `emitters` (the same surfaces
+/// cut more coarsely stratify light samples better), and the radiance the gather rays read
+/// from another bake of the scene: `source` (shading vertices of `source_patches`), such as an
+/// earlier gather's.
+FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& emitters,
+                              const mesh::PatchMesh& source_patches, const VertexRadiance& source,
+                              const mesh::PatchMesh& patches, VertexRadiance& vertices,
+                              const FinalGatherOptions& options, const ProgressFn& progress = {});
+
+}  // namespace radbake::radiosity
