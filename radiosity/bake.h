@@ -22,8 +22,9 @@
 namespace radbake::radiosity {
 
 /// flat: fixed patches and one gathered matrix row per patch side (form_factors.h);
-/// hierarchical: adaptive elements, clusters and links (hierarchical.h), experimental: mirrors
-/// and glass only occlude, and docs/radiosity.md gives its measured accuracy.
+/// hierarchical: adaptive elements, clusters and links, then a final gather at the shading
+/// vertices (hierarchical.h, final_gather.h); mirrors and glass only occlude, and
+/// docs/radiosity.md gives its measured accuracy.
 enum class BakeMethod { flat, hierarchical };
 
 struct BakeOptions {

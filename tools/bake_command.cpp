@@ -425,10 +425,11 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
                     "Scene file (.json) or model (.obj, .ply, .off, .gltf, .glb)")
         ->required();
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
-    cmd->add_option("--method", options->method,
-                    "flat (default: fixed patches, one matrix row per patch side) or hierarchical "
-                    "(experimental: adaptive elements and links; mirrors and glass only occlude, "
-                    "the sky is not gathered)");
+    cmd->add_option(
+        "--method", options->method,
+        "flat (default: fixed patches, one matrix row per patch side) or hierarchical "
+        "(adaptive elements and links, then a final gather at every vertex; mirrors and "
+        "glass only occlude, the sky is not gathered)");
     cmd->add_option("--error", options->error,
                     "Hierarchical: refine links whose estimated error exceeds this times the "
                     "scene's average radiosity (default 0.2); the final gather refines leaves "
