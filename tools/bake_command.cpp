@@ -350,7 +350,7 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     // One bar per phase, each counting its own unit; a phase's line ends when it is done.
     ProgressBar patching(common.quiet, "objects"), gathering(common.quiet, "rows"),
         solving(common.quiet, "sweeps"), refining(common.quiet, "links"),
-        sweeping(common.quiet, "sweeps");
+        sweeping(common.quiet, "sweeps"), final_gathering(common.quiet, "vertices");
     struct Phase {
         ProgressBar* bar;
         ProgressFn draw;
@@ -360,7 +360,8 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
         {"form factors", {&gathering, gathering.callback()}},
         {"solve", {&solving, solving.callback()}},
         {"refine", {&refining, refining.callback()}},
-        {"gather", {&sweeping, sweeping.callback()}}};
+        {"gather", {&sweeping, sweeping.callback()}},
+        {"final gather", {&final_gathering, final_gathering.callback()}}};
     const ProgressFn progress = [&](std::string_view phase, std::uint64_t done,
                                     std::uint64_t total) {
         const auto it = phases.find(phase);
@@ -370,7 +371,9 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     };
     const radiosity::Bake bake =
         radiosity::run_bake(scene, options, progress, checkpoint ? &*checkpoint : nullptr);
-    for (ProgressBar* bar : {&patching, &gathering, &solving, &refining, &sweeping}) bar->finish();
+    for (ProgressBar* bar :
+         {&patching, &gathering, &solving, &refining, &sweeping, &final_gathering})
+        bar->finish();
 
     // The lightmap is made before any file is written, so that a chart that fits no page
     // leaves no bake behind.
