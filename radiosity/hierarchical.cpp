@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -344,7 +345,8 @@ private:
                        frontier[j].b == frontier[i].b)
                     ++j;
                 std::uint32_t x = k_no_node;
-                if (m_links.size() + frontier.size() + pairs.size() < m_max_links) {
+                if (m_links.size() + frontier.size() + pairs.size() < m_max_links &&
+                    !over_budget(frontier.size() + pairs.size())) {
                     for (std::size_t k = i; k < j && x == k_no_node; ++k)
                         x = node_to_split(frontier[k]);
                 }
@@ -370,6 +372,28 @@ private:
         }
         if (m_progress) m_progress("refine", 1, 1);
         return changed;
+    }
+
+    /// Whether the nodes and links (with `pending` links still to place) take more than the
+    /// memory bound. Per node: the node, its field and its share of the gathered vertices; per
+    /// link: the link and the transient pair and group that evaluate it.
+    static constexpr std::uint64_t k_node_bytes = sizeof(Node) + 8 * sizeof(Rgb) + 160;
+    static constexpr std::uint64_t k_link_bytes = sizeof(Link) + 64;
+    std::uint64_t bytes_in_use(std::size_t pending) const {
+        return std::uint64_t(m_h.nodes().size()) * k_node_bytes +
+               std::uint64_t(m_links.size() + pending) * k_link_bytes;
+    }
+    bool over_budget(std::size_t pending = 0) {
+        if (m_options.max_bytes == 0 || bytes_in_use(pending) <= m_options.max_bytes) return false;
+        m_stats.memory_limit_reached = true;
+        return true;
+    }
+    /// Leaf splits (two nodes each) that still fit the memory bound.
+    std::size_t splits_within_budget() const {
+        if (m_options.max_bytes == 0) return std::numeric_limits<std::size_t>::max();
+        const std::uint64_t used = bytes_in_use(0);
+        if (used >= m_options.max_bytes) return 0;
+        return static_cast<std::size_t>((m_options.max_bytes - used) / (2 * k_node_bytes));
     }
 
     void split(std::uint32_t id) {
@@ -593,8 +617,13 @@ private:
             ++m_stats.gather_passes;
             if (last) break;
             std::vector<std::uint32_t> marked;
+            const std::size_t allowed = splits_within_budget();
             for (std::size_t i = 0; i < ids.size(); ++i) {
                 if (!m_h.can_split(ids[i], min_edge)) continue;
+                if (marked.size() >= allowed) {
+                    m_stats.memory_limit_reached = true;
+                    break;
+                }
                 const auto& c = vertices.corners[i];
                 for (int side = 0; side < 2; ++side) {
                     const auto& l = side == 0 ? vertices.radiance_front : vertices.radiance_back;

@@ -32,6 +32,9 @@ struct HierarchicalOptions {
     int max_rounds = 6;       ///< refine-and-solve rounds at most
     /// Refinement stops (links are kept as they are) past this many links; 0: 64 M.
     std::size_t max_links = 0;
+    /// Refinement (of links and by the final gather) stops, keeping what it has, when the
+    /// nodes, links and gathered vertices would take more than this many bytes; 0: no bound.
+    std::uint64_t max_bytes = 0;
     std::uint64_t seed = 1;
     /// The final gather at the leaves' vertices (final_gather.h); rays 0: none, the vertex
     /// radiance is then the mean of the leaves around each vertex (the caller's).
@@ -79,7 +82,8 @@ struct HierarchyStats {
     int gather_rays = 0, gather_light_samples = 0;  ///< per vertex side; rays 0: no gather
     float gather_contrast = 0;                      ///< as used
     int gather_passes = 0;                          ///< gathers run
-    std::size_t gather_splits = 0;                  ///< leaves split by gather-driven refinement
+    bool memory_limit_reached = false;  ///< refinement stopped at HierarchicalOptions::max_bytes
+    std::size_t gather_splits = 0;      ///< leaves split by gather-driven refinement
 };
 
 struct HierarchicalSolution {

@@ -264,7 +264,10 @@ void check_checkpoint_options(const BakeCommandOptions& o, const radiosity::Bake
 
 void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_options_given,
          bool lightmap_options_given) {
-    const radiosity::BakeOptions options = to_bake_options(o, flat_options_given);
+    radiosity::BakeOptions options = to_bake_options(o, flat_options_given);
+    // The hierarchical bake grows as it refines: it stops refining when its nodes and links
+    // take a quarter of the memory limit (measured: the peak is about 3 times that).
+    options.hierarchical.max_bytes = memory_limit_bytes(common) / 4;
     check_checkpoint_options(o, options);
     if (lightmap_options_given && !o.lightmap)
         throw InputError(
@@ -315,6 +318,25 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
         const auto count = static_cast<std::uint64_t>(fewest);
         check_memory_plan(bake_bytes(count, options),
                           std::string("--patch-size ") + size + ": " + bake_plan(count), common);
+    }
+    if (options.method == radiosity::BakeMethod::hierarchical && o.min_patch_size) {
+        // Input faces are cut to 16 minimum sizes before refinement starts: at least that many
+        // roots, each with its patch, nodes and field (about 512 bytes).
+        const double root_edge = 16.0 * *o.min_patch_size;
+        const double fewest =
+            mesh::diffuse_area(scene) / (std::sqrt(3.0) / 4.0 * root_edge * root_edge);
+        char size[32];
+        std::snprintf(size, sizeof size, "%g", *o.min_patch_size);
+        if (!(fewest <= 1e15)) {
+            throw InputError(std::string("--min-patch-size ") + size +
+                             ": more than 1e15 root elements");
+        }
+        const auto count = static_cast<std::uint64_t>(fewest);
+        check_memory_plan(count * 512,
+                          std::string("--min-patch-size ") + size +
+                              ": a hierarchical bake of at least " + std::to_string(count) +
+                              " root elements",
+                          common);
     }
     make_output_folder(o.out, "-o");
     // One bake per folder at a time; then a commit a kill interrupted is finished first and the
@@ -397,6 +419,14 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
                             radiosity::solver_method_name(bake.stats.options.solver.method),
                             o.plot);
 
+    if (bake.stats.method == radiosity::BakeMethod::hierarchical &&
+        bake.stats.hierarchy.memory_limit_reached) {
+        std::fprintf(
+            stderr,
+            "radbake: warning: %s: refinement stopped at a quarter of the memory limit (%.3g GB, "
+            "--max-memory): the bake is coarser than --error and --min-patch-size ask\n",
+            o.scene.string().c_str(), double(memory_limit_bytes(common)) / 1e9);
+    }
     if (!common.quiet) {
         if (resumed) {
             std::printf("resumed from %s/%s: %zu of %zu form-factor rows were done\n",

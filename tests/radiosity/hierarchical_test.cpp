@@ -303,6 +303,23 @@ TEST(Hierarchical, SameResultForOneAndTwoThreads) {
     }
 }
 
+// A memory bound stops refinement where it is, and says so; the bake is still whole.
+TEST(Hierarchical, RefinementStopsAtTheMemoryBound) {
+    const PatchBuilder b = lit_room();
+    HierarchicalOptions o;
+    o.error = 0.05f;
+    SolverOptions solver;
+    const HierarchicalSolution free = solve_hierarchical(mesh::Scene{}, b.mesh, o, solver);
+    EXPECT_FALSE(free.stats.memory_limit_reached);
+    o.max_bytes = 2'000'000;
+    const HierarchicalSolution bounded = solve_hierarchical(mesh::Scene{}, b.mesh, o, solver);
+    EXPECT_TRUE(bounded.stats.memory_limit_reached);
+    EXPECT_LT(bounded.stats.elements, free.stats.elements);
+    ASSERT_TRUE(bounded.vertices.has_value());
+    EXPECT_EQ(bounded.vertices->corners.size(), bounded.patches.patches.size());
+    EXPECT_EQ(bounded.solution.radiosity.size(), 2 * bounded.patches.patches.size());
+}
+
 /// Barycentrics (b1, b2) of point p in patch t (p = (1-b1-b2) v0 + b1 v1 + b2 v2).
 std::pair<float, float> barycentrics(const mesh::PatchMesh& m, std::size_t t, const Point3& p) {
     const auto& v = m.patches[t].vertices;

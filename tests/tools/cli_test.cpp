@@ -130,6 +130,15 @@ TEST(Cli, PlansTooLargeForMemoryExitTwoAtOnceWithTheEstimateAndTheLimit) {
     EXPECT_NE(size.err.find("--patch-size 1e-06: a bake of at least 1006898"), std::string::npos)
         << size.err;
     EXPECT_FALSE(fs::exists(scratch_dir() / "tiny"));
+    // --min-patch-size: the hierarchical bake's roots are cut to 16 of it first.
+    const auto roots = run_radbake("bake " + scene.string() +
+                                   " --method hierarchical --min-patch-size 1e-7 -o roots");
+    EXPECT_EQ(roots.exit_code, 2) << roots.err;
+    EXPECT_EQ(radbake_test::line_count(roots.err), 1) << roots.err;
+    EXPECT_NE(roots.err.find("--min-patch-size 1e-07: a hierarchical bake of at least"),
+              std::string::npos)
+        << roots.err;
+    EXPECT_FALSE(fs::exists(scratch_dir() / "roots"));
 
     const auto render =
         run_radbake("render " + scene.string() + " --width 200000 --height 200000 -o big.exr");
