@@ -14,7 +14,7 @@
 
 namespace radbake::radiosity {
 
-inline constexpr int k_default_gather_rays = 400;
+inline constexpr int k_default_gather_rays = 1024;
 inline constexpr int k_default_gather_light_samples = 64;
 
 struct FinalGatherOptions {

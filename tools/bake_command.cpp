@@ -474,7 +474,7 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
                     "Hierarchical: shadow rays per link between elements (default 16)");
     cmd->add_option("--gather-rays", options->gather_rays,
                     "Hierarchical: final-gather rays per shading vertex side, which measure each "
-                    "vertex's radiance where it is (default 400; 0: the mean of the leaves "
+                    "vertex's radiance where it is (default 1024; 0: the mean of the leaves "
                     "around it)");
     auto* size =
         cmd->add_option("--patch-size", options->patch_size, "Longest patch edge, in scene units");
