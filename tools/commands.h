@@ -19,5 +19,6 @@ void add_compare_command(CLI::App& app, const CommonOptions& common);
 void add_view_command(CLI::App& app, const CommonOptions& common);
 void add_demo_command(CLI::App& app, const CommonOptions& common);
 void add_filter_command(CLI::App& app, const CommonOptions& common);
+void add_plot_command(CLI::App& app, const CommonOptions& common);
 
 }  // namespace radbake::tools

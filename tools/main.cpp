@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     tools::add_view_command(app, common);
     tools::add_demo_command(app, common);
     tools::add_filter_command(app, common);
+    tools::add_plot_command(app, common);
     // The global options again on every subcommand, so that they may follow its name
     // (`radbake render scene.json --quiet`); both copies set the same CommonOptions.
     for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {

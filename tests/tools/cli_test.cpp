@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -59,7 +60,7 @@ TEST(Cli, GlobalOptionsWorkBeforeAndAfterTheSubcommand) {
     EXPECT_EQ(loud.exit_code, 0) << loud.err;
     EXPECT_NE(loud.out.find("rendered 16x12"), std::string::npos) << loud.out;
     // Every subcommand takes them after its name, and its --help lists them.
-    for (const char* command : {"render", "bake", "compare", "view", "demo", "filter"}) {
+    for (const char* command : {"render", "bake", "compare", "view", "demo", "filter", "plot"}) {
         const auto help = run_radbake(std::string(command) + " --help");
         EXPECT_EQ(help.exit_code, 0) << command;
         for (const char* option : {"--quiet", "--threads", "--max-memory"}) {
@@ -68,6 +69,28 @@ TEST(Cli, GlobalOptionsWorkBeforeAndAfterTheSubcommand) {
     }
     const auto bad = run_radbake("render " + scene.string() + " --threads -3 -o x.exr");
     EXPECT_EQ(bad.exit_code, 2) << bad.err;
+}
+
+// `radbake plot` draws the curves of a JSON file; a bad file is one line naming its key, and
+// no picture.
+TEST(Cli, PlotDrawsTheCurvesOfAJsonFileAndNamesABadKey) {
+    write_file("curves.json",
+               R"({"title": "t", "x_label": "s", "y_label": "relMSE", "series": [
+                   {"label": "a", "x": [1, 2, 4], "y": [1e-3, 5e-4, 2e-4]},
+                   {"label": "b", "x": [1.5, 3], "y": [2e-4, 1e-4], "markers_only": true}]})");
+    write_file("uneven.json", R"({"series": [{"x": [1, 2], "y": [1]}]})");
+    const auto bad = run_radbake("plot uneven.json uneven.png");
+    EXPECT_EQ(bad.exit_code, 2) << bad.err;
+    EXPECT_EQ(radbake_test::line_count(bad.err), 1) << bad.err;
+    EXPECT_NE(bad.err.find("uneven.json: series[0]: 2 x values and 1 y values"), std::string::npos)
+        << bad.err;
+    EXPECT_FALSE(fs::exists(scratch_dir() / "uneven.png"));
+    // VTK charts render through X11; the suite runs under xvfb-run.
+    if (!std::getenv("DISPLAY")) GTEST_SKIP() << "needs an X display (run under xvfb-run -a)";
+    const auto good = run_radbake("plot curves.json curves.png --log-x --log-y");
+    ASSERT_EQ(good.exit_code, 0) << good.err;
+    EXPECT_GT(fs::file_size(scratch_dir() / "curves.png"), 2000u);
+    EXPECT_EQ(radbake_test::read_text(scratch_dir() / "curves.png").substr(1, 3), "PNG");
 }
 
 TEST(Cli, QuietNeverSilencesWarnings) {
