@@ -128,13 +128,6 @@ std::optional<PatchLights::Sample> scene_sample(const mesh::EmitterSet& lights, 
 
 }  // namespace
 
-FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& patches,
-                              VertexRadiance& vertices, const FinalGatherOptions& options,
-                              const ProgressFn& progress) {
-    const VertexRadiance averaged = vertices;
-    return final_gather(scene, patches, patches, averaged, patches, vertices, options, progress);
-}
-
 FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& emitters,
                               const mesh::PatchMesh& source_patches, const VertexRadiance& source,
                               const mesh::PatchMesh& patches, VertexRadiance& vertices,
@@ -263,14 +256,7 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
             });
         if (progress) progress("final gather", std::min(m, first + k_chunk), m);
     }
-    // T-vertices take the coarse edge's value, coarse before fine (anchors are in that order).
-    for (const TAnchor& a : vertices.anchors) {
-        for (auto* values : {&vertices.radiance_front, &vertices.radiance_back,
-                             &vertices.indirect_front, &vertices.indirect_back}) {
-            auto& x = *values;
-            x[a.vertex] = (1.0f - a.t) * x[a.end0] + a.t * x[a.end1];
-        }
-    }
+    apply_anchors(vertices);
     for (const std::uint8_t g : gathered_sides) {
         const std::size_t sides = (g & 1u) + ((g >> 1) & 1u);
         stats.vertex_sides += sides;

@@ -31,19 +31,13 @@ struct FinalGatherStats {
 
 /// Replaces the radiance of every shading vertex of `vertices` (made for `patches` and averaged
 /// from their solved radiosity, average_to_vertices) by a gather at the vertex:
-/// L = E / pi + rho (E_direct / pi + mean L_hit), with E_direct from the emitting patches and
-/// L_hit the averaged bake's radiance, less emission, where each cosine ray lands (mirrors,
-/// glass and misses give nothing, as in the hierarchical solve). Sides whose averaged radiance
-/// is zero stay zero; T-vertices are re-anchored afterwards. The same bytes for any thread
-/// count. Progress phase: "final gather".
-FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& patches,
-                              VertexRadiance& vertices, const FinalGatherOptions& options,
-                              const ProgressFn& progress = {});
-
-/// The same with the lights taken from the emitting patches of `emitters` (the same surfaces
-/// cut more coarsely stratify light samples better), and the radiance the gather rays read
-/// from another bake of the scene: `source` (shading vertices of `source_patches`), such as an
-/// earlier gather's.
+/// L = E / pi + rho (E_direct / pi + mean L_hit). E_direct comes from the scene's emitters, or,
+/// for a bare patch mesh without a scene's geometry, from the emitting patches of `emitters`.
+/// L_hit is the radiance of `source` (shading vertices of `source_patches`: the averaged bake
+/// itself, or an earlier gather), less emission, where each cosine ray lands; mirrors, glass and
+/// misses give nothing, as in the hierarchical solve. Sides whose averaged radiance is zero stay
+/// zero; T-vertices are re-anchored afterwards. The same bytes for any thread count. Progress
+/// phase: "final gather".
 FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& emitters,
                               const mesh::PatchMesh& source_patches, const VertexRadiance& source,
                               const mesh::PatchMesh& patches, VertexRadiance& vertices,

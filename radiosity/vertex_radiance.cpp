@@ -252,6 +252,10 @@ void average_to_vertices(const mesh::PatchMesh& mesh, std::span<const Rgb> radio
         out.indirect_front[v] = (sum[4 * v + 2] * scale).cast<float>();
         out.indirect_back[v] = (sum[4 * v + 3] * scale).cast<float>();
     }
+    apply_anchors(out);
+}
+
+void apply_anchors(VertexRadiance& out) {
     // T-vertices take the coarse edge's value, coarse before fine (anchors are in that order).
     for (const TAnchor& a : out.anchors) {
         for (auto* values :

@@ -43,6 +43,10 @@ VertexRadiance make_shading_vertices(const mesh::PatchMesh& patches, float creas
 void average_to_vertices(const mesh::PatchMesh& patches, std::span<const Rgb> radiosity,
                          std::span<const Rgb> indirect, VertexRadiance& vertices);
 
+/// Gives every T-vertex its coarse edge's interpolated values (all four arrays), coarse before
+/// fine; average_to_vertices ends with it, and so does anything that sets vertex values itself.
+void apply_anchors(VertexRadiance& vertices);
+
 /// Both steps. Throws InputError when the crease angle is outside [0, 180] or the array sizes
 /// do not match the patch mesh.
 VertexRadiance compute_vertex_radiance(const mesh::PatchMesh& patches,

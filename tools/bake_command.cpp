@@ -241,6 +241,23 @@ radiosity::BakeEventFn test_stop_hook() {
     };
 }
 
+/// "--option value", the value as %g prints it.
+std::string option_value(const char* option, double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", value);
+    return std::string(option) + " " + text;
+}
+
+/// The fewest triangles of longest edge `edge` that cover the scene's diffuse area: none holds
+/// more than an equilateral triangle of that edge, sqrt(3)/4 edge^2. Throws InputError
+/// "<option>: more than 1e15 <what>" past that.
+std::uint64_t fewest_triangles(const mesh::Scene& scene, double edge, const std::string& option,
+                               const char* what) {
+    const double fewest = mesh::diffuse_area(scene) / (std::sqrt(3.0) / 4.0 * edge * edge);
+    if (!(fewest <= 1e15)) throw InputError(option + ": more than 1e15 " + what);
+    return static_cast<std::uint64_t>(fewest);
+}
+
 std::string bake_plan(std::uint64_t patches) {
     return "a bake of at least " + std::to_string(patches) + " patches";
 }
@@ -306,35 +323,18 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
                      o.scene.string().c_str());
     }
     if (o.patch_size) {
-        // The fewest patches that size allows: none holds more area than an equilateral
-        // triangle of that edge, sqrt(3)/4 edge^2.
-        const double most = std::sqrt(3.0) / 4.0 * *o.patch_size * *o.patch_size;
-        const double fewest = mesh::diffuse_area(scene) / most;
-        char size[32];
-        std::snprintf(size, sizeof size, "%g", *o.patch_size);
-        if (!(fewest <= 1e15)) {
-            throw InputError(std::string("--patch-size ") + size + ": more than 1e15 patches");
-        }
-        const auto count = static_cast<std::uint64_t>(fewest);
-        check_memory_plan(bake_bytes(count, options),
-                          std::string("--patch-size ") + size + ": " + bake_plan(count), common);
+        const std::string option = option_value("--patch-size", *o.patch_size);
+        const std::uint64_t count = fewest_triangles(scene, *o.patch_size, option, "patches");
+        check_memory_plan(bake_bytes(count, options), option + ": " + bake_plan(count), common);
     }
     if (options.method == radiosity::BakeMethod::hierarchical && o.min_patch_size) {
         // Input faces are cut to 16 minimum sizes before refinement starts: at least that many
         // roots, each with its patch, nodes and field (about 512 bytes).
-        const double root_edge = 16.0 * *o.min_patch_size;
-        const double fewest =
-            mesh::diffuse_area(scene) / (std::sqrt(3.0) / 4.0 * root_edge * root_edge);
-        char size[32];
-        std::snprintf(size, sizeof size, "%g", *o.min_patch_size);
-        if (!(fewest <= 1e15)) {
-            throw InputError(std::string("--min-patch-size ") + size +
-                             ": more than 1e15 root elements");
-        }
-        const auto count = static_cast<std::uint64_t>(fewest);
+        const std::string option = option_value("--min-patch-size", *o.min_patch_size);
+        const std::uint64_t count =
+            fewest_triangles(scene, 16.0 * *o.min_patch_size, option, "root elements");
         check_memory_plan(count * 512,
-                          std::string("--min-patch-size ") + size +
-                              ": a hierarchical bake of at least " + std::to_string(count) +
+                          option + ": a hierarchical bake of at least " + std::to_string(count) +
                               " root elements",
                           common);
     }
