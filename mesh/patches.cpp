@@ -12,6 +12,7 @@
 #include <string>
 #include <tuple>
 
+#include "mesh/coplanar.h"
 #include "mesh/errors.h"
 #include "mesh/repair.h"
 
@@ -34,6 +35,13 @@ double triangle_area(const Point3& a, const Point3& b, const Point3& c) {
 
 /// One object's diffuse triangles, ready to cut: what make_patches reads from each mesh.
 using Surface = ContactSurface;
+
+/// Diagonal of the bounding box of a surface's positions.
+double mesh_diagonal(const Surface& s) {
+    Eigen::AlignedBox3d box;
+    for (const Point3& p : s.positions) box.extend(p.cast<double>());
+    return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
 
 /// Longest-edge bisection of one surface on OpenMesh: every face is split along its longest
 /// edge until no edge is longer than max_edge. Splits follow the longest-edge propagation path
@@ -505,6 +513,17 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
         s.source_face.reserve(repaired.source_face.size());
         for (const std::uint32_t f : repaired.source_face) {
             s.source_face.push_back(f < source.size() ? source[f] : k_unknown_source_face);
+        }
+        if (options.merge_coplanar && !s.triangles.empty()) {
+            // A textured face keeps its source triangle, which maps its texture.
+            std::vector<std::uint8_t> mergeable(s.triangles.size());
+            for (std::size_t f = 0; f < mergeable.size(); ++f)
+                mergeable[f] = !scene.materials.at(s.face_material[f]).is_textured();
+            const CoplanarReport merged =
+                merge_coplanar(s, mergeable, k_contact_relative_tolerance * mesh_diagonal(s));
+            report.coplanar_regions += merged.regions;
+            report.coplanar_faces_in += merged.faces_in;
+            report.coplanar_faces_out += merged.faces_out;
         }
         if (!s.triangles.empty()) surfaces.push_back(std::move(s));
     }

@@ -20,6 +20,10 @@ struct PatchOptions {
     float max_edge = 0.0f;         ///< longest patch edge in scene units; 0: use target_count
     std::size_t target_count = 0;  ///< about this many patches in all, spread by area; 0: default
     bool remesh = false;           ///< CGAL isotropic remeshing to the patch size first
+    /// Triangulate coplanar regions of untextured faces again from their outlines first
+    /// (mesh/coplanar.h): the hierarchical bake's roots follow the surfaces, not the exporter's
+    /// tessellation. Off for the flat method, whose patches stay as they were.
+    bool merge_coplanar = false;
     /// Split faces along contact lines and drop hidden parts first (mesh/contacts.h); on by
     /// default, since every architectural scene needs it.
     ContactOptions contacts;
@@ -46,6 +50,11 @@ struct RepairReport {
     std::size_t duplicate_vertices_merged = 0;
     std::size_t self_intersections = 0;  ///< pairs of faces, reported, not fixed
     std::size_t remeshed_objects = 0;
+    /// PatchOptions::merge_coplanar: regions triangulated again, and their faces before and after
+    /// (not stored in bake files).
+    std::size_t coplanar_regions = 0;
+    std::size_t coplanar_faces_in = 0;
+    std::size_t coplanar_faces_out = 0;
     ContactReport contacts;  ///< contact lines and hidden parts (not stored in bake files)
 };
 

@@ -148,9 +148,10 @@ RadiositySolution bake_flat(const mesh::Scene& scene, const BakeOptions& options
 }
 
 /// The hierarchical method: the input faces are the roots; elements, clusters and links are
-/// refined as the solution needs. Faces longer than 16 minimum element sizes are first cut
-/// conformingly (mesh::make_patches), which tessellates diffuse spheres and keeps the element
-/// trees shallow.
+/// refined as the solution needs. Coplanar regions of untextured faces are first triangulated
+/// again from their outlines (mesh/coplanar.h), so a tessellated export costs what its surfaces
+/// do; faces longer than 16 minimum element sizes are then cut conformingly
+/// (mesh::make_patches), which tessellates diffuse spheres and keeps the element trees shallow.
 RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions& options,
                                     const ProgressFn& progress, Bake& bake,
                                     std::optional<VertexRadiance>& vertices) {
@@ -164,6 +165,7 @@ RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions&
     if (h.min_edge == 0) h.min_edge = scene_diagonal(scene) / 200.0f;
     mesh::PatchOptions roots;
     roots.max_edge = 16.0f * h.min_edge;
+    roots.merge_coplanar = true;
     const mesh::PatchMesh faces = mesh::make_patches(scene, roots, renamed(progress, "patching"));
     stats.seconds.patching = seconds_since(phase);
     if (faces.patches.empty()) {

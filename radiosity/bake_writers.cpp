@@ -278,7 +278,11 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
     j["repair"] = {{"degenerate_faces_removed", s.repair.degenerate_faces_removed},
                    {"duplicate_vertices_merged", s.repair.duplicate_vertices_merged},
                    {"self_intersections", s.repair.self_intersections},
-                   {"remeshed_objects", s.repair.remeshed_objects}};
+                   {"remeshed_objects", s.repair.remeshed_objects},
+                   {"coplanar",
+                    {{"regions", s.repair.coplanar_regions},
+                     {"faces_in", s.repair.coplanar_faces_in},
+                     {"faces_out", s.repair.coplanar_faces_out}}}};
     const mesh::ContactReport& c = s.repair.contacts;
     j["contacts"] = {{"enabled", c.enabled},
                      {"tolerance", c.tolerance},
