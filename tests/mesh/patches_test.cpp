@@ -10,7 +10,9 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/image.h"
 #include "mesh/scene_loader.h"
+#include "mesh/texture.h"
 
 namespace radbake::mesh {
 namespace {
@@ -407,6 +409,73 @@ TEST(Patches, SameInputGivesTheSamePatches) {
         EXPECT_EQ(a.patches[i].vertices, b.patches[i].vertices);
     }
     EXPECT_EQ(a.positions, b.positions);
+}
+
+// Two 8 x 8-cell tessellated floors side by side, one plain and one textured (with UVs): asked to
+// merge coplanar faces, make_patches triangulates the plain one again from its outline and
+// leaves the textured one's triangles, which map its texture, as they were.
+TEST(Patches, MergingCoplanarFacesSkipsTexturedFaces) {
+    Scene scene;
+    scene.materials.push_back(diffuse("plain", 0.5f));
+    Material textured = diffuse("textured", 0.5f);
+    Image image(2, 2);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 2; ++x) image.at(x, y) = Rgb::Constant(0.25f + 0.5f * float(x ^ y));
+    textured.reflectance_map.texture = std::make_shared<const Texture>(image);
+    ASSERT_EQ(settle_texture_maps(textured), "");
+    scene.materials.push_back(textured);
+    TriangleMesh m;
+    m.name = "floors";
+    constexpr int n = 8;
+    for (int part = 0; part < 2; ++part) {
+        const auto base = static_cast<std::uint32_t>(m.positions.size());
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i)
+                m.positions.emplace_back(float(part) * 2.0f + float(i) / n, 0.0f, float(j) / n);
+        const auto at = [&](int i, int j) { return base + std::uint32_t(j * (n + 1) + i); };
+        for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < n; ++i) {
+                // Facing up (+y): (i, j) -> (i, j + 1) -> (i + 1, j + 1) is counter-clockwise
+                // seen from above.
+                m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
+                m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+                for (int k = 0; k < 2; ++k) m.face_material.push_back(std::uint32_t(part));
+            }
+        }
+    }
+    m.uvs.resize(m.triangles.size());
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        for (int c = 0; c < 3; ++c) {
+            const Point3& p = m.positions[m.triangles[t][c]];
+            m.uvs[t][c] = Vec2(p.x(), p.z());
+        }
+    }
+    scene.meshes.push_back(m);
+    PatchOptions options;
+    options.max_edge = 10.0f;  // no cutting: the patches are the merged faces
+    options.contacts.enabled = false;
+    const PatchMesh kept = make_patches(scene, options);
+    EXPECT_EQ(kept.patches.size(), 2u * 2 * n * n);
+    EXPECT_EQ(kept.repair.coplanar_regions, 0u);
+    options.merge_coplanar = true;
+    const PatchMesh merged = make_patches(scene, options);
+    EXPECT_EQ(merged.repair.coplanar_regions, 1u);
+    EXPECT_EQ(merged.repair.coplanar_faces_in, 2u * n * n);
+    EXPECT_EQ(merged.repair.coplanar_faces_out, 2u);
+    ASSERT_EQ(merged.patches.size(), 2u + 2 * n * n);
+    double plain_area = 0, textured_area = 0;
+    for (const Patch& p : merged.patches) {
+        EXPECT_GT(p.normal.y(), 0.9999f);
+        if (p.material == 0) {
+            EXPECT_EQ(p.source_face, k_unknown_source_face);
+            plain_area += p.area;
+        } else {
+            EXPECT_NE(p.source_face, k_unknown_source_face);
+            textured_area += p.area;
+        }
+    }
+    EXPECT_NEAR(plain_area, 1.0, 1e-6);
+    EXPECT_NEAR(textured_area, 1.0, 1e-6);
 }
 
 }  // namespace
