@@ -12,6 +12,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <unordered_map>
 
 #include "mesh/patches.h"
 
@@ -272,17 +273,15 @@ private:
         };
         Cdt cdt;
         std::vector<std::pair<Cdt::Vertex_handle, Cdt::Vertex_handle>> constraints;
-        std::vector<std::pair<std::uint32_t, Cdt::Vertex_handle>> handles;
+        std::unordered_map<std::uint32_t, Cdt::Vertex_handle> handles;
         const auto handle = [&](std::uint32_t v) -> Cdt::Vertex_handle {
-            const auto it =
-                std::lower_bound(handles.begin(), handles.end(), v,
-                                 [](const auto& h, std::uint32_t x) { return h.first < x; });
-            if (it != handles.end() && it->first == v) return it->second;
+            const auto it = handles.find(v);
+            if (it != handles.end()) return it->second;
             const std::size_t before = cdt.number_of_vertices();
             const Cdt::Vertex_handle vh = cdt.insert(to2(v));
             if (cdt.number_of_vertices() == before) return {};  // two vertices at one point
             vh->info() = v;
-            handles.insert(it, {v, vh});
+            handles.emplace(v, vh);
             return vh;
         };
         try {

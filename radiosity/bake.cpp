@@ -192,6 +192,29 @@ BakeMethod parse_bake_method(std::string_view name) {
                      "\" (want flat or hierarchical)");
 }
 
+BakeMethod preferred_method(const mesh::Scene& scene) {
+    if (scene.sky.present()) return BakeMethod::flat;
+    const auto specular = [&](std::uint32_t m) {
+        return m < scene.materials.size() && scene.materials[m].type != mesh::MaterialType::diffuse;
+    };
+    for (const mesh::TriangleMesh& m : scene.meshes) {
+        if (m.triangles.empty()) continue;
+        if (m.face_material.empty()
+                ? specular(0)
+                : std::any_of(m.face_material.begin(), m.face_material.end(), specular))
+            return BakeMethod::flat;
+    }
+    for (const mesh::Sphere& s : scene.spheres) {
+        if (specular(s.material)) return BakeMethod::flat;
+    }
+    return BakeMethod::hierarchical;
+}
+
+std::string_view solve_name(const BakeStats& stats) {
+    if (stats.method == BakeMethod::hierarchical) return "hierarchical: Jacobi sweeps over links";
+    return solver_method_name(stats.options.solver.method);
+}
+
 std::string_view bake_method_name(BakeMethod method) {
     switch (method) {
         case BakeMethod::flat:

@@ -101,7 +101,15 @@ Bake run_bake(const mesh::Scene& scene, const BakeOptions& options, const Progre
 
 /// "flat", "hierarchical"; InputError on other names.
 BakeMethod parse_bake_method(std::string_view name);
+
+/// The method the measurements favour for `scene` (docs/radiosity.md, "Which method"):
+/// hierarchical, unless a surface of the scene is a mirror or glass or the scene has a sky,
+/// whose light only the flat method carries to diffuse surfaces.
+BakeMethod preferred_method(const mesh::Scene& scene);
 std::string_view bake_method_name(BakeMethod method);
+/// What solved the bake, for plots and summaries: the flat method's solver ("gauss-seidel", ...)
+/// or "hierarchical: Jacobi sweeps over links".
+std::string_view solve_name(const BakeStats& stats);
 
 /// Writes every file of `radbake bake` into the existing folder `dir`: radiosity.vtp, baked.ply,
 /// baked.glb, bake.json and bake.bin, replaced as one unit (commit_bake_files): a kill at any

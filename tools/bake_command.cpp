@@ -41,12 +41,13 @@ struct BakeCommandOptions {
     std::uint64_t seed = 1;
     std::string specular_paths = "on";
     std::filesystem::path plot;
-    std::string method = "flat";
+    std::string method = "auto";
     std::optional<double> error;
     std::optional<double> min_patch_size;
     std::optional<long long> link_samples;
     std::optional<long long> gather_rays;
     double checkpoint_interval = 30;
+    bool checkpoint_interval_given = false;  ///< --method auto: checkpoints ask for flat
     bool resume = false;
     bool lightmap = false;
     std::optional<double> texel_size;
@@ -79,20 +80,38 @@ radiosity::LightmapOptions to_lightmap_options(const BakeCommandOptions& o) {
     return options;
 }
 
+bool hierarchical_options_given(const BakeCommandOptions& o) {
+    return o.error.has_value() || o.min_patch_size.has_value() || o.link_samples.has_value() ||
+           o.gather_rays.has_value();
+}
+
+/// `--method auto` left to the scene: no option of either method (nor --resume) was given.
+bool method_by_scene(const BakeCommandOptions& o, bool flat_options_given) {
+    return o.method == "auto" && !flat_options_given && !o.resume && !o.checkpoint_interval_given &&
+           !hierarchical_options_given(o);
+}
+
 radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_options_given) {
     if (o.method == "hierarchical" && flat_options_given) {
         throw InputError(
             "--patches, --patch-size, --remesh, --rays-per-patch, --solver, --specular-paths and "
             "--contrast belong to --method flat");
     }
+    const bool hierarchical_options = hierarchical_options_given(o);
     radiosity::BakeOptions options;
-    try {
-        options.method = radiosity::parse_bake_method(o.method);
-    } catch (const InputError& e) {
-        throw InputError(std::string("--method: ") + e.what());
+    if (o.method == "auto") {
+        // The options given choose; with none, run() asks the scene (preferred_method).
+        options.method =
+            flat_options_given || o.resume || o.checkpoint_interval_given || !hierarchical_options
+                ? radiosity::BakeMethod::flat
+                : radiosity::BakeMethod::hierarchical;
+    } else {
+        try {
+            options.method = radiosity::parse_bake_method(o.method);
+        } catch (const InputError& e) {
+            throw InputError(std::string("--method: ") + e.what() + " or auto");
+        }
     }
-    const bool hierarchical_options = o.error.has_value() || o.min_patch_size.has_value() ||
-                                      o.link_samples.has_value() || o.gather_rays.has_value();
     if (hierarchical_options && options.method == radiosity::BakeMethod::flat) {
         throw InputError(
             "--error, --min-patch-size, --link-samples and --gather-rays belong to --method "
@@ -307,6 +326,7 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     }
     const mesh::Scene scene = mesh::load_scene(o.scene);
     print_warnings(scene);
+    if (method_by_scene(o, flat_options_given)) options.method = radiosity::preferred_method(scene);
     if (options.method == radiosity::BakeMethod::hierarchical &&
         std::any_of(scene.materials.begin(), scene.materials.end(), [](const mesh::Material& m) {
             return m.type != mesh::MaterialType::diffuse;
@@ -415,9 +435,7 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     checkpoint.reset();
     radiosity::BakeCheckpoint::remove(o.out);  // the bake is committed: nothing to resume
     if (!o.plot.empty())
-        write_residual_plot(bake.stats.history,
-                            radiosity::solver_method_name(bake.stats.options.solver.method),
-                            o.plot);
+        write_residual_plot(bake.stats.history, radiosity::solve_name(bake.stats), o.plot);
 
     if (bake.stats.method == radiosity::BakeMethod::hierarchical &&
         bake.stats.hierarchy.memory_limit_reached) {
@@ -460,9 +478,12 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("-o,--out", options->out, "Output folder, created if missing (default: bake)");
     cmd->add_option(
         "--method", options->method,
-        "flat (default: fixed patches, one matrix row per patch side) or hierarchical "
-        "(adaptive elements and links, then a final gather at every vertex; mirrors and "
-        "glass only occlude, the sky is not gathered)");
+        "auto (default), flat or hierarchical. hierarchical: adaptive elements and links, then "
+        "a final gather at every vertex; mirrors and glass only occlude and the sky is not "
+        "gathered. flat: fixed patches, one matrix row per patch side, light through mirrors "
+        "and glass and from the sky. auto: hierarchical unless the scene has mirror or glass "
+        "surfaces or a sky, else flat; an option of one method (--patches, --error, "
+        "--checkpoint-interval, ...) chooses it");
     cmd->add_option("--error", options->error,
                     "Hierarchical: refine links whose estimated error exceeds this times the "
                     "scene's average radiosity (default 0.2); the final gather refines leaves "
@@ -535,6 +556,8 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
         for (const char* name :
              {"--texel-size", "--lightmap-size", "--padding", "--lightmap-content"})
             lightmap = lightmap || cmd->count(name) > 0;
+        options->checkpoint_interval_given =
+            cmd->count("--checkpoint-interval") > 0 && options->checkpoint_interval > 0;
         run(*options, common, flat, lightmap);
     });
 }

@@ -87,7 +87,11 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
     radiosity::Bake bake;
     {
         ProgressBar bar(common.quiet, "units");
-        bake = radiosity::run_bake(scene, radiosity::BakeOptions{}, bar.callback());
+        // The defaults of `radbake bake`: the method the scene favours (--method auto).
+        radiosity::BakeOptions options;
+        options.method = radiosity::preferred_method(scene);
+        options.hierarchical.max_bytes = memory_limit_bytes(common) / 4;
+        bake = radiosity::run_bake(scene, options, bar.callback());
     }
     bake.scene_source = o.scene;
     {
@@ -186,8 +190,7 @@ void run_demo(const DemoOptions& o, const CommonOptions& common) {
         view.camera = scene.camera;
         render_view(view);
 
-        write_residual_plot(bake.stats.history,
-                            radiosity::solver_method_name(bake.stats.options.solver.method),
+        write_residual_plot(bake.stats.history, radiosity::solve_name(bake.stats),
                             o.out / "convergence.png");
 
         PlotSeries path{"path tracer", {}, {}, false};

@@ -64,6 +64,29 @@ const Bake& small_bake() {
     return bake;
 }
 
+// The method `--method auto` chooses: hierarchical for diffuse scenes, flat where only it carries
+// the light (mirror or glass surfaces, a sky); an unused mirror material does not count.
+TEST(Bake, PreferredMethodFollowsWhatTheSceneNeeds) {
+    EXPECT_EQ(preferred_method(mesh::load_scene(RADBAKE_DATA_DIR "/cornell-box/scene.json")),
+              BakeMethod::hierarchical);
+    EXPECT_EQ(preferred_method(mesh::load_scene(RADBAKE_DATA_DIR "/scenes/cornell-mirror.json")),
+              BakeMethod::flat);
+    EXPECT_EQ(preferred_method(mesh::load_scene(RADBAKE_DATA_DIR "/scenes/glass-sphere.json")),
+              BakeMethod::flat);
+    EXPECT_EQ(preferred_method(mesh::load_scene(RADBAKE_DATA_DIR "/cornell-sky/scene.json")),
+              BakeMethod::flat);
+    mesh::Scene unused = mesh::load_scene(RADBAKE_DATA_DIR "/cornell-box/scene.json");
+    mesh::Material mirror;
+    mirror.name = "unused mirror";
+    mirror.type = mesh::MaterialType::mirror;
+    unused.materials.push_back(mirror);
+    EXPECT_EQ(preferred_method(unused), BakeMethod::hierarchical);
+    mesh::Sphere ball;
+    ball.material = static_cast<std::uint32_t>(unused.materials.size() - 1);
+    unused.spheres.push_back(ball);
+    EXPECT_EQ(preferred_method(unused), BakeMethod::flat);
+}
+
 TEST(Bake, RunsEveryPhaseAndFillsTheStats) {
     std::set<std::string> phases;
     const Bake bake =

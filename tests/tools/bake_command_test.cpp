@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "radiosity/bake.h"
@@ -78,6 +79,35 @@ TEST(BakeCommand, WritesEveryFileAndASummary) {
     ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
     EXPECT_TRUE(quiet.output.empty()) << quiet.output;
     EXPECT_LE(radiosity::read_bake(sized).patches.max_edge, 80.0f);
+}
+
+std::string bake_method(const fs::path& out) {
+    std::ifstream in(out / "bake.json");
+    return nlohmann::json::parse(in).at("method").get<std::string>();
+}
+
+// Without --method the scene chooses (hierarchical for a diffuse scene); an option of one
+// method chooses that method; options of both are refused.
+TEST(BakeCommand, MethodAutoFollowsTheSceneUnlessAnOptionChooses) {
+    const std::string furnace = RADBAKE_DATA_DIR "/scenes/furnace.json";
+    const fs::path out = scratch("auto");
+    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string()).exit_code, 0);
+    EXPECT_EQ(bake_method(out), "hierarchical");
+    ASSERT_EQ(
+        radbake("--quiet bake " + furnace + " -o " + out.string() + " --patches 300").exit_code, 0);
+    EXPECT_EQ(bake_method(out), "flat");
+    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() +
+                      " --checkpoint-interval 5 --threads 1")
+                  .exit_code,
+              0);
+    EXPECT_EQ(bake_method(out), "flat");
+    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() + " --error 0.8").exit_code,
+              0);
+    EXPECT_EQ(bake_method(out), "hierarchical");
+    const CommandRun both =
+        radbake("bake " + furnace + " -o " + out.string() + " --patches 300 --error 0.8");
+    EXPECT_EQ(both.exit_code, 2) << both.output;
+    EXPECT_NE(both.output.find("--error"), std::string::npos) << both.output;
 }
 
 TEST(BakeCommand, BadOptionsExitTwoWithAMessageNamingThem) {
