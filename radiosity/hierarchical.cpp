@@ -221,8 +221,12 @@ private:
     }
 
     /// The links of each pair (one per pair of sides), evaluated in parallel.
+    /// `dark` (when given) marks pairs whose first estimate saw nothing: they are estimated with
+    /// the element link's sample count at most (unbiased still, as the count does not depend on
+    /// the samples of this estimate).
     std::vector<std::vector<Link>> evaluate_groups(
-        const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, int pass) {
+        const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, int pass,
+        const std::vector<std::uint8_t>* dark = nullptr) {
         std::vector<std::vector<Link>> links(pairs.size());
         std::vector<std::uint64_t> rays(pairs.size(), 0);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16),
@@ -232,9 +236,10 @@ private:
                                   const auto [a, b] = pairs[i];
                                   const bool elements = m_h.node(a).kind == NodeKind::element &&
                                                         m_h.node(b).kind == NodeKind::element;
-                                  links[i] = m_estimator.evaluate(
-                                      a, b, elements ? m_link_samples : m_cluster_samples, rays[i],
-                                      pass);
+                                  int samples = elements ? m_link_samples : m_cluster_samples;
+                                  if (dark && (*dark)[i])
+                                      samples = std::min(samples, m_link_samples);
+                                  links[i] = m_estimator.evaluate(a, b, samples, rays[i], pass);
                               }
                           });
         m_evaluated += pairs.size();
@@ -247,6 +252,7 @@ private:
     void estimate_kept_links() {
         std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
         std::vector<std::pair<float, float>> spreads;
+        std::vector<std::uint8_t> dark;
         for (std::size_t i = 0; i < m_links.size();) {
             std::size_t j = i + 1;
             while (j < m_links.size() && m_links[j].a == m_links[i].a &&
@@ -255,16 +261,19 @@ private:
             if (!m_links[i].estimated) {
                 pairs.emplace_back(m_links[i].a, m_links[i].b);
                 float sa = 0, sb = 0;
+                bool seen = false;
                 for (std::size_t k = i; k < j; ++k) {
                     sa = std::max(sa, m_links[k].spread_a);
                     sb = std::max(sb, m_links[k].spread_b);
+                    seen = seen || m_links[k].f_ab > 0;
                 }
                 spreads.emplace_back(sa, sb);
+                dark.push_back(!seen);
             }
             i = j;
         }
         if (pairs.empty()) return;
-        const std::vector<std::vector<Link>> fresh = evaluate_groups(pairs, 1);
+        const std::vector<std::vector<Link>> fresh = evaluate_groups(pairs, 1, &dark);
         std::vector<Link> out;
         out.reserve(m_links.size());
         std::size_t next = 0;
