@@ -108,8 +108,9 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
     } else {
         try {
             options.method = radiosity::parse_bake_method(o.method);
-        } catch (const InputError& e) {
-            throw InputError(std::string("--method: ") + e.what() + " or auto");
+        } catch (const InputError&) {
+            throw InputError("--method: unknown bake method \"" + o.method +
+                             "\" (want auto, flat or hierarchical)");
         }
     }
     if (hierarchical_options && options.method == radiosity::BakeMethod::flat) {
