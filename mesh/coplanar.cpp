@@ -12,6 +12,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "mesh/patches.h"
@@ -377,6 +378,13 @@ private:
 
 CoplanarReport merge_coplanar(ContactSurface& surface, const std::vector<std::uint8_t>& mergeable,
                               double tolerance) {
+    if (surface.face_material.size() != surface.triangles.size() ||
+        surface.source_face.size() != surface.triangles.size() ||
+        mergeable.size() != surface.triangles.size()) {
+        throw std::invalid_argument(
+            "merge_coplanar: face_material, source_face and mergeable need one entry per "
+            "triangle");
+    }
     if (surface.triangles.empty() || !(tolerance > 0)) return {};
     return Merger(surface, mergeable, tolerance).run();
 }

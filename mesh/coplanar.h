@@ -25,7 +25,8 @@ struct CoplanarReport {
 /// part (a textured face keeps its source triangle); the others, and regions of fewer than three
 /// faces, are kept as they are. The new faces keep their region's orientation and material and
 /// have source face k_unknown_source_face. Holes and outlines that touch at a vertex are kept.
-/// Unused positions are removed. Deterministic.
+/// Unused positions are removed. Deterministic. Throws std::invalid_argument unless
+/// face_material, source_face and mergeable have one entry per triangle.
 CoplanarReport merge_coplanar(ContactSurface& surface, const std::vector<std::uint8_t>& mergeable,
                               double tolerance);
 

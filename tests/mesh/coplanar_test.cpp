@@ -206,5 +206,13 @@ TEST(Coplanar, ABentSurfaceIsLeftAsItIs) {
     EXPECT_EQ(s.triangles.size(), before);
 }
 
+TEST(Coplanar, ArraysOfTheWrongSizeAreRefused) {
+    ContactSurface s = grid(2, 2, Point3(0, 0, 0), k_z, k_x);
+    EXPECT_THROW(merge_coplanar(s, std::vector<std::uint8_t>(3, 1), k_tol), std::invalid_argument);
+    s.source_face.clear();
+    const std::vector<std::uint8_t> all(s.triangles.size(), 1);
+    EXPECT_THROW(merge_coplanar(s, all, k_tol), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace radbake::mesh
