@@ -36,7 +36,10 @@ TEST(Readme, UsageExamplesRun) {
     if (!std::getenv("DISPLAY")) GTEST_SKIP() << "the view example needs an X display";
     const std::string block = usage_block();
     ASSERT_NE(block.find("$B bake"), std::string::npos) << "no usage block in README.md";
+    // Empty, so files left by an earlier run cannot stand in for this one's.
     const fs::path dir = radbake_test::scratch_dir();
+    fs::remove_all(dir);
+    fs::create_directories(dir);
     const fs::path root = fs::path(RADBAKE_DATA_DIR).parent_path();
     std::ofstream script(dir / "usage.sh");
     script << "set -euo pipefail\ncd '" << dir.string() << "'\n"
@@ -63,9 +66,10 @@ TEST(Readme, UsageExamplesRun) {
     output << log.rdbuf();
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0) << output.str();
-    for (const char* file : {"bake/radiosity.vtp", "hbake/bake.json", "bake/convergence.png",
-                             "whitted.png", "direct.exr", "reference.png", "sheet.png", "heat.png",
-                             "view.png", "model.exr", "edges.png"}) {
+    for (const char* file :
+         {"bake/radiosity.vtp", "fbake/bake.json", "hbake/bake.json", "convergence.png",
+          "convergence-time.png", "whitted.png", "direct.exr", "reference.png", "sheet.png",
+          "heat.png", "view.png", "model.exr", "edges.png"}) {
         EXPECT_TRUE(fs::exists(dir / file)) << file << "\n" << output.str();
     }
 }
