@@ -8,6 +8,7 @@
 #include "mesh/errors.h"
 #include "radiosity/checkpoint.h"
 #include "radiosity/contrast.h"
+#include "radiosity/specular_geometry.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -193,21 +194,9 @@ BakeMethod parse_bake_method(std::string_view name) {
 }
 
 BakeMethod preferred_method(const mesh::Scene& scene) {
-    if (scene.sky.present()) return BakeMethod::flat;
-    const auto specular = [&](std::uint32_t m) {
-        return m < scene.materials.size() && scene.materials[m].type != mesh::MaterialType::diffuse;
-    };
-    for (const mesh::TriangleMesh& m : scene.meshes) {
-        if (m.triangles.empty()) continue;
-        if (m.face_material.empty()
-                ? specular(0)
-                : std::any_of(m.face_material.begin(), m.face_material.end(), specular))
-            return BakeMethod::flat;
-    }
-    for (const mesh::Sphere& s : scene.spheres) {
-        if (specular(s.material)) return BakeMethod::flat;
-    }
-    return BakeMethod::hierarchical;
+    return scene.sky.present() || !collect_specular_geometry(scene).empty()
+               ? BakeMethod::flat
+               : BakeMethod::hierarchical;
 }
 
 std::string_view solve_name(const BakeStats& stats) {
