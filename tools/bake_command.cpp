@@ -85,9 +85,14 @@ bool hierarchical_options_given(const BakeCommandOptions& o) {
            o.gather_rays.has_value();
 }
 
-/// `--method auto` left to the scene: no option of either method (nor --resume) was given.
+/// Options that only the flat method takes, --resume and checkpoints included.
+bool flat_chosen(const BakeCommandOptions& o, bool flat_options_given) {
+    return flat_options_given || o.resume || o.checkpoint_interval_given;
+}
+
+/// `--method auto` left to the scene: no option of either method was given.
 bool method_by_scene(const BakeCommandOptions& o, bool flat_options_given) {
-    return o.method == "auto" && !flat_options_given && !o.resume && !o.checkpoint_interval_given &&
+    return o.method == "auto" && !flat_chosen(o, flat_options_given) &&
            !hierarchical_options_given(o);
 }
 
@@ -101,10 +106,9 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
     radiosity::BakeOptions options;
     if (o.method == "auto") {
         // The options given choose; with none, run() asks the scene (preferred_method).
-        options.method =
-            flat_options_given || o.resume || o.checkpoint_interval_given || !hierarchical_options
-                ? radiosity::BakeMethod::flat
-                : radiosity::BakeMethod::hierarchical;
+        options.method = hierarchical_options && !flat_chosen(o, flat_options_given)
+                             ? radiosity::BakeMethod::hierarchical
+                             : radiosity::BakeMethod::flat;
     } else {
         try {
             options.method = radiosity::parse_bake_method(o.method);
