@@ -114,10 +114,6 @@ struct PairResult {
     std::vector<std::uint32_t> near;      ///< partners close in front whose outline cut it
 };
 
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
-    return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
-}
-
 class Contacts {
 public:
     Contacts(std::vector<ContactSurface>& surfaces, double eps, double near)

@@ -33,10 +33,6 @@ constexpr std::uint32_t k_none = std::numeric_limits<std::uint32_t>::max();
 /// Normals of faces joined into one region differ by at most this angle (radians).
 constexpr double k_normal_angle = 1e-3;
 
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
-    return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
-}
-
 struct Region {
     std::vector<std::uint32_t> faces;  ///< in face order
     Vec3d normal = Vec3d::Zero();      ///< unit, the faces' common front

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 
 namespace radbake {
 
@@ -22,6 +23,12 @@ inline constexpr float k_inv_pi = 0.31830988618379067154f;
 /// v / |v| with one division where Eigen's normalized() takes three: for the renderers' inner
 /// loops. `v` must not be zero.
 inline Vec3 unit_vector(const Vec3& v) { return v * (1.0f / std::sqrt(v.squaredNorm())); }
+
+/// Key of the undirected edge between vertices a and b: the smaller index in the high 32 bits,
+/// so both directions give the same key (edge tables of meshes and patch meshes).
+inline std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+    return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+}
 
 /// Rec.709 luminance of a linear RGB value.
 inline float luminance(const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }

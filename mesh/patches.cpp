@@ -658,8 +658,7 @@ std::vector<std::array<std::uint32_t, 3>> edge_neighbours(const PatchMesh& mesh)
     for (std::uint32_t p = 0; p < mesh.patches.size(); ++p) {
         const Patch& patch = mesh.patches[p];
         for (std::uint8_t c = 0; c < 3; ++c) {
-            const std::uint64_t a = patch.vertices[c], b = patch.vertices[(c + 1) % 3];
-            uses.push_back({std::min(a, b) << 32 | std::max(a, b), p, c});
+            uses.push_back({edge_key(patch.vertices[c], patch.vertices[(c + 1) % 3]), p, c});
         }
     }
     std::sort(uses.begin(), uses.end());

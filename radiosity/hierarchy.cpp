@@ -205,12 +205,11 @@ bool Hierarchy::can_split(std::uint32_t id, float min_edge) const {
 }
 
 std::uint32_t Hierarchy::midpoint(std::uint32_t a, std::uint32_t b) {
-    const std::uint64_t lo = std::min(a, b), hi = std::max(a, b);
     const auto [it, inserted] =
-        m_midpoints.try_emplace((lo << 32) | hi, static_cast<std::uint32_t>(m_positions.size()));
+        m_midpoints.try_emplace(edge_key(a, b), static_cast<std::uint32_t>(m_positions.size()));
     if (inserted) {
         m_positions.push_back(0.5f * (m_positions[a] + m_positions[b]));
-        m_midpoint_of.push_back({static_cast<std::uint32_t>(lo), static_cast<std::uint32_t>(hi)});
+        m_midpoint_of.push_back({std::min(a, b), std::max(a, b)});
     }
     return it->second;
 }

@@ -124,7 +124,7 @@ private:
     std::vector<double> m_area_prefix;        ///< prefix sums of area along m_face_order
     std::vector<Point3> m_positions;
     std::vector<std::array<std::uint32_t, 2>> m_midpoint_of;
-    std::unordered_map<std::uint64_t, std::uint32_t> m_midpoints;  ///< edge (lo << 32 | hi)
+    std::unordered_map<std::uint64_t, std::uint32_t> m_midpoints;  ///< by edge_key
     std::uint32_t m_root = k_no_node;
     std::size_t m_clusters = 0, m_planar_clusters = 0;
 };

@@ -75,9 +75,6 @@ void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRad
         std::uint32_t patch;
         std::uint8_t corner_lo, corner_hi;
     };
-    auto key_of = [](std::uint32_t a, std::uint32_t b) {
-        return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-    };
     const std::size_t n = mesh.patches.size();
     std::vector<EdgeOwner> edges;
     edges.reserve(3 * n);
@@ -87,7 +84,7 @@ void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRad
         for (std::uint8_t c = 0; c < 3; ++c) {
             const std::uint8_t d = (c + 1) % 3;
             const bool ordered = v[c] < v[d];
-            edges.push_back({key_of(v[c], v[d]), static_cast<std::uint32_t>(p), ordered ? c : d,
+            edges.push_back({edge_key(v[c], v[d]), static_cast<std::uint32_t>(p), ordered ? c : d,
                              ordered ? d : c});
             ++first[v[c] + 1];
         }
@@ -114,7 +111,7 @@ void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRad
     for (std::uint32_t m = 0; m < mesh.midpoint_of.size(); ++m) {
         const std::uint32_t p = mesh.midpoint_of[m][0], q = mesh.midpoint_of[m][1];
         if (p == mesh::k_not_a_midpoint) continue;
-        const std::uint64_t key = key_of(p, q);
+        const std::uint64_t key = edge_key(p, q);
         Cover c;
         const auto range =
             std::equal_range(edges.begin(), edges.end(), EdgeOwner{key, 0, 0, 0},
@@ -128,10 +125,10 @@ void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRad
         }
         const float t = 0.5f * (c.t_lo + c.t_hi);
         const std::uint32_t lo = std::min(p, q), hi = std::max(p, q);
-        covered[key_of(lo, m)] = m > lo ? Cover{c.patch, c.corner0, c.corner1, c.t_lo, t}
-                                        : Cover{c.patch, c.corner0, c.corner1, t, c.t_lo};
-        covered[key_of(m, hi)] = m < hi ? Cover{c.patch, c.corner0, c.corner1, t, c.t_hi}
-                                        : Cover{c.patch, c.corner0, c.corner1, c.t_hi, t};
+        covered[edge_key(lo, m)] = m > lo ? Cover{c.patch, c.corner0, c.corner1, c.t_lo, t}
+                                          : Cover{c.patch, c.corner0, c.corner1, t, c.t_lo};
+        covered[edge_key(m, hi)] = m < hi ? Cover{c.patch, c.corner0, c.corner1, t, c.t_hi}
+                                          : Cover{c.patch, c.corner0, c.corner1, c.t_hi, t};
         const mesh::Patch& coarse = mesh.patches[c.patch];
         const std::uint32_t end0 = out.corners[c.patch][c.corner0];
         const std::uint32_t end1 = out.corners[c.patch][c.corner1];

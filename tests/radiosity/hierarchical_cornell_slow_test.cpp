@@ -56,8 +56,7 @@ mesh::Scene tessellated(mesh::Scene scene, int levels) {
         for (int l = 0; l < levels; ++l) {
             std::unordered_map<std::uint64_t, std::uint32_t> midpoint;
             const auto mid = [&](std::uint32_t a, std::uint32_t b) {
-                const std::uint64_t key =
-                    a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+                const std::uint64_t key = edge_key(a, b);
                 const auto [it, added] =
                     midpoint.try_emplace(key, static_cast<std::uint32_t>(m.positions.size()));
                 if (added) m.positions.push_back(0.5f * (m.positions[a] + m.positions[b]));
