@@ -235,6 +235,7 @@ nlohmann::ordered_json hierarchy_json(const HierarchyStats& h) {
               {"passes", h.gather_passes},
               {"leaves_split", h.gather_splits},
               {"vertex_sides", h.gather.vertex_sides},
+              {"offset_sides", h.gather.offset_sides},
               {"rays", {{"gather", h.gather.gather_rays}, {"shadow", h.gather.shadow_rays}}}}},
             {"seconds",
              {{"refine", h.refine_seconds},

@@ -26,6 +26,14 @@ constexpr float k_shadow_t_far = 1.0f - 1e-4f;
 constexpr float k_inv_pi = std::numbers::inv_pi_v<float>;
 /// How far into its patches a vertex is gathered, as a fraction of the way to their centroids.
 constexpr float k_inset = 0.01f;
+/// cos 45 degrees: a surface within 45 degrees of facing a vertex, nearer than the vertex's
+/// reach, is a near occluder (as mesh/contacts.h cuts faces along).
+constexpr float k_facing = 0.7071f;
+/// A vertex on a near occluder's outline is gathered this many times the occluder's gap away
+/// from it, into its patches: from there every direction within atan(3) = 71.6 degrees of the
+/// normal passes the occluder's edge, and those carry sin^2(71.6) = 90% of the cosine-weighted
+/// hemisphere.
+constexpr float k_gap_offset = 3.0f;
 
 /// What a shading vertex gathers with: the area-weighted mean normal, reflectance and
 /// emittance of the patches that meet there.
@@ -36,6 +44,9 @@ struct VertexSurface {
     Rgb reflectance = Rgb::Zero();
     Rgb emittance = Rgb::Zero();
     float area = 0.0f;
+    /// A corner of its patches lies on a contact line (Patch::contact_edges).
+    bool on_contact = false;
+    float reach = 0.0f;  ///< longest distance from the vertex to a corner of its patches
 };
 
 std::vector<VertexSurface> vertex_surfaces(const mesh::PatchMesh& patches,
@@ -50,6 +61,15 @@ std::vector<VertexSurface> vertex_surfaces(const mesh::PatchMesh& patches,
             s.reflectance += patch.area * patch.reflectance;
             s.emittance += patch.area * patch.emittance;
             s.area += patch.area;
+            for (const std::uint32_t w : patch.vertices) {
+                s.reach = std::max(s.reach, (patches.positions[w] - vertices.positions[v]).norm());
+            }
+        }
+        for (int c = 0; c < 3; ++c) {
+            // Edges c and c + 2 meet at corner c.
+            if (((patch.contact_edges >> c) | (patch.contact_edges >> ((c + 2) % 3))) & 1) {
+                out[vertices.corners[p][c]].on_contact = true;
+            }
         }
     }
     for (VertexSurface& s : out) {
@@ -126,6 +146,99 @@ std::optional<PatchLights::Sample> scene_sample(const mesh::EmitterSet& lights, 
     return PatchLights::Sample{light->position, light->radiance * (cos_x / light->pdf)};
 }
 
+/// What final_gather reads, shared by its threads.
+struct GatherInputs {
+    const FinalGatherOptions& options;
+    const PatchRayScene& geometry;
+    const mesh::EmitterSet& scene_lights;
+    const PatchLights& patch_lights;
+    const mesh::PatchMesh& source_patches;
+    const VertexRadiance& source;
+    int gather_side, light_side;
+};
+
+/// The gather of one vertex side, with one thread's buffers.
+class SideGather {
+public:
+    explicit SideGather(const GatherInputs& in)
+        : m_in(in), m_rays(std::size_t(in.options.rays)), m_hits(m_rays.size()) {}
+
+    struct Result {
+        Rgb direct = Rgb::Zero();    ///< irradiance / pi from the emitters
+        Rgb indirect = Rgb::Zero();  ///< mean radiance of the surfaces the cosine rays land on
+        /// The nearest hit closer than `reach` on a surface within 45 degrees of facing the
+        /// vertex (a near occluder); infinity when there is none.
+        float near_gap = k_infinity;
+        std::uint64_t shadow_rays = 0;
+    };
+
+    /// Side `side` (0 front, 1 back) of vertex v, with that side's normal n, from point x.
+    /// Surfaces nearer than `reach` that face it are reported (Result::near_gap).
+    Result measure(std::uint32_t v, int side, const Point3& x, const Vec3& n, float reach) {
+        const FinalGatherOptions& o = m_in.options;
+        const std::uint64_t key = 2 * std::uint64_t(v) + std::uint64_t(side);
+        const Point3 origin = offset_ray_origin(x, n);
+        Result out;
+
+        // Direct: light samples with a shadow ray each.
+        Rng light_rng(o.seed, k_stream_gather_light, key);
+        m_shadow.clear();
+        m_carried.clear();
+        const bool use_scene = !m_in.scene_lights.empty();
+        for (int k = 0; k < o.light_samples && (use_scene || !m_in.patch_lights.empty()); ++k) {
+            const Vec2 u = stratified_sample(k, k, m_in.light_side, light_rng);
+            const std::optional<PatchLights::Sample> light =
+                use_scene ? scene_sample(m_in.scene_lights, x, n, u)
+                          : m_in.patch_lights.sample(x, n, u);
+            if (!light) continue;
+            m_shadow.push_back(Ray{origin, light->position - origin, 0.0f, k_shadow_t_far});
+            m_carried.push_back(light->weight);
+        }
+        if (!m_shadow.empty()) {
+            out.shadow_rays = m_shadow.size();
+            m_blocked.resize(m_shadow.size());
+            m_in.geometry.rays.occluded(m_shadow, m_blocked);
+            for (std::size_t i = 0; i < m_shadow.size(); ++i) {
+                if (!m_blocked[i]) out.direct += m_carried[i];
+            }
+            out.direct *= k_inv_pi / static_cast<float>(o.light_samples);
+        }
+
+        // Indirect: cosine rays reading the source's radiance, less its emission.
+        Rng ray_rng(o.seed, k_stream_gather_rays, key);
+        const Frame frame = Frame::from_normal(n);
+        for (int k = 0; k < o.rays; ++k) {
+            const Vec2 u = stratified_sample(k, k, m_in.gather_side, ray_rng);
+            m_rays[std::size_t(k)] =
+                Ray{origin, frame.to_world(sample_cosine_hemisphere(u)), 0.0f, k_infinity};
+        }
+        m_in.geometry.rays.intersect(m_rays, m_hits);
+        for (std::size_t k = 0; k < m_rays.size(); ++k) {
+            const Hit& h = m_hits[k];
+            if (!h.valid() || h.geom_id != k_patch_geom) continue;
+            const bool front = m_rays[k].direction.dot(h.normal) < 0.0f;
+            if (h.t < reach && std::abs(h.normal.dot(n)) >= k_facing) {
+                out.near_gap = std::min(out.near_gap, h.t);
+            }
+            Rgb l = interpolate_radiance(m_in.source, h.prim_id, front ? 0 : 1, h.u, h.v);
+            if (front) {
+                l = (l - m_in.source_patches.patches[h.prim_id].emittance * k_inv_pi).max(0.0f);
+            }
+            out.indirect += l;
+        }
+        out.indirect /= static_cast<float>(o.rays);
+        return out;
+    }
+
+private:
+    const GatherInputs& m_in;
+    std::vector<Ray> m_rays;
+    std::vector<Hit> m_hits;
+    std::vector<Ray> m_shadow;
+    std::vector<Rgb> m_carried;
+    std::vector<std::uint8_t> m_blocked;
+};
+
 }  // namespace
 
 FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& emitters,
@@ -157,12 +270,16 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
     // without its scene is lit by its own emitting patches.
     const mesh::EmitterSet scene_lights(scene);
     const PatchLights patch_lights(emitters);
-    const bool use_scene = !scene_lights.empty();
-    const bool has_lights = use_scene || !patch_lights.empty();
-    const int gather_side = strata_side(options.rays);
-    const int light_side = strata_side(options.light_samples);
+    const GatherInputs inputs{options,
+                              geometry,
+                              scene_lights,
+                              patch_lights,
+                              source_patches,
+                              source,
+                              strata_side(options.rays),
+                              strata_side(options.light_samples)};
 
-    std::vector<std::uint8_t> gathered_sides(m, 0);
+    std::vector<std::uint8_t> gathered_sides(m, 0), offset_sides(m, 0);
     std::atomic<std::uint64_t> shadow_rays{0};
     // Chunks in order, each in parallel, so progress is reported from this thread.
     constexpr std::size_t k_chunk = 4096;
@@ -171,11 +288,8 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
             tbb::blocked_range<std::size_t>(first, std::min(m, first + k_chunk), 32),
             [&](const tbb::blocked_range<std::size_t>& r) {
                 prepare_thread_for_rays();
-                std::vector<Ray> rays(static_cast<std::size_t>(options.rays));
-                std::vector<Hit> hits(rays.size());
-                std::vector<Ray> shadow;
-                std::vector<Rgb> carried;
-                std::vector<std::uint8_t> blocked;
+                SideGather gather(inputs);
+                std::uint64_t shadow = 0;
                 for (std::size_t v = r.begin(); v < r.end(); ++v) {
                     const VertexSurface& s = surfaces[v];
                     if (anchored[v] || !(s.area > 0.0f) || s.normal.isZero()) continue;
@@ -188,80 +302,47 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
                             side == 0 ? given.radiance_front[v] : given.radiance_back[v];
                         if (!(before.maxCoeff() > 0.0f)) continue;
                         const Vec3 n = side == 0 ? s.normal : Vec3(-s.normal);
-                        const Point3 origin = offset_ray_origin(x, n);
-                        const std::uint64_t key = 2 * v + std::uint64_t(side);
-
-                        // Direct: light samples with a shadow ray each.
-                        Rng light_rng(options.seed, k_stream_gather_light, key);
-                        shadow.clear();
-                        carried.clear();
-                        for (int k = 0; k < options.light_samples && has_lights; ++k) {
-                            const Vec2 u = stratified_sample(k, k, light_side, light_rng);
-                            const std::optional<PatchLights::Sample> light =
-                                use_scene ? scene_sample(scene_lights, x, n, u)
-                                          : patch_lights.sample(x, n, u);
-                            if (!light) continue;
-                            shadow.push_back(
-                                Ray{origin, light->position - origin, 0.0f, k_shadow_t_far});
-                            carried.push_back(light->weight);
+                        SideGather::Result g =
+                            gather.measure(std::uint32_t(v), side, x, n, s.reach);
+                        shadow += g.shadow_rays;
+                        // A vertex on a contact line under a near occluder (a lamp hung just
+                        // below a ceiling, on the outline its shadow edge was cut along) sits in
+                        // the band the occluder darkens, about as wide as its gap. Where that
+                        // band is narrower than the leaves around (their centroids' mean
+                        // distance), which would spread the vertex's value over them, the
+                        // vertex is gathered again past it, k_gap_offset gaps into its leaves;
+                        // a wider band the leaves follow by refinement.
+                        const float away = k_gap_offset * g.near_gap, depth = s.inward.norm();
+                        if (s.on_contact && away < depth) {
+                            const Point3 past = vertices.positions[v] + (away / depth) * s.inward;
+                            g = gather.measure(std::uint32_t(v), side, past, n, 0.0f);
+                            shadow += g.shadow_rays;
+                            offset_sides[v] |= std::uint8_t(1u << side);
                         }
-                        Rgb direct = Rgb::Zero();  // irradiance / pi
-                        if (!shadow.empty()) {
-                            shadow_rays += shadow.size();
-                            blocked.resize(shadow.size());
-                            geometry.rays.occluded(shadow, blocked);
-                            for (std::size_t i = 0; i < shadow.size(); ++i) {
-                                if (!blocked[i]) direct += carried[i];
-                            }
-                            direct *= k_inv_pi / static_cast<float>(options.light_samples);
-                        }
-
-                        // Indirect: cosine rays reading the source's radiance, less its emission.
-                        Rng ray_rng(options.seed, k_stream_gather_rays, key);
-                        const Frame frame = Frame::from_normal(n);
-                        for (int k = 0; k < options.rays; ++k) {
-                            const Vec2 u = stratified_sample(k, k, gather_side, ray_rng);
-                            rays[static_cast<std::size_t>(k)] =
-                                Ray{origin, frame.to_world(sample_cosine_hemisphere(u)), 0.0f,
-                                    k_infinity};
-                        }
-                        geometry.rays.intersect(rays, hits);
-                        Rgb indirect = Rgb::Zero();
-                        for (std::size_t k = 0; k < rays.size(); ++k) {
-                            const Hit& h = hits[k];
-                            if (!h.valid() || h.geom_id != k_patch_geom) continue;
-                            const bool front = rays[k].direction.dot(h.normal) < 0.0f;
-                            Rgb l =
-                                interpolate_radiance(source, h.prim_id, front ? 0 : 1, h.u, h.v);
-                            if (front) {
-                                l = (l - source_patches.patches[h.prim_id].emittance * k_inv_pi)
-                                        .max(0.0f);
-                            }
-                            indirect += l;
-                        }
-                        indirect /= static_cast<float>(options.rays);
-
-                        const Rgb reflected = s.reflectance * indirect;
+                        const Rgb reflected = s.reflectance * g.indirect;
                         const Rgb emitted =
                             side == 0 ? Rgb(s.emittance * k_inv_pi) : Rgb(Rgb::Zero());
                         Rgb& radiance =
                             side == 0 ? vertices.radiance_front[v] : vertices.radiance_back[v];
                         Rgb& indirect_part =
                             side == 0 ? vertices.indirect_front[v] : vertices.indirect_back[v];
-                        radiance = emitted + s.reflectance * direct + reflected;
+                        radiance = emitted + s.reflectance * g.direct + reflected;
                         indirect_part = reflected;
                         gathered_sides[v] |= std::uint8_t(1u << side);
                     }
                 }
+                shadow_rays += shadow;
             });
         if (progress) progress("final gather", std::min(m, first + k_chunk), m);
     }
     apply_anchors(vertices);
-    for (const std::uint8_t g : gathered_sides) {
-        const std::size_t sides = (g & 1u) + ((g >> 1) & 1u);
-        stats.vertex_sides += sides;
+    const auto count = [](std::uint8_t g) { return std::size_t((g & 1u) + ((g >> 1) & 1u)); };
+    for (std::size_t v = 0; v < m; ++v) {
+        stats.vertex_sides += count(gathered_sides[v]);
+        stats.offset_sides += count(offset_sides[v]);
     }
-    stats.gather_rays = std::uint64_t(stats.vertex_sides) * std::uint64_t(options.rays);
+    stats.gather_rays =
+        std::uint64_t(stats.vertex_sides + stats.offset_sides) * std::uint64_t(options.rays);
     stats.shadow_rays = shadow_rays.load();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;

@@ -25,6 +25,9 @@ struct FinalGatherOptions {
 
 struct FinalGatherStats {
     std::size_t vertex_sides = 0;  ///< shading vertex sides gathered (T-vertices are not)
+    /// Of those, the sides on a contact line under a near occluder, gathered again a few of
+    /// its gaps away from it (the band it darkens is narrower than the leaves).
+    std::size_t offset_sides = 0;
     std::uint64_t gather_rays = 0, shadow_rays = 0;
     double seconds = 0;
 };

@@ -621,6 +621,7 @@ private:
                 final_gather(m_scene, m_faces, pass == 0 ? pm : previous_mesh, previous, pm,
                              vertices, last ? g : coarse, m_progress);
             m_stats.gather.vertex_sides += fs.vertex_sides;
+            m_stats.gather.offset_sides += fs.offset_sides;
             m_stats.gather.gather_rays += fs.gather_rays;  // all passes
             m_stats.gather.shadow_rays += fs.shadow_rays;
             ++m_stats.gather_passes;

@@ -67,8 +67,8 @@ std::uint32_t canonical_end(const mesh::PatchMesh& mesh, std::uint32_t v, std::u
 /// Finds the T-vertices of an adaptive mesh: midpoints that lie on an edge of a coarser patch
 /// (the patch on the other side of the edge was not split). Smooth shading stays continuous
 /// there only if the value at the T-vertex is the coarse edge's linear interpolation, so each
-/// shading vertex at a T-vertex that is joined to the coarse patch (same material, no crease)
-/// is anchored to the shading vertices of that patch's edge ends.
+/// shading vertex at a T-vertex that is joined to the coarse patch (same material, no crease,
+/// not across a contact line) is anchored to the shading vertices of that patch's edge ends.
 void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRadiance& out) {
     struct EdgeOwner {
         std::uint64_t key;
@@ -130,6 +130,10 @@ void anchor_t_vertices(const mesh::PatchMesh& mesh, double cos_crease, VertexRad
         covered[edge_key(m, hi)] = m < hi ? Cover{c.patch, c.corner0, c.corner1, t, c.t_hi}
                                           : Cover{c.patch, c.corner0, c.corner1, c.t_hi, t};
         const mesh::Patch& coarse = mesh.patches[c.patch];
+        // Across a contact line shading is not joined (make_shading_vertices), so the patches
+        // on the far side have nothing to stay continuous with.
+        const int coarse_edge = (c.corner0 + 1) % 3 == c.corner1 ? c.corner0 : c.corner1;
+        if ((coarse.contact_edges >> coarse_edge) & 1) continue;
         const std::uint32_t end0 = out.corners[c.patch][c.corner0];
         const std::uint32_t end1 = out.corners[c.patch][c.corner1];
         for (std::uint32_t k = first[m]; k < first[m + 1]; ++k) {

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <optional>
 
 #include "mesh/errors.h"
+#include "mesh/scene.h"
+#include "radiosity/bake.h"
 #include "radiosity/form_factors.h"
 #include "radiosity/links.h"
 #include "radiosity/vertex_radiance.h"
@@ -437,6 +440,91 @@ TEST(Hierarchical, LeavesKeepTheContactLinesOfTheirInputFace) {
         }
     }
     EXPECT_GT(marked, 2u);  // the face was refined along the line
+}
+
+}  // namespace
+}  // namespace radbake::radiosity
+
+namespace radbake::radiosity {
+namespace {
+
+mesh::TriangleMesh quad_mesh(const std::string& name, std::array<Point3, 4> c,
+                             std::uint32_t material) {
+    mesh::TriangleMesh m;
+    m.name = name;
+    m.positions.assign(c.begin(), c.end());
+    m.triangles = {{0, 1, 2}, {0, 2, 3}};
+    m.face_material = {material, material};
+    return m;
+}
+
+/// Front radiance of the bake at floor point x (y = 0), interpolated in the leaf holding it.
+std::optional<Rgb> floor_radiance(const Bake& bake, const Point3& x) {
+    const mesh::PatchMesh& m = bake.patches;
+    for (std::size_t i = 0; i < m.patches.size(); ++i) {
+        const mesh::Patch& p = m.patches[i];
+        if (p.normal.y() < 0.99f || std::fabs(p.centroid.y()) > 1e-6f) continue;
+        const auto [b1, b2] = barycentrics(m, i, x);
+        if (b1 < -1e-6f || b2 < -1e-6f || b1 + b2 > 1 + 1e-6f) continue;
+        return interpolate_radiance(bake.vertices, i, 0, b1, b2);
+    }
+    return std::nullopt;
+}
+
+// A black plate 1 cm above a floor, under a large black lamp: the plate casts no shadow more
+// than 1.2 cm past its outline, and the floor's radiance there is rho * L_e * F(x -> lamp)
+// (no light comes back). The plate's outline is a near-occluder cut (mesh/contacts.h), and its
+// vertices sit in the band the plate darkens by up to half. Gathered where they are, their
+// value spreads over leaves of 5 cm and more (measured: 10% to 48% too dark from 2 to 12 cm
+// out); gathered three gaps away, shading from 2 cm out is within 3.2% of the closed form.
+TEST(Hierarchical, ANearOccluderDarkensNoMoreThanItsShadow) {
+    mesh::Scene scene;
+    scene.materials.resize(3);
+    scene.materials[0].reflectance = Rgb::Constant(0.5f);
+    scene.materials[1].reflectance = Rgb::Zero();
+    scene.materials[2].reflectance = Rgb::Zero();
+    const float e = 10.0f, rho = 0.5f;
+    scene.materials[2].emission = Rgb::Constant(e);
+    scene.meshes.push_back(quad_mesh(  // +y
+        "floor", {Point3(-1, 0, -1), Point3(-1, 0, 1), Point3(1, 0, 1), Point3(1, 0, -1)}, 0));
+    const float h = 0.2f, gap = 0.01f;
+    scene.meshes.push_back(quad_mesh(
+        "plate",  // +y
+        {Point3(-h, gap, -h), Point3(-h, gap, h), Point3(h, gap, h), Point3(h, gap, -h)}, 1));
+    const Point3 l0(-1, 1.5f, -1), l1(1, 1.5f, -1), l2(1, 1.5f, 1), l3(-1, 1.5f, 1);
+    scene.meshes.push_back(quad_mesh("lamp", {l0, l1, l2, l3}, 2));  // -y
+    BakeOptions options;
+    options.method = BakeMethod::hierarchical;
+    options.hierarchical.min_edge = 0.1f;
+    options.hierarchical.gather_contrast = 0.01f;
+    const Bake bake = run_bake(scene, options);
+    ASSERT_GT(bake.stats.repair.contacts.near_pairs, 0u);
+    EXPECT_GT(bake.stats.hierarchy.gather.offset_sides, 0u);
+
+    double worst = 0;
+    std::size_t checked = 0;
+    for (const float d : {0.02f, 0.03f, 0.05f, 0.08f, 0.12f}) {
+        for (const float along : {-0.15f, -0.05f, 0.0f, 0.1f, 0.19f}) {
+            for (int side = 0; side < 4; ++side) {
+                const float out = h + d;
+                const Point3 x = side == 0   ? Point3(out, 0, along)
+                                 : side == 1 ? Point3(-out, 0, along)
+                                 : side == 2 ? Point3(along, 0, out)
+                                             : Point3(along, 0, -out);
+                const std::optional<Rgb> l = floor_radiance(bake, x);
+                ASSERT_TRUE(l.has_value()) << x.transpose();
+                const Vec3 up(0, 1, 0);
+                const double f = point_triangle_form_factor(x, up, l0, l1, l2) +
+                                 point_triangle_form_factor(x, up, l0, l2, l3);
+                // Radiance rho / pi * irradiance, the lamp's exitance being pi * its radiance e.
+                const double expected = rho * e * f;
+                worst = std::max(worst, std::fabs((*l)[1] / expected - 1.0));
+                ++checked;
+            }
+        }
+    }
+    EXPECT_LT(worst, 0.05) << checked << " points";
+    RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
 }  // namespace

@@ -124,6 +124,41 @@ TEST(VertexRadiance, SplitsAtContactLinesLikeCreases) {
     EXPECT_EQ(v.positions.size(), 12u);
 }
 
+/// A coarse triangle left of the edge x = 0 (from a to b) and two fine ones right of it that
+/// share its midpoint m: vertices a 0, b 1, m 2, c 3 (left), d 4 (right); patch 0 is the coarse
+/// one, its edge 0 the shared edge.
+mesh::PatchMesh t_vertex_mesh() {
+    mesh::PatchMesh m;
+    m.positions = {{0, 0, 0}, {0, 2, 0}, {0, 1, 0}, {-1, 1, 0}, {1, 1, 0}};
+    m.midpoint_of.assign(m.positions.size(), {mesh::k_not_a_midpoint, mesh::k_not_a_midpoint});
+    m.midpoint_of[2] = {0, 1};
+    m.patches.push_back(patch(m, {0, 1, 3}, 0));
+    m.patches.push_back(patch(m, {0, 4, 2}, 0));
+    m.patches.push_back(patch(m, {2, 4, 1}, 0));
+    return m;
+}
+
+TEST(VertexRadiance, AnchorsTVerticesToTheCoarseEdgeButNotAcrossAContactLine) {
+    mesh::PatchMesh m = t_vertex_mesh();
+    const auto [b, indirect] = values(m.patches.size());
+    const VertexRadiance joined = compute_vertex_radiance(m, b, indirect, 30.0f);
+    ASSERT_EQ(joined.anchors.size(), 1u);
+    const TAnchor& a = joined.anchors[0];
+    EXPECT_EQ(joined.source_vertex[a.vertex], 2u);
+    EXPECT_FLOAT_EQ(a.t, 0.5f);
+    EXPECT_FLOAT_EQ(joined.radiance_front[a.vertex][0],
+                    0.5f * (joined.radiance_front[a.end0][0] + joined.radiance_front[a.end1][0]));
+
+    // The shared edge a contact line (a near occluder's outline): the two sides are shaded
+    // apart, and the fine side's midpoint keeps the mean of its own patches.
+    m.patches[0].contact_edges = 1u << 0;
+    const VertexRadiance split = compute_vertex_radiance(m, b, indirect, 30.0f);
+    EXPECT_TRUE(split.anchors.empty());
+    EXPECT_EQ(shading_vertices_at(split, m, 0).size(), 2u);
+    const std::uint32_t mid = split.corners[1][2];
+    EXPECT_NEAR(split.radiance_front[mid][0], (2.0f + 3.0f) / 2.0f / k_pi, 1e-6f);
+}
+
 TEST(VertexRadiance, IsContinuousInsideOneMaterialAndAreaWeighted) {
     const mesh::PatchMesh m = flat_grid();
     const auto [b, indirect] = values(m.patches.size());
