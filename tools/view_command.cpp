@@ -77,6 +77,15 @@ void add_view_command(CLI::App& app, const CommonOptions& common) {
     cmd->add_option("--exposure", o->view.exposure_ev,
                     "True colour: scale radiance by 2^EV before the sRGB curve (default 0)")
         ->type_name("EV");
+    cmd->add_option_function<std::string>(
+           "--shading",
+           [o](const std::string& name) {
+               o->view.shading = name == "flat" ? ViewShading::flat : ViewShading::smooth;
+           },
+           "True colour: smooth (the bake's vertex radiance, interpolated across each patch, "
+           "as `radbake render` shades; default) or flat (each patch's own radiosity / pi)")
+        ->type_name("smooth|flat")
+        ->check(CLI::IsMember({"smooth", "flat"}));
     cmd->add_flag("--edges", o->view.edges, "Draw the patch edges");
     cmd->add_option("--scene", o->scene,
                     "Scene file whose camera to use (position, look_at, up, fov_y, size), so the "

@@ -114,8 +114,8 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
     // The bake folder stands for its radiosity.vtp; the size is the scene camera's.
     const fs::path png = scratch("cornell.png");
     fs::remove(png);
-    Outcome run =
-        run_radbake("view " + quoted(bake) + " -o " + quoted(png) + " --scene " + quoted(k_scene));
+    Outcome run = run_radbake("view " + quoted(bake) + " -o " + quoted(png) + " --scene " +
+                              quoted(k_scene) + " --shading flat");
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const Rgb8Image image = radbake::test::read_png_rgb(png);
     ASSERT_EQ(image.width, camera.width);
@@ -149,6 +149,36 @@ TEST(ViewCommand, CornellBakeThroughTheSceneCamera) {
         }
     }
     EXPECT_GT(double(close) / double(inner), 0.8);
+
+    // Smooth shading (the default) is the smooth Whitted render of the bake: VTK interpolates
+    // the corners' sRGB colours, the render the radiance before its tone map, and the two differ
+    // by a unit or two of 255 where the radiance bends. Measured: 95% within 2 of 255.
+    const fs::path smooth_png = scratch("cornell_smooth.png");
+    const fs::path smooth_render = scratch("cornell_smooth_render.png");
+    run = run_radbake("view " + quoted(bake) + " -o " + quoted(smooth_png) + " --scene " +
+                      quoted(k_scene));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    run = run_radbake("-q render " + quoted(k_scene) + " --integrator whitted --bake " +
+                      quoted(bake) + " --spp 4 -o " + quoted(scratch("cornell_smooth.exr")) +
+                      " --png " + quoted(smooth_render));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const Rgb8Image smooth = radbake::test::read_png_rgb(smooth_png);
+    const Rgb8Image smooth_reference = radbake::test::read_png_rgb(smooth_render);
+    std::size_t smooth_close = 0, flat_close = 0;
+    for (int y = 3; y < image.height - 3; ++y) {
+        for (int x = 3; x < image.width - 3; ++x) {
+            const auto q = smooth_reference.at(x, y);
+            for (const auto& [picture, count] :
+                 {std::pair{&smooth, &smooth_close}, std::pair{&image, &flat_close}}) {
+                const auto p = picture->at(x, y);
+                *count += std::abs(p[0] - q[0]) <= 2 && std::abs(p[1] - q[1]) <= 2 &&
+                          std::abs(p[2] - q[2]) <= 2;
+            }
+        }
+    }
+    EXPECT_GT(double(smooth_close) / double(inner), 0.85);
+    EXPECT_LT(flat_close, smooth_close);  // the flat view is not what the smooth render shows
+    RecordProperty("smooth_within_2", std::to_string(double(smooth_close) / double(inner)));
 
     // --edges draws the bake's patch edges over the same picture.
     const fs::path edged = scratch("cornell_edges.png");

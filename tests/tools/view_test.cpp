@@ -25,6 +25,7 @@ using radbake::Vec3;
 using radbake::test::Rgb8Image;
 using radbake::tools::ViewColouring;
 using radbake::tools::ViewOptions;
+using radbake::tools::ViewShading;
 
 namespace {
 
@@ -145,6 +146,7 @@ TEST(View, TrueColourIsTheRenderersToneMapOnBothSides) {
     radbake::test::write_fixture_vtp({facing_quad(-1, 1, front, back)}, vtp);
     ViewOptions o;
     o.vtp = vtp;
+    o.shading = ViewShading::flat;
     o.camera = camera_at(Point3(0, 0, -5), 64, 64, 40.0f);
     for (float ev : {0.0f, 1.5f, -2.0f}) {
         o.exposure_ev = ev;
@@ -159,6 +161,41 @@ TEST(View, TrueColourIsTheRenderersToneMapOnBothSides) {
     o.camera = camera_at(Point3(0, 0, 5), 64, 64, 40.0f);
     const Rgb8Image behind = render(o, "one_quad_back.png");
     EXPECT_TRUE(near(behind.at(32, 32), expected_srgb(back, 0.0f), 1));
+}
+
+// Smooth true colour shows the point array `radiance` (the bake's vertex radiance): the fixture
+// gives each triangle's corners 0.8, 1.0 and 1.2 times the cell's radiance, so the quad's
+// colours spread from to_srgb(0.8 L) to to_srgb(1.2 L), where flat shading shows one colour.
+// The fixture has no point `radiance_back`: the back stays flat.
+TEST(View, SmoothTrueColourInterpolatesTheVertexRadiance) {
+    REQUIRE_DISPLAY();
+    const Rgb front(0.1f, 0.4f, 0.05f), back(0.3f, 0.3f, 0.3f);
+    const fs::path vtp = scratch("one_quad_smooth.vtp");
+    radbake::test::write_fixture_vtp({facing_quad(-1, 1, front, back)}, vtp);
+    ViewOptions o;
+    o.vtp = vtp;
+    o.camera = camera_at(Point3(0, 0, -5), 64, 64, 40.0f);
+    const auto green_range = [](const Rgb8Image& image) {
+        int lo = 255, hi = 0;
+        for (int y = 0; y < image.height; ++y) {
+            for (int x = 0; x < image.width; ++x) {
+                if (is_background(image.at(x, y))) continue;
+                lo = std::min(lo, image.at(x, y)[1]);
+                hi = std::max(hi, image.at(x, y)[1]);
+            }
+        }
+        return hi - lo;
+    };
+    const int spread = expected_srgb(1.2f * front, 0.0f)[1] - expected_srgb(0.8f * front, 0.0f)[1];
+    ASSERT_GT(spread, 20);
+    const Rgb8Image smooth = render(o, "one_quad_smooth.png");
+    EXPECT_GT(green_range(smooth), spread * 3 / 4);
+    o.shading = ViewShading::flat;
+    EXPECT_LE(green_range(render(o, "one_quad_flat.png")), 1);
+    o.shading = ViewShading::smooth;
+    o.camera = camera_at(Point3(0, 0, 5), 64, 64, 40.0f);
+    EXPECT_TRUE(
+        near(render(o, "one_quad_smooth_back.png").at(32, 32), expected_srgb(back, 0.0f), 1));
 }
 
 TEST(View, EdgesDrawDarkLinesOverThePatches) {

@@ -307,8 +307,14 @@ private:
         if (!m_true_ready) make_true_colours();
         for (int side = 0; side < 2; ++side) {
             vtkPolyDataMapper* mapper = m_mappers[side];
-            m_side_data[side]->GetCellData()->AddArray(m_true_colours[side]);
-            mapper->SetScalarModeToUseCellFieldData();
+            if (m_true_on_points[side]) {
+                // VTK interpolates the corners' colours across each triangle (Gouraud).
+                m_side_data[side]->GetPointData()->AddArray(m_true_colours[side]);
+                mapper->SetScalarModeToUsePointFieldData();
+            } else {
+                m_side_data[side]->GetCellData()->AddArray(m_true_colours[side]);
+                mapper->SetScalarModeToUseCellFieldData();
+            }
             mapper->SelectColorArray(m_true_colours[side]->GetName());
             mapper->SetColorModeToDirectScalars();
             mapper->InterpolateScalarsBeforeMappingOff();
@@ -353,11 +359,21 @@ private:
         vtkDataArray* back = cell_array("radiosity_back");
         const bool have_back = back != nullptr && back->GetNumberOfComponents() == 3 &&
                                back->GetNumberOfTuples() == radiance->GetNumberOfTuples();
-        const SideSource sources[2] = {
+        SideSource sources[2] = {
             {radiance, false, 1.0},
             have_back ? SideSource{back, false, k_inv_pi} : SideSource{radiance, false, 1.0}};
-        const vtkIdType n = radiance->GetNumberOfTuples();
+        if (m_options.shading == ViewShading::smooth) {
+            // The bake's vertex radiance, per side, where the .vtp has it.
+            const char* names[2] = {"radiance", "radiance_back"};
+            for (int side = 0; side < 2; ++side) {
+                vtkDataArray* a = m_data->GetPointData()->GetArray(names[side]);
+                if (a != nullptr && a->GetNumberOfComponents() == 3 &&
+                    a->GetNumberOfTuples() == m_data->GetNumberOfPoints())
+                    sources[side] = {a, true, 1.0};
+            }
+        }
         for (int side = 0; side < 2; ++side) {
+            const vtkIdType n = sources[side].array->GetNumberOfTuples();
             // radbake::to_srgb on a one-row image, so the view's colours are the renders' colours.
             radbake::Image row(static_cast<int>(n), 1);
             for (vtkIdType i = 0; i < n; ++i) {
@@ -379,6 +395,7 @@ private:
                 }
             }
             m_true_colours[side] = colours;
+            m_true_on_points[side] = sources[side].on_points;
         }
         m_true_ready = true;
     }
@@ -452,6 +469,7 @@ private:
     std::array<vtkSmartPointer<vtkUnsignedCharArray>, 2> m_true_colours;
     std::array<vtkSmartPointer<vtkDoubleArray>, 2> m_false_scalars;
     std::array<bool, 2> m_false_on_points = {false, false};
+    std::array<bool, 2> m_true_on_points = {false, false};
     bool m_true_ready = false, m_false_ready = false;
     vtkSmartPointer<vtkLookupTable> m_table;
     std::string m_title;

@@ -12,8 +12,15 @@
 namespace radbake::tools {
 
 enum class ViewColouring {
-    true_colour,   ///< cell `radiance` * 2^exposure, clamped, sRGB-encoded (radbake::to_srgb)
+    true_colour,   ///< `radiance` * 2^exposure, clamped, sRGB-encoded (radbake::to_srgb)
     false_colour,  ///< luminance of `ViewOptions::array` through a colour map, with a scalar bar
+};
+
+/// What true colour shows, as `radbake render --shading` does.
+enum class ViewShading {
+    smooth,  ///< the point arrays `radiance` / `radiance_back` (the bake's vertex radiance),
+             ///< interpolated across each patch; flat where a .vtp has no such point array
+    flat,    ///< the cell arrays `radiance` / `radiosity_back` / pi, one colour per patch
 };
 
 struct ViewOptions {
@@ -23,6 +30,7 @@ struct ViewOptions {
     /// Picture size in pixels; 0 takes the camera's size when `camera` is set, else 800 x 600.
     int width = 0, height = 0;
     ViewColouring colouring = ViewColouring::true_colour;
+    ViewShading shading = ViewShading::smooth;  ///< true colour
     /// False colour: a cell array, else a point array, of that name; "cell:NAME" or "point:NAME"
     /// chooses. 1 component is used as is, 3 components by Rec.709 luminance.
     std::string array = "radiance";
