@@ -15,7 +15,9 @@
 namespace radbake::radiosity {
 
 inline constexpr int k_default_gather_rays = 1024;
-inline constexpr int k_default_gather_light_samples = 64;
+/// 256: on the multi-room floor, where most of a vertex's samples land on lamps of other rooms,
+/// 64 left the picture's relMSE at 2.85e-4 and 256 took it to 1.45e-4 (docs/radiosity.md).
+inline constexpr int k_default_gather_light_samples = 256;
 
 struct FinalGatherOptions {
     int rays = k_default_gather_rays;                    ///< cosine rays per vertex side

@@ -46,6 +46,7 @@ struct BakeCommandOptions {
     std::optional<double> min_patch_size;
     std::optional<long long> link_samples;
     std::optional<long long> gather_rays;
+    std::optional<long long> gather_light_samples;
     double checkpoint_interval = 30;
     bool checkpoint_interval_given = false;  ///< --method auto: checkpoints ask for flat
     bool resume = false;
@@ -82,7 +83,7 @@ radiosity::LightmapOptions to_lightmap_options(const BakeCommandOptions& o) {
 
 bool hierarchical_options_given(const BakeCommandOptions& o) {
     return o.error.has_value() || o.min_patch_size.has_value() || o.link_samples.has_value() ||
-           o.gather_rays.has_value();
+           o.gather_rays.has_value() || o.gather_light_samples.has_value();
 }
 
 /// Options that only the flat method takes, --resume and checkpoints included.
@@ -119,8 +120,8 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
     }
     if (hierarchical_options && options.method == radiosity::BakeMethod::flat) {
         throw InputError(
-            "--error, --min-patch-size, --link-samples and --gather-rays belong to --method "
-            "hierarchical");
+            "--error, --min-patch-size, --link-samples, --gather-rays and "
+            "--gather-light-samples belong to --method hierarchical");
     }
     if (o.gather_rays) {
         if (*o.gather_rays < 0 || *o.gather_rays > 65536) {
@@ -128,6 +129,13 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
                              std::to_string(*o.gather_rays));
         }
         options.hierarchical.gather.rays = static_cast<int>(*o.gather_rays);
+    }
+    if (o.gather_light_samples) {
+        if (*o.gather_light_samples < 0 || *o.gather_light_samples > 65536) {
+            throw InputError("--gather-light-samples must be in [0, 65536], got " +
+                             std::to_string(*o.gather_light_samples));
+        }
+        options.hierarchical.gather.light_samples = static_cast<int>(*o.gather_light_samples);
     }
     if (o.error) {
         if (!(*o.error > 0) || !std::isfinite(*o.error)) {
@@ -502,6 +510,9 @@ void add_bake_command(CLI::App& app, const CommonOptions& common) {
                     "Hierarchical: final-gather rays per shading vertex side, which measure each "
                     "vertex's radiance where it is (default 1024; 0: the mean of the leaves "
                     "around it)");
+    cmd->add_option("--gather-light-samples", options->gather_light_samples,
+                    "Hierarchical: emitter samples (one shadow ray each) per shading vertex side "
+                    "in the final gather's direct light (default 256)");
     auto* size =
         cmd->add_option("--patch-size", options->patch_size, "Longest patch edge, in scene units");
     auto* count = cmd->add_option("--patches", options->patches,

@@ -225,7 +225,7 @@ TEST(Hierarchical, FinalGatherMeasuresTheDirectLightAtEachVertex) {
     }
     mean /= double(std::max<std::size_t>(checked, 1));
     EXPECT_GT(checked, 20u);
-    // 64 light samples per vertex: each vertex within 2%, no bias over all of them.
+    // 256 light samples per vertex: each vertex within 2%, no bias over all of them.
     EXPECT_LT(worst, 0.02) << checked << " floor vertices";
     EXPECT_LT(std::fabs(mean), 0.002);
     RecordProperty("worst_relative_error", std::to_string(worst));

@@ -104,6 +104,23 @@ TEST(BakeCommand, MethodAutoFollowsTheSceneUnlessAnOptionChooses) {
     ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() + " --error 0.8").exit_code,
               0);
     EXPECT_EQ(bake_method(out), "hierarchical");
+    // The final gather's light samples: a hierarchical option, reported in bake.json.
+    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() +
+                      " --gather-light-samples 16 --gather-rays 64")
+                  .exit_code,
+              0);
+    EXPECT_EQ(bake_method(out), "hierarchical");
+    {
+        std::ifstream in(out / "bake.json");
+        const nlohmann::json gather = nlohmann::json::parse(in).at("hierarchy").at("final_gather");
+        EXPECT_EQ(gather.at("light_samples_per_vertex_side").get<int>(), 16);
+        EXPECT_EQ(gather.at("rays_per_vertex_side").get<int>(), 64);
+    }
+    for (const std::string bad : {"--gather-light-samples -1", "--gather-light-samples 70000"}) {
+        const CommandRun run = radbake("bake " + furnace + " -o " + out.string() + " " + bad);
+        EXPECT_EQ(run.exit_code, 2) << bad << ": " << run.output;
+        EXPECT_NE(run.output.find("--gather-light-samples"), std::string::npos) << run.output;
+    }
     const CommandRun both =
         radbake("bake " + furnace + " -o " + out.string() + " --patches 300 --error 0.8");
     EXPECT_EQ(both.exit_code, 2) << both.output;
