@@ -17,6 +17,7 @@
 #include "radiosity/bake.h"
 #include "radiosity/checkpoint.h"
 #include "radiosity/lightmap.h"
+#include "radiosity/specular_geometry.h"
 #include "tools/cli_support.h"
 #include "tools/commands.h"
 #include "tools/progress_bar.h"
@@ -340,10 +341,9 @@ void run(const BakeCommandOptions& o, const CommonOptions& common, bool flat_opt
     const mesh::Scene scene = mesh::load_scene(o.scene);
     print_warnings(scene);
     if (method_by_scene(o, flat_options_given)) options.method = radiosity::preferred_method(scene);
+    // Surfaces of mirror or glass, not materials: a library of materials may hold some unused.
     if (options.method == radiosity::BakeMethod::hierarchical &&
-        std::any_of(scene.materials.begin(), scene.materials.end(), [](const mesh::Material& m) {
-            return m.type != mesh::MaterialType::diffuse;
-        })) {
+        !radiosity::collect_specular_geometry(scene).empty()) {
         std::fprintf(stderr,
                      "radbake: warning: %s: --method hierarchical treats mirrors and glass as "
                      "occluders only: no light reaches diffuse surfaces through them\n",

@@ -127,6 +127,34 @@ TEST(BakeCommand, MethodAutoFollowsTheSceneUnlessAnOptionChooses) {
     EXPECT_NE(both.output.find("--error"), std::string::npos) << both.output;
 }
 
+// --method hierarchical warns that mirrors and glass only occlude, when the scene has such a
+// surface: a mirror material that no surface uses is no reason.
+TEST(BakeCommand, HierarchicalWarnsOfMirrorSurfacesNotOfUnusedMirrorMaterials) {
+    const fs::path out = scratch("mirror-warning");
+    const std::string warning = "treats mirrors and glass as occluders only";
+    const CommandRun mirror = radbake("--quiet bake " RADBAKE_DATA_DIR
+                                      "/scenes/cornell-mirror.json --method hierarchical -o " +
+                                      out.string());
+    ASSERT_EQ(mirror.exit_code, 0) << mirror.output;
+    EXPECT_NE(mirror.output.find(warning), std::string::npos) << mirror.output;
+
+    const fs::path scene = scratch("unused-mirror") / "scene.json";
+    fs::create_directories(scene.parent_path());
+    fs::copy_file(RADBAKE_DATA_DIR "/scenes/inward-cube.obj",
+                  scene.parent_path() / "inward-cube.obj", fs::copy_options::overwrite_existing);
+    std::ofstream(scene) << R"({
+  "materials": {
+    "furnace": {"type": "diffuse", "reflectance": 0.5, "emission": 1},
+    "chrome": {"type": "mirror", "reflectance": 0.9}
+  },
+  "objects": [{"mesh": "inward-cube.obj", "material": "furnace", "transform": {"scale": 100}}]
+})";
+    const CommandRun unused =
+        radbake("--quiet bake " + scene.string() + " --method hierarchical -o " + out.string());
+    ASSERT_EQ(unused.exit_code, 0) << unused.output;
+    EXPECT_EQ(unused.output.find(warning), std::string::npos) << unused.output;
+}
+
 TEST(BakeCommand, BadOptionsExitTwoWithAMessageNamingThem) {
     const fs::path out = scratch("bad");
     const std::vector<std::pair<std::string, std::string>> cases = {
