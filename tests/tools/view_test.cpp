@@ -107,6 +107,16 @@ std::array<int, 3> expected_srgb(const Rgb& radiance, float exposure_ev) {
     return {p.rgb[0], p.rgb[1], p.rgb[2]};
 }
 
+/// The view of a .vtp holding one facing quad with these radiances, from z = -5 (its front).
+ViewOptions one_quad(const std::string& name, Rgb front, Rgb back) {
+    const fs::path vtp = scratch(name);
+    radbake::test::write_fixture_vtp({facing_quad(-1, 1, front, back)}, vtp);
+    ViewOptions o;
+    o.vtp = vtp;
+    o.camera = camera_at(Point3(0, 0, -5), 64, 64, 40.0f);
+    return o;
+}
+
 }  // namespace
 
 TEST(View, TrueColourShowsTheLampBrightestWhereTheSceneCameraPutsIt) {
@@ -142,12 +152,8 @@ TEST(View, TrueColourShowsTheLampBrightestWhereTheSceneCameraPutsIt) {
 TEST(View, TrueColourIsTheRenderersToneMapOnBothSides) {
     REQUIRE_DISPLAY();
     const Rgb front(0.2f, 0.5f, 0.05f), back(0.3f, 0.3f, 0.3f);
-    const fs::path vtp = scratch("one_quad.vtp");
-    radbake::test::write_fixture_vtp({facing_quad(-1, 1, front, back)}, vtp);
-    ViewOptions o;
-    o.vtp = vtp;
+    ViewOptions o = one_quad("one_quad.vtp", front, back);
     o.shading = ViewShading::flat;
-    o.camera = camera_at(Point3(0, 0, -5), 64, 64, 40.0f);
     for (float ev : {0.0f, 1.5f, -2.0f}) {
         o.exposure_ev = ev;
         const Rgb8Image image = render(o, "one_quad_front.png");
@@ -170,11 +176,7 @@ TEST(View, TrueColourIsTheRenderersToneMapOnBothSides) {
 TEST(View, SmoothTrueColourInterpolatesTheVertexRadiance) {
     REQUIRE_DISPLAY();
     const Rgb front(0.1f, 0.4f, 0.05f), back(0.3f, 0.3f, 0.3f);
-    const fs::path vtp = scratch("one_quad_smooth.vtp");
-    radbake::test::write_fixture_vtp({facing_quad(-1, 1, front, back)}, vtp);
-    ViewOptions o;
-    o.vtp = vtp;
-    o.camera = camera_at(Point3(0, 0, -5), 64, 64, 40.0f);
+    ViewOptions o = one_quad("one_quad_smooth.vtp", front, back);
     const auto green_range = [](const Rgb8Image& image) {
         int lo = 255, hi = 0;
         for (int y = 0; y < image.height; ++y) {
