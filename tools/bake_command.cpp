@@ -98,6 +98,15 @@ bool method_by_scene(const BakeCommandOptions& o, bool flat_options_given) {
            !hierarchical_options_given(o);
 }
 
+/// A count option's value, or InputError naming the option when it is outside [lo, hi].
+int count_in_range(long long value, const char* option, int lo, int hi) {
+    if (value < lo || value > hi) {
+        throw InputError(std::string(option) + " must be in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], got " + std::to_string(value));
+    }
+    return static_cast<int>(value);
+}
+
 radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_options_given) {
     if (o.method == "hierarchical" && flat_options_given) {
         throw InputError(
@@ -125,18 +134,12 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
             "--gather-light-samples belong to --method hierarchical");
     }
     if (o.gather_rays) {
-        if (*o.gather_rays < 0 || *o.gather_rays > 65536) {
-            throw InputError("--gather-rays must be in [0, 65536], got " +
-                             std::to_string(*o.gather_rays));
-        }
-        options.hierarchical.gather.rays = static_cast<int>(*o.gather_rays);
+        options.hierarchical.gather.rays =
+            count_in_range(*o.gather_rays, "--gather-rays", 0, 65536);
     }
     if (o.gather_light_samples) {
-        if (*o.gather_light_samples < 0 || *o.gather_light_samples > 65536) {
-            throw InputError("--gather-light-samples must be in [0, 65536], got " +
-                             std::to_string(*o.gather_light_samples));
-        }
-        options.hierarchical.gather.light_samples = static_cast<int>(*o.gather_light_samples);
+        options.hierarchical.gather.light_samples =
+            count_in_range(*o.gather_light_samples, "--gather-light-samples", 0, 65536);
     }
     if (o.error) {
         if (!(*o.error > 0) || !std::isfinite(*o.error)) {
@@ -152,11 +155,8 @@ radiosity::BakeOptions to_bake_options(const BakeCommandOptions& o, bool flat_op
         options.hierarchical.min_edge = static_cast<float>(*o.min_patch_size);
     }
     if (o.link_samples) {
-        if (*o.link_samples < 1 || *o.link_samples > 4096) {
-            throw InputError("--link-samples must be in [1, 4096], got " +
-                             std::to_string(*o.link_samples));
-        }
-        options.hierarchical.link_samples = static_cast<int>(*o.link_samples);
+        options.hierarchical.link_samples =
+            count_in_range(*o.link_samples, "--link-samples", 1, 4096);
     }
     options.hierarchical.seed = o.seed;
     if (o.patch_size) {
