@@ -47,15 +47,30 @@ struct VertexSurface {
     /// A corner of its patches lies on a contact line (Patch::contact_edges).
     bool on_contact = false;
     float reach = 0.0f;  ///< longest distance from the vertex to a corner of its patches
+    /// Scene::spheres index when every patch of the vertex tessellates that sphere, else
+    /// k_no_sphere.
+    std::uint32_t sphere = k_no_sphere;
+    static constexpr std::uint32_t k_no_sphere = 0xffffffffu;
+    static constexpr std::uint32_t k_mixed = 0xfffffffeu;
 };
 
-std::vector<VertexSurface> vertex_surfaces(const mesh::PatchMesh& patches,
+std::vector<VertexSurface> vertex_surfaces(const mesh::Scene& scene, const mesh::PatchMesh& patches,
                                            const VertexRadiance& vertices) {
     std::vector<VertexSurface> out(vertices.positions.size());
+    const std::size_t first_sphere = scene.meshes.size();
     for (std::size_t p = 0; p < patches.patches.size(); ++p) {
         const mesh::Patch& patch = patches.patches[p];
+        const std::uint32_t sphere =
+            patch.object >= first_sphere && patch.object - first_sphere < scene.spheres.size()
+                ? static_cast<std::uint32_t>(patch.object - first_sphere)
+                : VertexSurface::k_mixed;
         for (const std::uint32_t v : vertices.corners[p]) {
             VertexSurface& s = out[v];
+            if (s.area == 0.0f) {
+                s.sphere = sphere;
+            } else if (s.sphere != sphere) {
+                s.sphere = VertexSurface::k_mixed;
+            }
             s.normal += patch.area * patch.normal;
             s.inward += patch.area * (patch.centroid - vertices.positions[v]);
             s.reflectance += patch.area * patch.reflectance;
@@ -73,6 +88,7 @@ std::vector<VertexSurface> vertex_surfaces(const mesh::PatchMesh& patches,
         }
     }
     for (VertexSurface& s : out) {
+        if (s.sphere == VertexSurface::k_mixed) s.sphere = VertexSurface::k_no_sphere;
         if (!(s.area > 0.0f)) continue;
         s.inward /= s.area;
         s.reflectance /= s.area;
@@ -81,6 +97,18 @@ std::vector<VertexSurface> vertex_surfaces(const mesh::PatchMesh& patches,
         s.normal = len > 0.0f ? Vec3(s.normal / len) : Vec3::Zero();
     }
     return out;
+}
+
+/// Where side n of a vertex at `vertex` is gathered: moved by `into` (towards its patches'
+/// centroids) so that a vertex on the edge where two surfaces meet (a corner of a room, a contact
+/// line) is not gathered in the other surface's plane, where its rays would graze that surface or
+/// pass behind it. Where the patches around the vertex bend away from side n (the outside of a
+/// tessellated sphere), their centroids lie behind the vertex's tangent plane, inside the solid:
+/// the point is lifted back onto that plane, which the bent patches lie behind (measured: a
+/// geodesic sphere's vertices gathered from inside it came out black).
+Point3 gather_point(const Point3& vertex, const Vec3& into, const Vec3& n) {
+    const float behind = into.dot(n);
+    return vertex + (behind < 0.0f ? Vec3(into - behind * n) : into);
 }
 
 /// The emitting patches of a bake (front sides), chosen by power: the gather's lights are the
@@ -260,7 +288,7 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
 
     // Sides are gathered where the values given are not zero (each is read before it is set).
     const VertexRadiance& given = vertices;
-    const std::vector<VertexSurface> surfaces = vertex_surfaces(patches, vertices);
+    const std::vector<VertexSurface> surfaces = vertex_surfaces(scene, patches, vertices);
     std::vector<std::uint8_t> anchored(m, 0);
     for (const TAnchor& a : vertices.anchors) anchored[a.vertex] = 1;
 
@@ -293,15 +321,24 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
                 for (std::size_t v = r.begin(); v < r.end(); ++v) {
                     const VertexSurface& s = surfaces[v];
                     if (anchored[v] || !(s.area > 0.0f) || s.normal.isZero()) continue;
-                    // Gathered a little inside the surface: a vertex on the edge where two surfaces
-                    // meet (a corner of a room, a contact line) lies in the other surface's plane,
-                    // and rays from it would graze that surface or pass behind it.
-                    const Point3 x = vertices.positions[v] + k_inset * s.inward;
                     for (int side = 0; side < 2; ++side) {
                         const Rgb& before =
                             side == 0 ? given.radiance_front[v] : given.radiance_back[v];
                         if (!(before.maxCoeff() > 0.0f)) continue;
-                        const Vec3 n = side == 0 ? s.normal : Vec3(-s.normal);
+                        Vec3 n = side == 0 ? s.normal : Vec3(-s.normal);
+                        Point3 x = gather_point(vertices.positions[v], k_inset * s.inward, n);
+                        if (side == 0 && s.sphere != VertexSurface::k_no_sphere) {
+                            // The outside of a tessellated sphere is gathered on the sphere, with
+                            // its normal, at the vertex's radial projection: vertices inside a
+                            // facet (refined leaves) then measure the sphere, not the facet's
+                            // plane, and smooth shading does not show the facets.
+                            const mesh::Sphere& sphere = scene.spheres[s.sphere];
+                            const Vec3 radial = vertices.positions[v] - sphere.center;
+                            if (radial.squaredNorm() > 0.0f) {
+                                n = radial.normalized();
+                                x = sphere.center + sphere.radius * n;
+                            }
+                        }
                         SideGather::Result g =
                             gather.measure(std::uint32_t(v), side, x, n, s.reach);
                         shadow += g.shadow_rays;
@@ -314,7 +351,8 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
                         // a wider band the leaves follow by refinement.
                         const float away = k_gap_offset * g.near_gap, depth = s.inward.norm();
                         if (s.on_contact && away < depth) {
-                            const Point3 past = vertices.positions[v] + (away / depth) * s.inward;
+                            const Point3 past =
+                                gather_point(vertices.positions[v], (away / depth) * s.inward, n);
                             g = gather.measure(std::uint32_t(v), side, past, n, 0.0f);
                             shadow += g.shadow_rays;
                             offset_sides[v] |= std::uint8_t(1u << side);

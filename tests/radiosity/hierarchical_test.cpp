@@ -527,5 +527,52 @@ TEST(Hierarchical, ANearOccluderDarkensNoMoreThanItsShadow) {
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
+// A sphere lit by a small lamp above it, with nothing else in the scene: the radiance of
+// the sphere at normal n is rho * L_e * F(point on the sphere -> lamp), the closed form. The
+// bake tessellates the sphere; its final gather must measure the sphere. Gathered at the
+// facets' vertices as for a flat surface, the vertices were gathered from inside the solid
+// (their patches bend away from the normal) and came out black, and refined leaves inside a
+// facet were gathered with the facet's normal (several percent off).
+TEST(Hierarchical, ATessellatedSphereIsGatheredAsTheSphere) {
+    mesh::Scene scene;
+    scene.materials.resize(2);
+    const float e = 40000.0f, rho = 0.5f;
+    scene.materials[0].reflectance = Rgb::Constant(rho);
+    scene.materials[1].reflectance = Rgb::Zero();
+    scene.materials[1].emission = Rgb::Constant(e);
+    const float s = 0.1f, y = 3.0f;
+    const Point3 l0(-s, y, -s), l1(s, y, -s), l2(s, y, s), l3(-s, y, s);
+    scene.meshes.push_back(quad_mesh("lamp", {l0, l1, l2, l3}, 1));  // -y
+    scene.spheres.push_back({"ball", Point3::Zero(), 1.0f, 0});
+    BakeOptions options;
+    options.method = BakeMethod::hierarchical;
+    options.hierarchical.min_edge = 0.05f;
+    options.hierarchical.gather_contrast = 0.01f;  // leaves refined inside the facets
+    const Bake bake = run_bake(scene, options);
+
+    const VertexRadiance& vr = bake.vertices;
+    std::vector<std::uint8_t> anchored(vr.positions.size(), 0);
+    for (const TAnchor& a : vr.anchors) anchored[a.vertex] = 1;
+    double worst = 0;
+    std::size_t checked = 0, inside_facets = 0;
+    for (std::size_t v = 0; v < vr.positions.size(); ++v) {
+        const float r = vr.positions[v].norm();
+        const Vec3 n = vr.positions[v] / r;
+        // Well inside the lamp's horizon (the closed form does not clip the lamp there).
+        if (anchored[v] || r < 0.9f || r > 1.0f + 1e-4f || n.y() < 0.4f) continue;
+        const Point3 x = n;  // on the sphere
+        const double f = point_triangle_form_factor(x, n, l0, l1, l2) +
+                         point_triangle_form_factor(x, n, l0, l2, l3);
+        const double expected = rho * e * f;
+        worst = std::max(worst, std::fabs(vr.radiance_front[v][1] / expected - 1.0));
+        ++checked;
+        inside_facets += r < 1.0f - 1e-4f;
+    }
+    EXPECT_GT(checked, 100u);
+    EXPECT_GT(inside_facets, 10u);  // refined leaves' vertices, in the facets' planes
+    EXPECT_LT(worst, 0.02) << checked << " vertices";
+    RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
 }  // namespace
 }  // namespace radbake::radiosity
