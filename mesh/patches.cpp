@@ -406,8 +406,8 @@ void refine_to_count(std::vector<Bisection>& cuts, std::size_t target) {
 /// Cuts the prepared surfaces and the diffuse spheres at one patch size; with `target` > 0 the
 /// surfaces are then refined to at least target - (sphere patches) patches.
 PatchMesh cut(const Scene& scene, const std::vector<Surface>& surfaces, float max_edge,
-              std::size_t target, const ProgressFn& progress, std::uint64_t& done,
-              std::uint64_t total) {
+              float sphere_sagitta, std::size_t target, const ProgressFn& progress,
+              std::uint64_t& done, std::uint64_t total) {
     PatchMesh out;
     std::vector<Bisection> cuts;
     cuts.reserve(surfaces.size());
@@ -419,7 +419,13 @@ PatchMesh cut(const Scene& scene, const std::vector<Surface>& surfaces, float ma
     for (std::size_t i = 0; i < scene.spheres.size(); ++i) {
         const Sphere& sphere = scene.spheres[i];
         if (!is_diffuse(scene, sphere.material)) continue;
-        append_sphere(sphere, static_cast<std::uint32_t>(scene.meshes.size() + i), max_edge, out);
+        // An equilateral facet of edge c inscribed in a sphere of radius r lies c^2 / (6 r) inside
+        // it at its centre (to first order in c / r).
+        const float edge =
+            sphere_sagitta > 0.0f
+                ? std::min(max_edge, std::sqrt(6.0f * sphere.radius * sphere_sagitta))
+                : max_edge;
+        append_sphere(sphere, static_cast<std::uint32_t>(scene.meshes.size() + i), edge, out);
         if (progress) progress("patching", ++done, total);
     }
     if (target > out.patches.size()) refine_to_count(cuts, target - out.patches.size());
@@ -544,7 +550,8 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
     const std::uint64_t per_pass = surfaces.size() + diffuse_spheres;
     std::uint64_t done = 0;
     if (options.max_edge > 0) {
-        PatchMesh out = cut(scene, surfaces, options.max_edge, 0, progress, done, per_pass);
+        PatchMesh out = cut(scene, surfaces, options.max_edge, options.sphere_sagitta, 0, progress,
+                            done, per_pass);
         fill_patch_records(scene, out);
         out.repair = report;
         return out;
@@ -555,12 +562,13 @@ PatchMesh make_patches(const Scene& scene, const PatchOptions& options,
     constexpr int k_max_passes = 12;
     float size = first_guess;
     for (int pass = 0; pass < k_max_passes; ++pass) {
-        PatchMesh trial = cut(scene, surfaces, size, 0, {}, done, per_pass);
+        PatchMesh trial = cut(scene, surfaces, size, options.sphere_sagitta, 0, {}, done, per_pass);
         if (trial.patches.size() <= target) break;
         size *= 1.25f;
     }
     done = 0;
-    PatchMesh out = cut(scene, surfaces, size, target, progress, done, per_pass);
+    PatchMesh out =
+        cut(scene, surfaces, size, options.sphere_sagitta, target, progress, done, per_pass);
     // Report the bound the refined patches actually keep.
     double longest2 = 0;
     for (const Patch& p : out.patches) {

@@ -24,6 +24,9 @@ struct PatchOptions {
     /// (mesh/coplanar.h): the hierarchical bake's roots follow the surfaces, not the exporter's
     /// tessellation. Off for the flat method, whose patches stay as they were.
     bool merge_coplanar = false;
+    /// Spheres: how far inside a sphere the facets of its tessellation may lie, scene units
+    /// (their edges are cut to at most sqrt(6 r sagitta) as well as max_edge); 0: max_edge alone.
+    float sphere_sagitta = 0.0f;
     /// Split faces along contact lines and drop hidden parts first (mesh/contacts.h); on by
     /// default, since every architectural scene needs it.
     ContactOptions contacts;

@@ -167,6 +167,9 @@ RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions&
     mesh::PatchOptions roots;
     roots.max_edge = 16.0f * h.min_edge;
     roots.merge_coplanar = true;
+    // Spheres within a quarter of the smallest element of their true surface, which the final
+    // gather measures (final_gather.h): their silhouettes and contact shadows follow the sphere.
+    roots.sphere_sagitta = 0.25f * h.min_edge;
     const mesh::PatchMesh faces = mesh::make_patches(scene, roots, renamed(progress, "patching"));
     stats.seconds.patching = seconds_since(phase);
     if (faces.patches.empty()) {

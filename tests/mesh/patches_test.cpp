@@ -346,6 +346,32 @@ TEST(Patches, SpheresAreTessellatedToThePatchSizeAndFaceOutward) {
     EXPECT_GT(mesh.total_area(), 0.99 * sphere_area);
 }
 
+// A sphere's facets lie inside it; sphere_sagitta bounds how far (at their centres), whatever
+// the patch size asks, and the bound costs patches only where it is tighter.
+TEST(Patches, SphereSagittaBoundsHowFarFacetsLieInsideTheSphere) {
+    Scene scene;
+    scene.materials.push_back(diffuse("white", 0.5f));
+    const Point3 center(1, 2, 3);
+    const float r = 2.0f;
+    scene.spheres.push_back({"ball", center, r, 0});
+    PatchOptions options;
+    options.max_edge = 2.0f;
+    const auto deepest = [&](const PatchMesh& mesh) {
+        float depth = 0;
+        for (const Patch& p : mesh.patches)
+            depth = std::max(depth, r - (p.centroid - center).norm());
+        return depth;
+    };
+    const PatchMesh coarse = make_patches(scene, options);
+    EXPECT_GT(deepest(coarse), 0.05f);
+    options.sphere_sagitta = 0.01f;
+    const PatchMesh fine = make_patches(scene, options);
+    EXPECT_LE(deepest(fine), 0.01f);
+    EXPECT_GT(deepest(fine), 0.004f);  // not much finer than asked
+    options.sphere_sagitta = 1.0f;     // looser than the patch size: no change
+    EXPECT_EQ(make_patches(scene, options).patches.size(), coarse.patches.size());
+}
+
 TEST(Patches, MirrorsAndGlassGetNoPatches) {
     Scene scene;
     scene.materials.push_back(diffuse("white", 0.5f));
