@@ -306,6 +306,21 @@ private:
         m_links = std::move(out);
     }
 
+    /// The planar cluster end of an element-cluster link when the element is nearer to the
+    /// cluster's bounding box than the spacing of the cluster's sample points, else k_no_node.
+    std::uint32_t near_cluster(const Link& l) const {
+        const Node &na = m_h.node(l.a), &nb = m_h.node(l.b);
+        if ((na.kind == NodeKind::element) == (nb.kind == NodeKind::element)) return k_no_node;
+        const std::uint32_t c = na.kind == NodeKind::element ? l.b : l.a;
+        const Node& cluster = m_h.node(c);
+        const Node& element = m_h.node(c == l.a ? l.b : l.a);
+        const Vec3 outside =
+            ((element.center - cluster.center).cwiseAbs() - cluster.half_extent).cwiseMax(0.0f);
+        const float gap = outside.norm() - 0.5f * element.longest_edge;
+        const float spacing = std::sqrt(cluster.area / float(m_cluster_samples));
+        return gap < spacing ? c : k_no_node;
+    }
+
     /// The node to split for a link, or k_no_node to keep it (BF refinement, Hanrahan et al.
     /// 1991, with the spread of the coefficient in place of its value).
     std::uint32_t node_to_split(const Link& l) const {
@@ -325,6 +340,13 @@ private:
         const bool near_clusters =
             na.kind != NodeKind::element && nb.kind != NodeKind::element &&
             (na.center - nb.center).norm() < na.longest_edge + nb.longest_edge;
+        // A planar cluster that an element lies within one of its sample spacings of is split
+        // until the link is between elements: its sample points are too sparse to find the
+        // peak of the exchange near the element, whose coefficient, carried over by
+        // reciprocity, is amplified by A_cluster / A_element (measured: leaves of a block's foot
+        // and of a sphere resting on a floor gathering 1.5 to 60 times the floor's radiosity).
+        if (const std::uint32_t c = near_cluster(l); c != k_no_node && m_h.can_split(c, 0.0f))
+            return c;
         const bool refine_a = err_a > threshold || near_clusters;
         const bool refine_b = err_b > threshold || near_clusters;
         if (!refine_a && !refine_b) return k_no_node;

@@ -136,6 +136,7 @@ void Hierarchy::combine(std::uint32_t id, NodeKind kind) {
     }
     c.longest_edge = extent.diagonal().norm();
     c.center = extent.center();
+    c.half_extent = 0.5f * extent.diagonal();
 }
 
 void Hierarchy::build_planar(std::size_t begin, std::size_t end, std::uint32_t slot) {

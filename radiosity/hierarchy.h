@@ -40,12 +40,13 @@ struct Node {
     std::uint32_t root_face = 0;  ///< elements: index of the input face (a PatchMesh patch)
     /// Clusters: range [face_begin, face_end) of Hierarchy::face_order.
     std::uint32_t face_begin = 0, face_end = 0;
-    float area = 0;                  ///< of one side, scene units squared
-    float longest_edge = 0;          ///< elements: longest edge; clusters: bounding-box diagonal
-    Point3 center = Point3::Zero();  ///< elements: centroid; clusters: bounding-box centre
-    Vec3 normal = Vec3::Zero();      ///< unit front normal (elements, planar clusters)
-    Rgb reflectance = Rgb::Zero();   ///< rho; clusters: area-weighted mean
-    Rgb emittance = Rgb::Zero();     ///< E = pi L_e on the front side; clusters: mean over sides
+    float area = 0;                   ///< of one side, scene units squared
+    float longest_edge = 0;           ///< elements: longest edge; clusters: bounding-box diagonal
+    Point3 center = Point3::Zero();   ///< elements: centroid; clusters: bounding-box centre
+    Vec3 half_extent = Vec3::Zero();  ///< clusters: half the bounding box's sides
+    Vec3 normal = Vec3::Zero();       ///< unit front normal (elements, planar clusters)
+    Rgb reflectance = Rgb::Zero();    ///< rho; clusters: area-weighted mean
+    Rgb emittance = Rgb::Zero();      ///< E = pi L_e on the front side; clusters: mean over sides
 
     bool is_leaf() const { return first_child == k_no_node; }
     bool planar() const { return kind != NodeKind::volume_cluster; }

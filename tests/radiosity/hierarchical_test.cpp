@@ -574,5 +574,37 @@ TEST(Hierarchical, ATessellatedSphereIsGatheredAsTheSphere) {
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
+// A white sphere resting on a white floor under a lamp, open to the sky: the power that leaves
+// the scene, accounted by the links (emitted - absorbed), matches the power the leaves' rays see
+// leave. The floor's planar cluster is much larger than the sphere's leaves near the contact,
+// and a link between them estimated from the floor's sample points gave those leaves 60 times
+// the floor's radiosity in one link: the red channel (rho 0.9) then fed back on itself and the
+// links had absorbed 7 times too much when the solve stopped. Such clusters are split while an
+// element is within their sample spacing (links between elements have exact factors).
+TEST(Hierarchical, ASphereOnAFloorAbsorbsWhatItsRaysDoNotSeeLeave) {
+    mesh::Scene scene;
+    scene.materials.resize(2);
+    scene.materials[0].reflectance = Rgb(0.9f, 0.7f, 0.5f);
+    scene.materials[1].reflectance = Rgb::Zero();
+    scene.materials[1].emission = Rgb::Constant(20.0f);
+    scene.meshes.push_back(quad_mesh(  // +y
+        "floor", {Point3(-3, 0, -3), Point3(-3, 0, 3), Point3(3, 0, 3), Point3(3, 0, -3)}, 0));
+    const float s = 0.5f, y = 2.5f;
+    scene.meshes.push_back(quad_mesh(  // -y
+        "lamp", {Point3(-s, y, -s), Point3(s, y, -s), Point3(s, y, s), Point3(-s, y, s)}, 1));
+    scene.spheres.push_back({"ball", Point3(0.8f, 0.6f, 0.3f), 0.6f, 0});
+    BakeOptions options;
+    options.method = BakeMethod::hierarchical;
+    const Bake bake = run_bake(scene, options);
+    const EnergyBalance& e = bake.stats.energy;
+    double worst = 0;
+    for (std::size_t c = 0; c < 3; ++c) {
+        EXPECT_GT(e.escaped_rays[c], 0.3 * e.emitted[c]);
+        EXPECT_NEAR(e.escaped[c], e.escaped_rays[c], 0.03 * e.emitted[c]) << "channel " << c;
+        worst = std::max(worst, std::fabs(e.escaped[c] - e.escaped_rays[c]) / e.emitted[c]);
+    }
+    RecordProperty("worst_difference_over_emitted", std::to_string(worst));
+}
+
 }  // namespace
 }  // namespace radbake::radiosity
