@@ -167,6 +167,7 @@ RadiositySolution bake_hierarchical(const mesh::Scene& scene, const BakeOptions&
     mesh::PatchOptions roots;
     roots.max_edge = 16.0f * h.min_edge;
     roots.merge_coplanar = true;
+    roots.contacts = options.patches.contacts;
     // Spheres within a quarter of the smallest element of their true surface, which the final
     // gather measures (final_gather.h): their silhouettes and contact shadows follow the sphere.
     roots.sphere_sagitta = 0.25f * h.min_edge;

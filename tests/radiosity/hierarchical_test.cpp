@@ -606,5 +606,29 @@ TEST(Hierarchical, ASphereOnAFloorAbsorbsWhatItsRaysDoNotSeeLeave) {
     RecordProperty("worst_difference_over_emitted", std::to_string(worst));
 }
 
+// The patch options' contacts reach the hierarchical bake's roots too (`--no-contacts`).
+TEST(Hierarchical, ContactsCanBeSwitchedOff) {
+    mesh::Scene scene;
+    scene.materials.resize(2);
+    scene.materials[0].reflectance = Rgb::Constant(0.5f);
+    scene.materials[1].emission = Rgb::Constant(10.0f);
+    scene.meshes.push_back(quad_mesh(  // +y
+        "floor", {Point3(-1, 0, -1), Point3(-1, 0, 1), Point3(1, 0, 1), Point3(1, 0, -1)}, 0));
+    scene.meshes.push_back(quad_mesh(  // +y, 1 cm above the floor
+        "plate",
+        {Point3(-0.2f, 0.01f, -0.2f), Point3(-0.2f, 0.01f, 0.2f), Point3(0.2f, 0.01f, 0.2f),
+         Point3(0.2f, 0.01f, -0.2f)},
+        0));
+    scene.meshes.push_back(quad_mesh(  // -y
+        "lamp", {Point3(-1, 1, -1), Point3(1, 1, -1), Point3(1, 1, 1), Point3(-1, 1, 1)}, 1));
+    BakeOptions options;
+    options.method = BakeMethod::hierarchical;
+    options.hierarchical.min_edge = 0.1f;
+    options.hierarchical.gather.rays = 16;
+    EXPECT_GT(run_bake(scene, options).stats.repair.contacts.near_pairs, 0u);
+    options.patches.contacts.enabled = false;
+    EXPECT_EQ(run_bake(scene, options).stats.repair.contacts.near_pairs, 0u);
+}
+
 }  // namespace
 }  // namespace radbake::radiosity
