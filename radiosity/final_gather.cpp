@@ -111,6 +111,28 @@ Point3 gather_point(const Point3& vertex, const Vec3& into, const Vec3& n) {
     return vertex + (behind < 0.0f ? Vec3(into - behind * n) : into);
 }
 
+/// Per scene sphere: nothing that emits lies inside it, so its inside (the back of its
+/// patches) is dark. Light cannot pass through a diffuse sphere; what the solve leaves there is
+/// the leak of shadow rays that end just short of a facet's edge. An emitter that reaches
+/// inside (a corner of an emitting triangle, or an emitting sphere that overlaps) keeps it lit.
+std::vector<std::uint8_t> dark_inside_spheres(const mesh::Scene& scene,
+                                              const mesh::EmitterSet& lights) {
+    std::vector<std::uint8_t> dark(scene.spheres.size(), 1);
+    for (std::size_t i = 0; i < scene.spheres.size(); ++i) {
+        const mesh::Sphere& s = scene.spheres[i];
+        for (const mesh::Emitter& e : lights.emitters()) {
+            const bool inside = e.shape == mesh::Emitter::Shape::triangle
+                                    ? (e.p0 - s.center).norm() < s.radius ||
+                                          (e.p1 - s.center).norm() < s.radius ||
+                                          (e.p2 - s.center).norm() < s.radius
+                                    : (e.center - s.center).norm() < s.radius + e.radius &&
+                                          !(e.center == s.center && e.radius == s.radius);
+            if (inside) dark[i] = 0;
+        }
+    }
+    return dark;
+}
+
 /// The emitting patches of a bake (front sides), chosen by power: the gather's lights are the
 /// surfaces the solve emitted from, so a scene given as patches alone is lit the same way.
 class PatchLights {
@@ -298,6 +320,7 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
     // without its scene is lit by its own emitting patches.
     const mesh::EmitterSet scene_lights(scene);
     const PatchLights patch_lights(emitters);
+    const std::vector<std::uint8_t> dark_inside = dark_inside_spheres(scene, scene_lights);
     const GatherInputs inputs{options,
                               geometry,
                               scene_lights,
@@ -325,6 +348,11 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
                         const Rgb& before =
                             side == 0 ? given.radiance_front[v] : given.radiance_back[v];
                         if (!(before.maxCoeff() > 0.0f)) continue;
+                        if (side == 1 && s.sphere != VertexSurface::k_no_sphere &&
+                            dark_inside[s.sphere]) {
+                            vertices.radiance_back[v] = vertices.indirect_back[v] = Rgb::Zero();
+                            continue;
+                        }
                         Vec3 n = side == 0 ? s.normal : Vec3(-s.normal);
                         Point3 x = gather_point(vertices.positions[v], k_inset * s.inward, n);
                         if (side == 0 && s.sphere != VertexSurface::k_no_sphere) {

@@ -570,6 +570,10 @@ TEST(Hierarchical, ATessellatedSphereIsGatheredAsTheSphere) {
     }
     EXPECT_GT(checked, 100u);
     EXPECT_GT(inside_facets, 10u);  // refined leaves' vertices, in the facets' planes
+    // Nothing emits inside the sphere: the inside is dark, not gathered.
+    for (std::size_t v = 0; v < vr.positions.size(); ++v) {
+        if (vr.positions[v].norm() < 1.0f + 1e-4f) EXPECT_EQ(vr.radiance_back[v].maxCoeff(), 0.0f);
+    }
     EXPECT_LT(worst, 0.02) << checked << " vertices";
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
@@ -604,6 +608,37 @@ TEST(Hierarchical, ASphereOnAFloorAbsorbsWhatItsRaysDoNotSeeLeave) {
         worst = std::max(worst, std::fabs(e.escaped[c] - e.escaped_rays[c]) / e.emitted[c]);
     }
     RecordProperty("worst_difference_over_emitted", std::to_string(worst));
+}
+
+// A lamp inside a sphere lights its inside (the back of its patches): a dome is not dark.
+// Direct light at the bottom of the dome: rho L_e F(point -> lamp), the closed form.
+TEST(Hierarchical, ALampInsideASphereLightsItsInside) {
+    mesh::Scene scene;
+    scene.materials.resize(2);
+    const float e = 10.0f, rho = 0.5f;
+    scene.materials[0].reflectance = Rgb::Constant(rho);
+    scene.materials[1].reflectance = Rgb::Zero();
+    scene.materials[1].emission = Rgb::Constant(e);
+    const float s = 0.2f, y = 1.0f;
+    const Point3 l0(-s, y, -s), l1(s, y, -s), l2(s, y, s), l3(-s, y, s);
+    scene.meshes.push_back(quad_mesh("lamp", {l0, l1, l2, l3}, 1));  // -y
+    scene.spheres.push_back({"dome", Point3::Zero(), 2.0f, 0});
+    BakeOptions options;
+    options.method = BakeMethod::hierarchical;
+    options.hierarchical.min_edge = 0.2f;
+    const Bake bake = run_bake(scene, options);
+    const VertexRadiance& vr = bake.vertices;
+    std::size_t checked = 0;
+    for (std::size_t v = 0; v < vr.positions.size(); ++v) {
+        const Vec3 n = vr.positions[v].normalized();
+        if (vr.positions[v].norm() < 1.9f || n.y() > -0.95f) continue;  // the dome's bottom
+        const Point3 x = vr.positions[v];
+        const double f = point_triangle_form_factor(x, -n, l0, l1, l2) +
+                         point_triangle_form_factor(x, -n, l0, l2, l3);
+        EXPECT_GT(vr.radiance_back[v][1], rho * e * f) << x.transpose();  // direct and more
+        ++checked;
+    }
+    EXPECT_GT(checked, 0u);
 }
 
 // The patch options' contacts reach the hierarchical bake's roots too (`--no-contacts`).
