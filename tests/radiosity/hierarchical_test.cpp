@@ -471,6 +471,28 @@ std::optional<Rgb> floor_radiance(const Bake& bake, const Point3& x) {
     return std::nullopt;
 }
 
+/// A diffuse sphere (material 0, reflectance rho) and a square lamp of half side s at height y
+/// facing down (material 1, black, radiance e), nothing else.
+struct SphereUnderLamp {
+    mesh::Scene scene;
+    std::array<Point3, 4> lamp;
+
+    SphereUnderLamp(const Point3& center, float radius, float rho, float e, float s, float y)
+        : lamp{Point3(-s, y, -s), Point3(s, y, -s), Point3(s, y, s), Point3(-s, y, s)} {
+        scene.materials.resize(2);
+        scene.materials[0].reflectance = Rgb::Constant(rho);
+        scene.materials[1].reflectance = Rgb::Zero();
+        scene.materials[1].emission = Rgb::Constant(e);
+        scene.meshes.push_back(quad_mesh("lamp", lamp, 1));  // -y
+        scene.spheres.push_back({"ball", center, radius, 0});
+    }
+    /// F(x -> lamp) for a receiver at x with unit normal n (exact, the lamp above its horizon).
+    double lamp_factor(const Point3& x, const Vec3& n) const {
+        return point_triangle_form_factor(x, n, lamp[0], lamp[1], lamp[2]) +
+               point_triangle_form_factor(x, n, lamp[0], lamp[2], lamp[3]);
+    }
+};
+
 // A black plate 1 cm above a floor, under a large black lamp: the plate casts no shadow more
 // than 1.2 cm past its outline, and the floor's radiance there is rho * L_e * F(x -> lamp)
 // (no light comes back). The plate's outline is a near-occluder cut (mesh/contacts.h), and its
@@ -534,21 +556,13 @@ TEST(Hierarchical, ANearOccluderDarkensNoMoreThanItsShadow) {
 // (their patches bend away from the normal) and came out black, and refined leaves inside a
 // facet were gathered with the facet's normal (several percent off).
 TEST(Hierarchical, ATessellatedSphereIsGatheredAsTheSphere) {
-    mesh::Scene scene;
-    scene.materials.resize(2);
     const float e = 40000.0f, rho = 0.5f;
-    scene.materials[0].reflectance = Rgb::Constant(rho);
-    scene.materials[1].reflectance = Rgb::Zero();
-    scene.materials[1].emission = Rgb::Constant(e);
-    const float s = 0.1f, y = 3.0f;
-    const Point3 l0(-s, y, -s), l1(s, y, -s), l2(s, y, s), l3(-s, y, s);
-    scene.meshes.push_back(quad_mesh("lamp", {l0, l1, l2, l3}, 1));  // -y
-    scene.spheres.push_back({"ball", Point3::Zero(), 1.0f, 0});
+    const SphereUnderLamp fixture(Point3::Zero(), 1.0f, rho, e, 0.1f, 3.0f);
     BakeOptions options;
     options.method = BakeMethod::hierarchical;
     options.hierarchical.min_edge = 0.05f;
     options.hierarchical.gather_contrast = 0.01f;  // leaves refined inside the facets
-    const Bake bake = run_bake(scene, options);
+    const Bake bake = run_bake(fixture.scene, options);
 
     const VertexRadiance& vr = bake.vertices;
     std::vector<std::uint8_t> anchored(vr.positions.size(), 0);
@@ -560,10 +574,7 @@ TEST(Hierarchical, ATessellatedSphereIsGatheredAsTheSphere) {
         const Vec3 n = vr.positions[v] / r;
         // Well inside the lamp's horizon (the closed form does not clip the lamp there).
         if (anchored[v] || r < 0.9f || r > 1.0f + 1e-4f || n.y() < 0.4f) continue;
-        const Point3 x = n;  // on the sphere
-        const double f = point_triangle_form_factor(x, n, l0, l1, l2) +
-                         point_triangle_form_factor(x, n, l0, l2, l3);
-        const double expected = rho * e * f;
+        const double expected = rho * e * fixture.lamp_factor(n, n);  // n: on the sphere
         worst = std::max(worst, std::fabs(vr.radiance_front[v][1] / expected - 1.0));
         ++checked;
         inside_facets += r < 1.0f - 1e-4f;
@@ -572,7 +583,9 @@ TEST(Hierarchical, ATessellatedSphereIsGatheredAsTheSphere) {
     EXPECT_GT(inside_facets, 10u);  // refined leaves' vertices, in the facets' planes
     // Nothing emits inside the sphere: the inside is dark, not gathered.
     for (std::size_t v = 0; v < vr.positions.size(); ++v) {
-        if (vr.positions[v].norm() < 1.0f + 1e-4f) EXPECT_EQ(vr.radiance_back[v].maxCoeff(), 0.0f);
+        if (vr.positions[v].norm() < 1.0f + 1e-4f) {
+            EXPECT_EQ(vr.radiance_back[v].maxCoeff(), 0.0f);
+        }
     }
     EXPECT_LT(worst, 0.02) << checked << " vertices";
     RecordProperty("worst_relative_error", std::to_string(worst));
@@ -613,29 +626,20 @@ TEST(Hierarchical, ASphereOnAFloorAbsorbsWhatItsRaysDoNotSeeLeave) {
 // A lamp inside a sphere lights its inside (the back of its patches): a dome is not dark.
 // Direct light at the bottom of the dome: rho L_e F(point -> lamp), the closed form.
 TEST(Hierarchical, ALampInsideASphereLightsItsInside) {
-    mesh::Scene scene;
-    scene.materials.resize(2);
     const float e = 10.0f, rho = 0.5f;
-    scene.materials[0].reflectance = Rgb::Constant(rho);
-    scene.materials[1].reflectance = Rgb::Zero();
-    scene.materials[1].emission = Rgb::Constant(e);
-    const float s = 0.2f, y = 1.0f;
-    const Point3 l0(-s, y, -s), l1(s, y, -s), l2(s, y, s), l3(-s, y, s);
-    scene.meshes.push_back(quad_mesh("lamp", {l0, l1, l2, l3}, 1));  // -y
-    scene.spheres.push_back({"dome", Point3::Zero(), 2.0f, 0});
+    const SphereUnderLamp fixture(Point3::Zero(), 2.0f, rho, e, 0.2f, 1.0f);  // a dome
     BakeOptions options;
     options.method = BakeMethod::hierarchical;
     options.hierarchical.min_edge = 0.2f;
-    const Bake bake = run_bake(scene, options);
+    const Bake bake = run_bake(fixture.scene, options);
     const VertexRadiance& vr = bake.vertices;
     std::size_t checked = 0;
     for (std::size_t v = 0; v < vr.positions.size(); ++v) {
         const Vec3 n = vr.positions[v].normalized();
         if (vr.positions[v].norm() < 1.9f || n.y() > -0.95f) continue;  // the dome's bottom
-        const Point3 x = vr.positions[v];
-        const double f = point_triangle_form_factor(x, -n, l0, l1, l2) +
-                         point_triangle_form_factor(x, -n, l0, l2, l3);
-        EXPECT_GT(vr.radiance_back[v][1], rho * e * f) << x.transpose();  // direct and more
+        const Point3& x = vr.positions[v];
+        EXPECT_GT(vr.radiance_back[v][1], rho * e * fixture.lamp_factor(x, -n))  // direct and more
+            << x.transpose();
         ++checked;
     }
     EXPECT_GT(checked, 0u);
