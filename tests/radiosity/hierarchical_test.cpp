@@ -612,6 +612,7 @@ TEST(Hierarchical, ASphereOnAFloorAbsorbsWhatItsRaysDoNotSeeLeave) {
     scene.spheres.push_back({"ball", Point3(0.8f, 0.6f, 0.3f), 0.6f, 0});
     BakeOptions options;
     options.method = BakeMethod::hierarchical;
+    options.hierarchical.gather.rays = 0;  // the balance is the links' and the leaves' rays
     const Bake bake = run_bake(scene, options);
     const EnergyBalance& e = bake.stats.energy;
     double worst = 0;

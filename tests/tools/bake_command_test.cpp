@@ -132,9 +132,11 @@ TEST(BakeCommand, MethodAutoFollowsTheSceneUnlessAnOptionChooses) {
 TEST(BakeCommand, HierarchicalWarnsOfMirrorSurfacesNotOfUnusedMirrorMaterials) {
     const fs::path out = scratch("mirror-warning");
     const std::string warning = "treats mirrors and glass as occluders only";
+    // Coarse bakes: the warning is given before the bake, whatever its settings.
+    const std::string coarse = " --error 1 --gather-rays 16 --gather-light-samples 16";
     const CommandRun mirror = radbake("--quiet bake " RADBAKE_DATA_DIR
                                       "/scenes/cornell-mirror.json --method hierarchical -o " +
-                                      out.string());
+                                      out.string() + coarse);
     ASSERT_EQ(mirror.exit_code, 0) << mirror.output;
     EXPECT_NE(mirror.output.find(warning), std::string::npos) << mirror.output;
 
@@ -149,8 +151,8 @@ TEST(BakeCommand, HierarchicalWarnsOfMirrorSurfacesNotOfUnusedMirrorMaterials) {
   },
   "objects": [{"mesh": "inward-cube.obj", "material": "furnace", "transform": {"scale": 100}}]
 })";
-    const CommandRun unused =
-        radbake("--quiet bake " + scene.string() + " --method hierarchical -o " + out.string());
+    const CommandRun unused = radbake("--quiet bake " + scene.string() +
+                                      " --method hierarchical -o " + out.string() + coarse);
     ASSERT_EQ(unused.exit_code, 0) << unused.output;
     EXPECT_EQ(unused.output.find(warning), std::string::npos) << unused.output;
 }
