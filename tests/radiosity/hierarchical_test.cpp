@@ -23,6 +23,14 @@ using testing::PatchBuilder;
 
 PatchBuilder welded(PatchBuilder b);
 
+/// F(x -> quad q0 q1 q2 q3) for a receiver at x with unit normal n: the exact point-to-triangle
+/// factors of its two triangles (the quad above x's horizon).
+double quad_factor(const Point3& x, const Vec3& n, const Point3& q0, const Point3& q1,
+                   const Point3& q2, const Point3& q3) {
+    return point_triangle_form_factor(x, n, q0, q1, q2) +
+           point_triangle_form_factor(x, n, q0, q2, q3);
+}
+
 HierarchicalSolution hierarchical(const PatchBuilder& b, float error = 0.1f, float min_edge = 0) {
     HierarchicalOptions o;
     o.error = error;
@@ -215,9 +223,7 @@ TEST(Hierarchical, FinalGatherMeasuresTheDirectLightAtEachVertex) {
         const Point3& x = v.positions[i];
         if (!gathered[i] || x.y() != 0.0f) continue;
         const Vec3 up(0, 1, 0);
-        const double f = point_triangle_form_factor(x, up, l0, l1, l2) +
-                         point_triangle_form_factor(x, up, l0, l2, l3);
-        const double expected = rho / 3.14159265358979 * e * f;
+        const double expected = rho / 3.14159265358979 * e * quad_factor(x, up, l0, l1, l2, l3);
         const double direct = v.radiance_front[i][1] - v.indirect_front[i][1];
         worst = std::max(worst, std::fabs(direct / expected - 1.0));
         mean += direct / expected - 1.0;
@@ -488,8 +494,7 @@ struct SphereUnderLamp {
     }
     /// F(x -> lamp) for a receiver at x with unit normal n (exact, the lamp above its horizon).
     double lamp_factor(const Point3& x, const Vec3& n) const {
-        return point_triangle_form_factor(x, n, lamp[0], lamp[1], lamp[2]) +
-               point_triangle_form_factor(x, n, lamp[0], lamp[2], lamp[3]);
+        return quad_factor(x, n, lamp[0], lamp[1], lamp[2], lamp[3]);
     }
 };
 
@@ -536,10 +541,8 @@ TEST(Hierarchical, ANearOccluderDarkensNoMoreThanItsShadow) {
                 const std::optional<Rgb> l = floor_radiance(bake, x);
                 ASSERT_TRUE(l.has_value()) << x.transpose();
                 const Vec3 up(0, 1, 0);
-                const double f = point_triangle_form_factor(x, up, l0, l1, l2) +
-                                 point_triangle_form_factor(x, up, l0, l2, l3);
                 // Radiance rho / pi * irradiance, the lamp's exitance being pi * its radiance e.
-                const double expected = rho * e * f;
+                const double expected = rho * e * quad_factor(x, up, l0, l1, l2, l3);
                 worst = std::max(worst, std::fabs((*l)[1] / expected - 1.0));
                 ++checked;
             }
