@@ -216,6 +216,7 @@ nlohmann::ordered_json hierarchy_json(const HierarchyStats& h) {
             {"leaves", h.leaves},
             {"clusters", h.clusters},
             {"planar_clusters", h.planar_clusters},
+            {"curved_clusters", h.curved_clusters},
             {"volume_clusters", h.volume_clusters},
             {"links",
              {{"total", h.links.total()},

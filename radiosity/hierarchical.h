@@ -67,6 +67,7 @@ struct HierarchyStats {
     std::size_t input_faces = 0;
     std::size_t elements = 0, leaves = 0;
     std::size_t clusters = 0, planar_clusters = 0, volume_clusters = 0;
+    std::size_t curved_clusters = 0;  ///< of the planar clusters, those of curved groups
     LinkCounts links;
     int max_level = 0;  ///< deepest bisection below an input face
     std::vector<std::size_t> leaves_per_level;

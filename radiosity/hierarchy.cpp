@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <tuple>
 #include <unordered_map>
 
@@ -35,45 +34,51 @@ Hierarchy::Hierarchy(const mesh::PatchMesh& faces) : m_faces(faces) {
     Eigen::AlignedBox3f scene;
     for (const Point3& p : m_positions) scene.extend(p);
 
-    // Planar groups: faces whose planes agree to within a quantum of normal and offset. Two
-    // faces of one plane facing opposite ways are two groups (their sides are different).
+    // Surface groups: connected parts of one object's surface whose faces turn less than
+    // k_group_cone from the group's first face, joined across edges that are not contact edges
+    // (so the dark strip behind a near occluder, the ceiling above the Cornell lamp, is a group
+    // of its own and does not share the lit ceiling's links). A plane is one group per side
+    // and connected part; a tessellated curved surface is a few groups, not one per face, so
+    // the first links (every pair of groups) stay few. A group is flat when its faces' planes
+    // agree to within a quantum of normal and offset; the parts of a curved one may see each
+    // other (its inside), which the first links cover too (hierarchical.cpp).
     const float size = std::max(scene.diagonal().norm(), 1e-30f);
     const double offset_quantum = 1e-5 * size;
     const double normal_quantum = 1e-3;
-    std::map<std::tuple<long long, long long, long long, long long>, std::size_t> group_of;
-    std::vector<PlanarGroup> groups;
-    std::vector<std::size_t> plane_of(n);
-    for (std::size_t f = 0; f < n; ++f) {
+    const auto plane_key = [&](std::uint32_t f) {
         const mesh::Patch& p = faces.patches[f];
         const Vec3& nn = p.normal;
         const double d = double(nn.dot(p.centroid));
-        const auto key = std::make_tuple(
+        return std::make_tuple(
             std::llround(nn.x() / normal_quantum), std::llround(nn.y() / normal_quantum),
             std::llround(nn.z() / normal_quantum), std::llround(d / offset_quantum));
-        plane_of[f] = group_of.try_emplace(key, group_of.size()).first->second;
-    }
-    // A group is one connected part of a plane: faces of one plane joined across edges that
-    // are not contact edges, so the dark strip behind a near occluder (the ceiling above the
-    // Cornell lamp) is a cluster of its own and does not share the lit ceiling's links.
-    std::vector<std::uint32_t> parent(n);
-    for (std::uint32_t f = 0; f < n; ++f) parent[f] = f;
-    const auto find = [&](std::uint32_t f) {
-        while (parent[f] != f) f = parent[f] = parent[parent[f]];
-        return f;
     };
     const std::vector<std::array<std::uint32_t, 3>> neighbours = mesh::edge_neighbours(faces);
-    for (std::uint32_t f = 0; f < n; ++f) {
-        for (const std::uint32_t g : neighbours[f]) {
-            if (g == mesh::k_no_neighbour || plane_of[g] != plane_of[f]) continue;
-            const std::uint32_t ra = find(g), rb = find(f);
-            if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    std::vector<PlanarGroup> groups;
+    std::vector<std::uint32_t> group_of(n, k_no_node), queue;
+    for (std::uint32_t seed = 0; seed < n; ++seed) {
+        if (group_of[seed] != k_no_node) continue;
+        const auto g = static_cast<std::uint32_t>(groups.size());
+        groups.emplace_back();
+        PlanarGroup& group = groups.back();
+        const Vec3 axis = faces.patches[seed].normal;
+        const auto key = plane_key(seed);
+        group_of[seed] = g;
+        queue.assign(1, seed);
+        // Breadth first from the seed, neighbours in edge order: the same groups every time.
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+            const std::uint32_t f = queue[q];
+            group.faces.push_back(f);
+            if (group.flat && plane_key(f) != key) group.flat = false;
+            for (const std::uint32_t h : neighbours[f]) {
+                if (h == mesh::k_no_neighbour || group_of[h] != k_no_node) continue;
+                if (!(faces.patches[h].normal.dot(axis) >= k_group_cone)) continue;
+                group_of[h] = g;
+                queue.push_back(h);
+            }
         }
-    }
-    std::map<std::pair<std::size_t, std::uint32_t>, std::size_t> part_of;
-    for (std::uint32_t f = 0; f < n; ++f) {
-        auto [it, inserted] = part_of.try_emplace({plane_of[f], find(f)}, groups.size());
-        if (inserted) groups.emplace_back();
-        groups[it->second].faces.push_back(f);
+        // Faces in index order, as the clusters below partition them.
+        std::sort(group.faces.begin(), group.faces.end());
     }
     for (PlanarGroup& g : groups) {
         double a = 0;
@@ -139,7 +144,7 @@ void Hierarchy::combine(std::uint32_t id, NodeKind kind) {
     c.half_extent = 0.5f * extent.diagonal();
 }
 
-void Hierarchy::build_planar(std::size_t begin, std::size_t end, std::uint32_t slot) {
+void Hierarchy::build_planar(std::size_t begin, std::size_t end, std::uint32_t slot, bool curved) {
     if (end - begin == 1) {
         const std::uint32_t f = m_face_order[begin];
         const mesh::Patch& p = m_faces.patches[f];
@@ -170,9 +175,11 @@ void Hierarchy::build_planar(std::size_t begin, std::size_t end, std::uint32_t s
                          return cx != cy ? cx < cy : x < y;
                      });
     const std::uint32_t first = allocate_children(slot);
-    build_planar(begin, mid, first);
-    build_planar(mid, end, first + 1);
+    build_planar(begin, mid, first, curved);
+    build_planar(mid, end, first + 1, curved);
     combine(slot, NodeKind::planar_cluster);
+    m_nodes[slot].curved = curved;
+    m_curved_clusters += curved;
 }
 
 void Hierarchy::build_volume(std::vector<PlanarGroup>& groups, std::size_t begin, std::size_t end,
@@ -181,7 +188,7 @@ void Hierarchy::build_volume(std::vector<PlanarGroup>& groups, std::size_t begin
         const std::size_t first = m_face_order.size();
         m_face_order.insert(m_face_order.end(), groups[begin].faces.begin(),
                             groups[begin].faces.end());
-        build_planar(first, m_face_order.size(), slot);
+        build_planar(first, m_face_order.size(), slot, !groups[begin].flat);
         return;
     }
     Eigen::AlignedBox3f b;

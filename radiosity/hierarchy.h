@@ -5,9 +5,11 @@
 // Every node is a set of surfaces that exchanges light as one unit:
 // - an *element* is one triangle: an input face (a root) or a piece of one made by longest-edge
 //   bisection, created lazily when a link needs it; the leaves are the bake's patches;
-// - a *planar cluster* groups coplanar input faces of one orientation joined across edges that
-//   are not contact edges (a wall tessellated into many triangles; the ceiling behind a lamp
-//   hung just under it is a cluster apart); like an element it has a normal and two sides;
+// - a *planar cluster* groups the input faces of one surface group: faces of one object joined
+//   across edges that are not contact edges, each within 45 degrees of the group's first face
+//   (a wall tessellated into many triangles, or a few pieces of a tessellated sphere; the
+//   ceiling behind a lamp hung just under it is a group apart). Like an element it has two
+//   sides, each face's front and back; a *curved* one (faces not in one plane) may see itself;
 // - a *volume cluster* groups planar nodes of different orientations; it has no normal, and its
 //   one radiosity is the mean over both sides of everything in it. Links never end at volume
 //   clusters (hierarchical.cpp says why); they organise the planar roots.
@@ -24,6 +26,11 @@
 namespace radbake::radiosity {
 
 inline constexpr std::uint32_t k_no_node = 0xffffffffu;
+/// cos 45 degrees: a surface group takes the faces that turn less than this from its first.
+/// Any cone keeps the link estimates right (their samples carry each face's normal); a wider
+/// one makes fewer groups, hence fewer first links, and clusters whose exchange varies more
+/// over their points, which refinement splits.
+inline constexpr float k_group_cone = 0.70710678f;
 
 enum class NodeKind : std::uint8_t { element, planar_cluster, volume_cluster };
 
@@ -32,7 +39,10 @@ enum Side : std::uint8_t { k_front = 0, k_back = 1, k_both = 2 };
 
 struct Node {
     NodeKind kind = NodeKind::element;
-    std::uint8_t level = 0;                 ///< bisections below the input face (elements)
+    std::uint8_t level = 0;  ///< bisections below the input face (elements)
+    /// Planar clusters of a curved group (faces not all in one plane): their parts may see
+    /// each other.
+    bool curved = false;
     std::uint32_t first_child = k_no_node;  ///< children are first_child and first_child + 1
     std::uint32_t parent = k_no_node;
     /// Elements: corners into Hierarchy::positions, counter-clockwise seen from the front.
@@ -61,8 +71,8 @@ struct SurfacePoint {
 class Hierarchy {
 public:
     /// Builds clusters over `faces` (the input faces after repair, as a PatchMesh whose patches
-    /// are the roots). Coplanar faces of one orientation (normals within about 0.06 degrees,
-    /// offsets within 1e-5 of the scene size) share a planar cluster.
+    /// are the roots). The faces of one surface group (see above) share a planar cluster; it
+    /// is flat when their planes agree to within about 0.06 degrees and 1e-5 of the scene size.
     explicit Hierarchy(const mesh::PatchMesh& faces);
 
     const mesh::PatchMesh& faces() const { return m_faces; }
@@ -98,6 +108,8 @@ public:
 
     std::size_t cluster_count() const { return m_clusters; }
     std::size_t planar_cluster_count() const { return m_planar_clusters; }
+    /// Of the planar clusters, those of curved groups (Node::curved).
+    std::size_t curved_cluster_count() const { return m_curved_clusters; }
     std::size_t element_count() const { return m_nodes.size() - m_clusters; }
     /// Memory of the node and position arrays, bytes.
     std::size_t bytes() const;
@@ -106,10 +118,11 @@ private:
     struct PlanarGroup {
         std::vector<std::uint32_t> faces;
         Point3 center;
+        bool flat = true;  ///< every face in one plane
     };
-    /// Fills node `slot` with planar clusters over m_face_order[begin, end) (faces of one
-    /// plane), partitioning that range in place.
-    void build_planar(std::size_t begin, std::size_t end, std::uint32_t slot);
+    /// Fills node `slot` with planar clusters over m_face_order[begin, end) (the faces of one
+    /// group), partitioning that range in place; `curved` marks them Node::curved.
+    void build_planar(std::size_t begin, std::size_t end, std::uint32_t slot, bool curved);
     /// Fills node `slot` with volume clusters over groups[begin, end), appending their faces to
     /// m_face_order.
     void build_volume(std::vector<PlanarGroup>& groups, std::size_t begin, std::size_t end,
@@ -127,7 +140,7 @@ private:
     std::vector<std::array<std::uint32_t, 2>> m_midpoint_of;
     std::unordered_map<std::uint64_t, std::uint32_t> m_midpoints;  ///< by edge_key
     std::uint32_t m_root = k_no_node;
-    std::size_t m_clusters = 0, m_planar_clusters = 0;
+    std::size_t m_clusters = 0, m_planar_clusters = 0, m_curved_clusters = 0;
 };
 
 }  // namespace radbake::radiosity

@@ -83,6 +83,70 @@ TEST(Hierarchical, IntegratingSphereIndirectIrradianceIsUniform) {
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
+// The integrating sphere again, as a tessellated model is loaded (faces sharing their
+// vertices): its faces form a few curved surface groups, not one root each, and each group
+// lights its own inside through the links between its parts.
+TEST(Hierarchical, AWeldedIntegratingSphereIsAFewGroupsThatLightThemselves) {
+    const PatchBuilder b = [] {
+        PatchBuilder s;
+        s.sphere_inward({0, 0, 0}, 1.0f, 4, Rgb(0.6f, 0.4f, 0.75f));
+        s.mesh.patches[17].emittance = Rgb(50, 40, 30);
+        return welded(s);
+    }();
+    const Rgb rho = b.mesh.patches[0].reflectance;
+    const Hierarchy tree(b.mesh);
+    // Every face lies within 45 degrees of its group's first face, and there are few groups.
+    std::size_t roots = 0;
+    std::vector<std::uint32_t> stack{tree.root()};
+    while (!stack.empty()) {
+        const std::uint32_t id = stack.back();
+        const Node& n = tree.node(id);
+        stack.pop_back();
+        if (!n.planar()) {
+            stack.push_back(n.first_child);
+            stack.push_back(n.first_child + 1);
+            continue;
+        }
+        ++roots;
+        std::vector<std::uint32_t> faces;
+        std::vector<std::uint32_t> inner{id};
+        while (!inner.empty()) {
+            const Node& m = tree.node(inner.back());
+            inner.pop_back();
+            if (m.kind == NodeKind::element) {
+                faces.push_back(m.root_face);
+            } else {
+                inner.push_back(m.first_child);
+                inner.push_back(m.first_child + 1);
+            }
+        }
+        const std::uint32_t first = *std::min_element(faces.begin(), faces.end());
+        for (const std::uint32_t f : faces) {
+            EXPECT_GE(b.mesh.patches[f].normal.dot(b.mesh.patches[first].normal), k_group_cone);
+        }
+        EXPECT_EQ(n.curved, faces.size() > 1);
+    }
+    EXPECT_GT(roots, 1u);
+    EXPECT_LT(roots, b.mesh.patches.size() / 8);
+
+    const double area = b.area_of(0, b.mesh.patches.size());
+    const Rgb phi = b.mesh.patches[17].emittance * b.mesh.patches[17].area;
+    const HierarchicalSolution h = hierarchical(b);
+    EXPECT_GT(h.stats.curved_clusters, 0u);
+    double worst = 0;
+    for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
+        const Rgb e = h.patches.patches[i].emittance;
+        for (int c = 0; c < 3; ++c) {
+            const double expected = rho[c] * phi[c] / (area * (1.0 - rho[c]));
+            const double indirect =
+                h.solution.radiosity[2 * i][c] - e[c] - h.solution.direct[2 * i][c];
+            worst = std::max(worst, std::fabs(indirect / rho[c] / expected - 1.0));
+        }
+    }
+    EXPECT_LT(worst, 0.03);
+    RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
 }  // namespace
 }  // namespace radbake::radiosity
 
