@@ -110,7 +110,8 @@ std::optional<LightSample> EmitterSet::sample(const Point3& reference, float u_s
                                               const Vec2& u,
                                               std::optional<TextureFilter> filter) const {
     if (m_emitters.empty()) return std::nullopt;
-    return sample_emitter(select(u_select), reference, u, filter);
+    const std::uint32_t index = select(u_select);
+    return sample_emitter(index, m_selection_pdf[index], reference, u, filter);
 }
 
 std::optional<LightSample> EmitterSet::sample(const Point3& reference, const Vec2& u,
@@ -120,14 +121,13 @@ std::optional<LightSample> EmitterSet::sample(const Point3& reference, const Vec
     const float low = index == 0 ? 0.0f : m_selection_cdf[index - 1];
     const float stretched =
         std::clamp((u.x() - low) / m_selection_pdf[index], 0.0f, 0x1.fffffep-1f);
-    return sample_emitter(index, reference, Vec2(stretched, u.y()), filter);
+    return sample_emitter(index, m_selection_pdf[index], reference, Vec2(stretched, u.y()), filter);
 }
 
-std::optional<LightSample> EmitterSet::sample_emitter(std::uint32_t index, const Point3& reference,
-                                                      const Vec2& u,
+std::optional<LightSample> EmitterSet::sample_emitter(std::uint32_t index, float select,
+                                                      const Point3& reference, const Vec2& u,
                                                       std::optional<TextureFilter> filter) const {
     const Emitter& e = m_emitters[index];
-    const float select = m_selection_pdf[index];
     LightSample ls;
     ls.emitter = index;
     ls.radiance = e.radiance;

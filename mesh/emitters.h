@@ -77,14 +77,22 @@ public:
     /// within the chosen emitter's share, so a stratified pair stays stratified on each light.
     std::optional<LightSample> sample(const Point3& reference, const Vec2& u,
                                       std::optional<TextureFilter> filter = std::nullopt) const;
+    /// A point on emitter `index` from `u`, as sample() chooses it once it has picked that
+    /// emitter, for callers that select emitters their own way: the pdf is `selection` (the
+    /// caller's probability of picking it) times the point's density on the emitter.
+    std::optional<LightSample> sample_on(std::uint32_t index, float selection,
+                                         const Point3& reference, const Vec2& u,
+                                         std::optional<TextureFilter> filter = std::nullopt) const {
+        return sample_emitter(index, selection, reference, u, filter);
+    }
     /// Solid-angle density with which sample(), called at `reference`, returns the point
     /// `position` on the emitting side of emitter `emitter` (selection included).
     float pdf(const Point3& reference, std::uint32_t emitter, const Point3& position) const;
 
 private:
     std::uint32_t select(float u) const;
-    std::optional<LightSample> sample_emitter(std::uint32_t index, const Point3& reference,
-                                              const Vec2& u,
+    std::optional<LightSample> sample_emitter(std::uint32_t index, float select,
+                                              const Point3& reference, const Vec2& u,
                                               std::optional<TextureFilter> filter) const;
 
     std::vector<Emitter> m_emitters;

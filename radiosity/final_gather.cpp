@@ -186,15 +186,64 @@ private:
     std::vector<double> m_cdf;
 };
 
-/// A sample of the scene's emitters in the form PatchLights gives.
-std::optional<PatchLights::Sample> scene_sample(const mesh::EmitterSet& lights, const Point3& x,
-                                                const Vec3& n, const Vec2& u) {
-    const std::optional<mesh::LightSample> light = lights.sample(x, u);
-    if (!light || !(light->pdf > 0.0f)) return std::nullopt;
-    const float cos_x = light->direction.dot(n);
-    if (!(cos_x > 0.0f)) return std::nullopt;
-    return PatchLights::Sample{light->position, light->radiance * (cos_x / light->pdf)};
-}
+/// The scene's emitters as seen from one gather point: each is chosen in proportion to its
+/// power over (d^2 + A / pi), d the distance to its centre and A its area (about its unoccluded
+/// form factor to the point), and never where it cannot light the point at all (the point
+/// behind a triangle's plane, or the emitter wholly below the point's horizon). Any such
+/// choice is unbiased; this one sends a room's samples to its own lamp rather than to the
+/// lamps of other rooms beyond the walls, which the power table picks as often.
+class NearLights {
+public:
+    /// Weights for point x with normal n; false when no emitter can light it.
+    bool prepare(const mesh::EmitterSet& lights, const Point3& x, const Vec3& n) {
+        const auto emitters = lights.emitters();
+        m_cdf.resize(emitters.size());
+        double total = 0;
+        for (std::size_t i = 0; i < emitters.size(); ++i) {
+            const mesh::Emitter& e = emitters[i];
+            double w = 0;
+            if (e.shape == mesh::Emitter::Shape::triangle) {
+                const float above = std::max({n.dot(e.p0 - x), n.dot(e.p1 - x), n.dot(e.p2 - x)});
+                if (e.normal.dot(x - e.p0) > 0.0f && above > 0.0f) {
+                    const float d2 = (((e.p0 + e.p1 + e.p2) / 3.0f) - x).squaredNorm();
+                    w = lights.selection_probability(std::uint32_t(i)) /
+                        (double(d2) + double(e.area) * k_inv_pi);
+                }
+            } else if (n.dot(e.center - x) > -e.radius) {
+                const float d2 = (e.center - x).squaredNorm();
+                w = lights.selection_probability(std::uint32_t(i)) /
+                    (double(d2) + 4.0 * double(e.radius) * double(e.radius));
+            }
+            total += w;
+            m_cdf[i] = total;
+        }
+        if (!(total > 0)) return false;
+        for (double& c : m_cdf) c /= total;
+        m_cdf.back() = 1.0;
+        return true;
+    }
+
+    /// A point on the emitters from the stratified pair u: u.x() picks the emitter and is
+    /// stretched back to [0, 1) within its share, so the pair stays stratified on each light.
+    std::optional<PatchLights::Sample> sample(const mesh::EmitterSet& lights, const Point3& x,
+                                              const Vec3& n, Vec2 u) const {
+        const auto it = std::upper_bound(m_cdf.begin(), m_cdf.end(), double(u.x()));
+        const std::size_t i = std::min<std::size_t>(it - m_cdf.begin(), m_cdf.size() - 1);
+        const double lo = i == 0 ? 0.0 : m_cdf[i - 1];
+        const double share = m_cdf[i] - lo;
+        if (!(share > 0)) return std::nullopt;
+        u.x() = std::clamp(static_cast<float>((u.x() - lo) / share), 0.0f, 0x1.fffffep-1f);
+        const std::optional<mesh::LightSample> light =
+            lights.sample_on(std::uint32_t(i), static_cast<float>(share), x, u);
+        if (!light || !(light->pdf > 0.0f)) return std::nullopt;
+        const float cos_x = light->direction.dot(n);
+        if (!(cos_x > 0.0f)) return std::nullopt;
+        return PatchLights::Sample{light->position, light->radiance * (cos_x / light->pdf)};
+    }
+
+private:
+    std::vector<double> m_cdf;
+};
 
 /// What final_gather reads, shared by its threads.
 struct GatherInputs {
@@ -235,10 +284,12 @@ public:
         m_shadow.clear();
         m_carried.clear();
         const bool use_scene = !m_in.scene_lights.empty();
-        for (int k = 0; k < o.light_samples && (use_scene || !m_in.patch_lights.empty()); ++k) {
+        const bool lit =
+            use_scene ? m_near.prepare(m_in.scene_lights, x, n) : !m_in.patch_lights.empty();
+        for (int k = 0; k < o.light_samples && lit; ++k) {
             const Vec2 u = stratified_sample(k, k, m_in.light_side, light_rng);
             const std::optional<PatchLights::Sample> light =
-                use_scene ? scene_sample(m_in.scene_lights, x, n, u)
+                use_scene ? m_near.sample(m_in.scene_lights, x, n, u)
                           : m_in.patch_lights.sample(x, n, u);
             if (!light) continue;
             m_shadow.push_back(Ray{origin, light->position - origin, 0.0f, k_shadow_t_far});
@@ -287,6 +338,7 @@ private:
     std::vector<Ray> m_shadow;
     std::vector<Rgb> m_carried;
     std::vector<std::uint8_t> m_blocked;
+    NearLights m_near;
 };
 
 }  // namespace

@@ -616,6 +616,58 @@ TEST(Hierarchical, ANearOccluderDarkensNoMoreThanItsShadow) {
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
+// Lamps near and far: the final gather picks each by power over distance squared, and its
+// direct light stays the sum of the closed forms, rho * sum L_e F(x -> lamp), as with the
+// power table. A lamp facing away from the floor, which the selection skips, adds nothing.
+TEST(Hierarchical, FinalGatherSumsNearAndFarLampsWithoutBias) {
+    mesh::Scene scene;
+    scene.materials.resize(2);
+    const float rho = 0.5f, e = 10.0f;
+    scene.materials[0].reflectance = Rgb::Constant(rho);
+    scene.materials[1].reflectance = Rgb::Zero();
+    scene.materials[1].emission = Rgb::Constant(e);
+    scene.meshes.push_back(quad_mesh(  // +y
+        "floor", {Point3(-1, 0, -1), Point3(-1, 0, 1), Point3(1, 0, 1), Point3(1, 0, -1)}, 0));
+    const std::array<Point3, 4> near{Point3(-0.6f, 0.5f, -0.1f), Point3(-0.4f, 0.5f, -0.1f),
+                                     Point3(-0.4f, 0.5f, 0.1f), Point3(-0.6f, 0.5f, 0.1f)};
+    const std::array<Point3, 4> far{Point3(2, 3, -0.5f), Point3(3, 3, -0.5f), Point3(3, 3, 0.5f),
+                                    Point3(2, 3, 0.5f)};
+    scene.meshes.push_back(quad_mesh("near lamp", near, 1));  // -y
+    scene.meshes.push_back(quad_mesh("far lamp", far, 1));    // -y
+    scene.meshes.push_back(quad_mesh(                         // +y: lights nothing here
+        "upward lamp",
+        {Point3(0, 2, 0), Point3(0, 2, 0.2f), Point3(0.2f, 2, 0.2f), Point3(0.2f, 2, 0)}, 1));
+    BakeOptions options;
+    options.method = BakeMethod::hierarchical;
+    options.hierarchical.min_edge = 0.05f;
+    options.hierarchical.gather_contrast = 0.01f;  // many vertices
+    const Bake bake = run_bake(scene, options);
+
+    const VertexRadiance& v = bake.vertices;
+    const std::vector<std::uint8_t> gathered = gathered_vertices(v);
+    double worst = 0, mean = 0;
+    std::size_t checked = 0;
+    const Vec3 up(0, 1, 0);
+    for (std::size_t i = 0; i < v.positions.size(); ++i) {
+        const Point3& x = v.positions[i];
+        // Away from the rim, where gather points are moved into their leaves.
+        if (!gathered[i] || x.y() != 0.0f || x.cwiseAbs().maxCoeff() > 0.95f) continue;
+        const double expected = rho * e *
+                                (quad_factor(x, up, near[0], near[1], near[2], near[3]) +
+                                 quad_factor(x, up, far[0], far[1], far[2], far[3]));
+        const double r = v.radiance_front[i][1] / expected - 1.0;
+        worst = std::max(worst, std::fabs(r));
+        mean += r;
+        ++checked;
+    }
+    EXPECT_GT(checked, 50u);
+    mean /= double(checked);
+    EXPECT_LT(worst, 0.03) << checked << " points";
+    EXPECT_LT(std::fabs(mean), 0.005);
+    RecordProperty("worst_relative_error", std::to_string(worst));
+    RecordProperty("mean_relative_error", std::to_string(mean));
+}
+
 // A sphere lit by a small lamp above it, with nothing else in the scene: the radiance of
 // the sphere at normal n is rho * L_e * F(point on the sphere -> lamp), the closed form. The
 // bake tessellates the sphere; its final gather must measure the sphere. Gathered at the
