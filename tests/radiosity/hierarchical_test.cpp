@@ -60,15 +60,12 @@ TEST(Hierarchical, ClosedBoxLinksCoverTheHemisphereOnAverage) {
 }
 
 // DESIGN.md: inside a closed sphere of area A and uniform rho, a source of power Phi gives the
-// indirect irradiance rho Phi / (A (1 - rho)) at every point of the wall.
-TEST(Hierarchical, IntegratingSphereIndirectIrradianceIsUniform) {
-    PatchBuilder b;
-    const Rgb rho(0.6f, 0.4f, 0.75f);
-    b.sphere_inward({0, 0, 0}, 1.0f, 4, rho);
-    b.mesh.patches[17].emittance = Rgb(50, 40, 30);
+// indirect irradiance rho Phi / (A (1 - rho)) at every point of the wall. The worst relative
+// error of a solution's leaves against it, for a sphere whose patch 17 emits.
+double worst_integrating_sphere_error(const PatchBuilder& b, const HierarchicalSolution& h) {
+    const Rgb rho = b.mesh.patches[0].reflectance;
     const double area = b.area_of(0, b.mesh.patches.size());
     const Rgb phi = b.mesh.patches[17].emittance * b.mesh.patches[17].area;
-    const HierarchicalSolution h = hierarchical(b);
     double worst = 0;
     for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
         const Rgb e = h.patches.patches[i].emittance;
@@ -79,6 +76,16 @@ TEST(Hierarchical, IntegratingSphereIndirectIrradianceIsUniform) {
             worst = std::max(worst, std::fabs(indirect / rho[c] / expected - 1.0));
         }
     }
+    return worst;
+}
+
+TEST(Hierarchical, IntegratingSphereIndirectIrradianceIsUniform) {
+    PatchBuilder b;
+    const Rgb rho(0.6f, 0.4f, 0.75f);
+    b.sphere_inward({0, 0, 0}, 1.0f, 4, rho);
+    b.mesh.patches[17].emittance = Rgb(50, 40, 30);
+    const HierarchicalSolution h = hierarchical(b);
+    const double worst = worst_integrating_sphere_error(b, h);
     EXPECT_LT(worst, 0.03);
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
@@ -93,7 +100,6 @@ TEST(Hierarchical, AWeldedIntegratingSphereIsAFewGroupsThatLightThemselves) {
         s.mesh.patches[17].emittance = Rgb(50, 40, 30);
         return welded(s);
     }();
-    const Rgb rho = b.mesh.patches[0].reflectance;
     const Hierarchy tree(b.mesh);
     // Every face lies within 45 degrees of its group's first face, and there are few groups.
     std::size_t roots = 0;
@@ -129,20 +135,9 @@ TEST(Hierarchical, AWeldedIntegratingSphereIsAFewGroupsThatLightThemselves) {
     EXPECT_GT(roots, 1u);
     EXPECT_LT(roots, b.mesh.patches.size() / 8);
 
-    const double area = b.area_of(0, b.mesh.patches.size());
-    const Rgb phi = b.mesh.patches[17].emittance * b.mesh.patches[17].area;
     const HierarchicalSolution h = hierarchical(b);
     EXPECT_GT(h.stats.curved_clusters, 0u);
-    double worst = 0;
-    for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
-        const Rgb e = h.patches.patches[i].emittance;
-        for (int c = 0; c < 3; ++c) {
-            const double expected = rho[c] * phi[c] / (area * (1.0 - rho[c]));
-            const double indirect =
-                h.solution.radiosity[2 * i][c] - e[c] - h.solution.direct[2 * i][c];
-            worst = std::max(worst, std::fabs(indirect / rho[c] / expected - 1.0));
-        }
-    }
+    const double worst = worst_integrating_sphere_error(b, h);
     EXPECT_LT(worst, 0.03);
     RecordProperty("worst_relative_error", std::to_string(worst));
 }
