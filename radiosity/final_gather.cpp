@@ -133,6 +133,24 @@ std::vector<std::uint8_t> dark_inside_spheres(const mesh::Scene& scene,
     return dark;
 }
 
+/// The entry of an inclusive CDF (last entry 1) that u.x() falls in, and its probability;
+/// u.x() is stretched back to [0, 1) within that entry's share (when it has one), so a
+/// stratified pair stays stratified on each entry.
+struct Pick {
+    std::size_t index;
+    double share;
+};
+Pick pick_stretched(const std::vector<double>& cdf, Vec2& u) {
+    const auto it = std::upper_bound(cdf.begin(), cdf.end(), double(u.x()));
+    const std::size_t i = std::min<std::size_t>(it - cdf.begin(), cdf.size() - 1);
+    const double lo = i == 0 ? 0.0 : cdf[i - 1];
+    const double share = cdf[i] - lo;
+    if (share > 0) {
+        u.x() = std::clamp(static_cast<float>((u.x() - lo) / share), 0.0f, 0x1.fffffep-1f);
+    }
+    return {i, share};
+}
+
 /// The emitting patches of a bake (front sides), chosen by power: the gather's lights are the
 /// surfaces the solve emitted from, so a scene given as patches alone is lit the same way.
 class PatchLights {
@@ -159,11 +177,7 @@ public:
     /// A point on the emitters seen from x: u.x() picks the patch (and is stretched back to
     /// [0, 1) within its share, so stratified pairs stay stratified), then a uniform point.
     std::optional<Sample> sample(const Point3& x, const Vec3& n, Vec2 u) const {
-        const auto it = std::upper_bound(m_cdf.begin(), m_cdf.end(), double(u.x()));
-        const std::size_t i = std::min<std::size_t>(it - m_cdf.begin(), m_cdf.size() - 1);
-        const double lo = i == 0 ? 0.0 : m_cdf[i - 1];
-        const double share = m_cdf[i] - lo;
-        u.x() = std::clamp(static_cast<float>((u.x() - lo) / share), 0.0f, 0x1.fffffep-1f);
+        const auto [i, share] = pick_stretched(m_cdf, u);
         const mesh::Patch& p = m_mesh->patches[m_patches[i]];
         const auto b = sample_triangle(u);
         const Point3 y = b[0] * m_mesh->positions[p.vertices[0]] +
@@ -227,12 +241,8 @@ public:
     /// stretched back to [0, 1) within its share, so the pair stays stratified on each light.
     std::optional<PatchLights::Sample> sample(const mesh::EmitterSet& lights, const Point3& x,
                                               const Vec3& n, Vec2 u) const {
-        const auto it = std::upper_bound(m_cdf.begin(), m_cdf.end(), double(u.x()));
-        const std::size_t i = std::min<std::size_t>(it - m_cdf.begin(), m_cdf.size() - 1);
-        const double lo = i == 0 ? 0.0 : m_cdf[i - 1];
-        const double share = m_cdf[i] - lo;
+        const auto [i, share] = pick_stretched(m_cdf, u);
         if (!(share > 0)) return std::nullopt;
-        u.x() = std::clamp(static_cast<float>((u.x() - lo) / share), 0.0f, 0x1.fffffep-1f);
         const std::optional<mesh::LightSample> light =
             lights.sample_on(std::uint32_t(i), static_cast<float>(share), x, u);
         if (!light || !(light->pdf > 0.0f)) return std::nullopt;
