@@ -217,7 +217,7 @@ private:
             while (!stack.empty()) {
                 const Node& n = m_h.node(stack.back());
                 stack.pop_back();
-                if (n.is_leaf() || n.kind == NodeKind::element) continue;
+                if (n.kind == NodeKind::element) continue;  // clusters always have children
                 out.emplace_back(n.first_child, n.first_child + 1);
                 stack.push_back(n.first_child + 1);
                 stack.push_back(n.first_child);
