@@ -2,6 +2,7 @@
 // The image loop both renderers share: the options every image needs, the camera at the asked
 // size, and a parallel loop over 16 x 16 tiles whose image does not depend on the threads.
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
@@ -53,8 +54,9 @@ public:
     /// to `progress` as `phase` after each, from the calling thread, in pixel samples). In each
     /// round every tile takes the next contiguous range of sample indices:
     /// `render(scratch, tile, rect, s_begin, s_end, film_tile)` adds those samples of the tile's
-    /// pixels to its film tile. A Scratch is made per parallel task and reused across its tiles
-    /// (ray buffers); tiles are merged in index order, so the image is the same for any threads.
+    /// pixels to its film tile. A Scratch (ray buffers) is made once per thread and reused for
+    /// every tile and pass it runs, so no tile allocates; it must carry nothing from one tile to
+    /// the next. Tiles are merged in index order, so the image is the same for any threads.
     template <class Scratch, class Render>
     void run(Film& film, int spp, int passes, std::string_view phase, const ProgressFn& progress,
              Render&& render) const {
@@ -68,6 +70,7 @@ public:
         const std::uint64_t total = pixels * static_cast<std::uint64_t>(spp);
         if (progress) progress(phase, 0, total);
         passes = std::clamp(passes, 1, std::max(1, spp));
+        tbb::enumerable_thread_specific<Scratch> scratches;
         for (int pass = 0; pass < passes; ++pass) {
             const int s_begin = static_cast<int>(static_cast<long long>(spp) * pass / passes);
             const int s_end = static_cast<int>(static_cast<long long>(spp) * (pass + 1) / passes);
@@ -75,7 +78,7 @@ public:
                 tbb::blocked_range<int>(0, count(), 1),
                 [&](const tbb::blocked_range<int>& range) {
                     radiosity::prepare_thread_for_rays();
-                    Scratch scratch;
+                    Scratch& scratch = scratches.local();
                     for (int tile = range.begin(); tile != range.end(); ++tile) {
                         render(scratch, tile, rect(tile), s_begin, s_end,
                                film_tiles[static_cast<std::size_t>(tile)]);
