@@ -361,21 +361,6 @@ void RayScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occlu
     }
 }
 
-Point3 offset_ray_origin(const Point3& p, const Vec3& n) {
-    // Near the origin a float's ULP is tiny, so there a fixed offset along n is used instead.
-    constexpr float k_origin = 1.0f / 32.0f;
-    constexpr float k_float_scale = 1.0f / 65536.0f;
-    constexpr float k_int_scale = 256.0f;
-    Point3 out;
-    for (int a = 0; a < 3; ++a) {
-        const auto ulps = static_cast<std::int32_t>(k_int_scale * n[a]);
-        const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
-        const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -ulps : ulps));
-        out[a] = std::fabs(p[a]) < k_origin ? p[a] + k_float_scale * n[a] : moved;
-    }
-    return out;
-}
-
 void prepare_thread_for_rays() {
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);

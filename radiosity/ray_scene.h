@@ -2,6 +2,8 @@
 // Ray queries over a set of triangle meshes and analytic spheres, through Embree 3.
 // Embree's types live in ray_scene.cpp only.
 #include <array>
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -83,7 +85,21 @@ private:
 /// A point just off the surface at `p` (geometric normal `n`, pointing to the side the new ray
 /// leaves from), far enough that a ray from it does not hit the surface it starts on.
 /// Integer-ULP offset of Waechter and Binder, Ray Tracing Gems ch. 6.
-Point3 offset_ray_origin(const Point3& p, const Vec3& n);
+/// Inline: every bounce of every path calls it.
+inline Point3 offset_ray_origin(const Point3& p, const Vec3& n) {
+    // Near the origin a float's ULP is tiny, so there a fixed offset along n is used instead.
+    constexpr float k_origin = 1.0f / 32.0f;
+    constexpr float k_float_scale = 1.0f / 65536.0f;
+    constexpr float k_int_scale = 256.0f;
+    Point3 out;
+    for (int a = 0; a < 3; ++a) {
+        const auto ulps = static_cast<std::int32_t>(k_int_scale * n[a]);
+        const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
+        const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -ulps : ulps));
+        out[a] = std::fabs(p[a]) < k_origin ? p[a] + k_float_scale * n[a] : moved;
+    }
+    return out;
+}
 
 /// Sets the calling thread's flush-to-zero and denormals-are-zero modes, as Embree asks of every
 /// thread that traces rays. Cheap; call at the start of each parallel task.

@@ -131,7 +131,8 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
             buffers.shadow_queries.push_back(
                 {index, path.throughput * f * light->radiance * (weight / light->pdf)});
         }
-        if (const std::optional<SkySample> from_sky = sky.sample(u_sky);
+        if (const std::optional<SkySample> from_sky =
+                sky.can_sample() ? sky.sample(u_sky) : std::nullopt;
             from_sky && from_sky->direction.dot(n_wo) > 0.0f) {
             const Rgb f = eval_bsdf_cos(material, wo, from_sky->direction, n);
             radiosity::Ray shadow;
@@ -271,6 +272,10 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     const int passes = std::clamp(spp / k_wave_samples, 1, 64);
     Film film(width, height, PixelFilter(options.pixel_filter));
     std::vector<RayCounters> tile_counters(static_cast<std::size_t>(grid.count()));
+    // Ray differentials only serve texture lookups; without textures every path skips them.
+    const std::vector<mesh::Material>& materials = geometry.scene().materials;
+    const bool footprints = std::any_of(materials.begin(), materials.end(),
+                                        [](const mesh::Material& m) { return m.is_textured(); });
     grid.run<TileScratch>(
         film, spp, passes, "path tracing", progress,
         [&](TileScratch& scratch, int tile, const TileRect& r, int s_begin, int s_end,
@@ -305,7 +310,9 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                         const float px = static_cast<float>(r.x0 + p % tile_width) + u.x();
                         const float py = static_cast<float>(r.y0 + p / tile_width) + u.y();
                         path.ray = camera.generate_ray(px, py, u_lens);
-                        path.differential = camera_differential(camera, px, py, u_lens);
+                        if (footprints) {
+                            path.differential = camera_differential(camera, px, py, u_lens);
+                        }
                         path.previous_point = path.ray.origin;
                     }
                 }

@@ -3,15 +3,14 @@
 #include <array>
 
 namespace radbake::whitted {
-namespace {
 
-constexpr std::uint32_t reverse_bits(std::uint32_t x) {
-    x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-    x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
-    x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
-    x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-    return (x >> 16) | (x << 16);
-}
+using detail::apply;
+using detail::ByteTables;
+using detail::laine_karras_permutation;
+using detail::reverse_bits;
+using detail::to_unit_float;
+
+namespace {
 
 // Column k of the generator matrix of Sobol's second dimension: row k of Pascal's triangle
 // mod 2, most significant bit first (Kollig and Keller 2002).
@@ -21,10 +20,7 @@ constexpr std::uint32_t sobol1_column(int k) {
     return v;
 }
 
-// The same linear map on bit-reversed input and output, reverse(sobol1(reverse(s))), as XOR
-// tables over the four bytes of s: shuffled indices use all 32 bits, so a loop over bits would
-// cost 32 steps per sample.
-using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
+// The tables of detail::k_reversed_sobol1.
 constexpr ByteTables make_reversed_sobol1_tables() {
     ByteTables tables{};
     for (int b = 0; b < 4; ++b) {
@@ -38,29 +34,12 @@ constexpr ByteTables make_reversed_sobol1_tables() {
     }
     return tables;
 }
-constexpr ByteTables k_reversed_sobol1 = make_reversed_sobol1_tables();
-
-// The linear map a ByteTables holds, applied to s.
-std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
-    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
-}
-
-std::uint32_t reversed_sobol1(std::uint32_t s) { return apply(k_reversed_sobol1, s); }
-
-// Laine and Karras (2011): a hash in which each bit depends only on the bits below it, so on
-// bit-reversed values it acts as an Owen scramble (Burley 2020, listing 1).
-std::uint32_t laine_karras_permutation(std::uint32_t x, std::uint32_t seed) {
-    x += seed;
-    x ^= x * 0x6c50b47cu;
-    x ^= x * 0xb82f1e52u;
-    x ^= x * 0xc7afe638u;
-    x ^= x * 0x8d22f6e6u;
-    return x;
-}
-
-float to_unit_float(std::uint32_t x) { return static_cast<float>(x >> 8) * 0x1p-24f; }
 
 }  // namespace
+
+namespace detail {
+constinit const ByteTables k_reversed_sobol1 = make_reversed_sobol1_tables();
+}  // namespace detail
 
 std::uint32_t sobol_dimension0(std::uint32_t index) { return reverse_bits(index); }
 
@@ -128,19 +107,6 @@ SobolSeeds sobol_seeds(std::uint64_t seed) {
                       static_cast<std::uint32_t>(b >> 32)};
 }
 
-Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
-    // Shuffling the index by an Owen scramble keeps every power-of-two prefix a (0, k, 2)-net
-    // while decorrelating dimension pairs from each other (Burley 2020, section 4).
-    // Equal to owen_scramble(sobol_dimension{0,1}(shuffled), ...) with shuffled =
-    // owen_scramble(index, ...), with the bit reversals that cancel taken out.
-    const std::uint32_t reversed_shuffled = laine_karras_permutation(reversed_index, seeds.shuffle);
-    const std::uint32_t shuffled = reverse_bits(reversed_shuffled);
-    const std::uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seeds.x));
-    const std::uint32_t y =
-        reverse_bits(laine_karras_permutation(reversed_sobol1(reversed_shuffled), seeds.y));
-    return Vec2(to_unit_float(x), to_unit_float(y));
-}
-
 Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
     return scrambled_sobol_2d_reversed(reverse_bits(index), sobol_seeds(seed));
 }
@@ -163,17 +129,13 @@ PixelSampler::PixelSampler(PixelStream& stream, std::uint32_t sample_index)
     }
 }
 
-Vec2 PixelSampler::next_2d() {
-    const std::uint32_t pair = m_pair++;
+Vec2 PixelSampler::next_2d_past_sobol(std::uint32_t pair) {
     if (m_stream->kind() == SamplerKind::independent) return uniform_pair();
-    if (pair >= PixelStream::k_sobol_pairs) {
-        // Deep dimensions: an Rng of their own, started on first use.
-        if (pair == PixelStream::k_sobol_pairs) {
-            m_rng.emplace(m_stream->seed(), m_stream->pixel(), 0x8000000000000000ull | m_sample);
-        }
-        return uniform_pair();
+    // Deep dimensions: an Rng of their own, started on first use.
+    if (pair == PixelStream::k_sobol_pairs) {
+        m_rng.emplace(m_stream->seed(), m_stream->pixel(), 0x8000000000000000ull | m_sample);
     }
-    return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(pair));
+    return uniform_pair();
 }
 
 std::array<Vec2, 2> PixelSampler::next_4d() {

@@ -11,6 +11,40 @@
 
 namespace radbake::whitted {
 
+namespace detail {
+// The sampler's bit tricks, inline because every bounce of every path draws through them.
+
+constexpr std::uint32_t reverse_bits(std::uint32_t x) {
+    x = __builtin_bswap32(x);
+    x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+    x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+    return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+}
+
+/// A linear map over GF(2)^32 as XOR tables over the four bytes of its input.
+using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
+inline std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
+    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
+}
+/// Sobol's second dimension on bit-reversed input and output, reverse(sobol1(reverse(s))):
+/// shuffled indices use all 32 bits, so a loop over bits would cost 32 steps per sample.
+extern const ByteTables k_reversed_sobol1;
+
+/// Laine and Karras (2011): a hash in which each bit depends only on the bits below it, so on
+/// bit-reversed values it acts as an Owen scramble (Burley 2020, listing 1).
+inline std::uint32_t laine_karras_permutation(std::uint32_t x, std::uint32_t seed) {
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
+}
+
+inline float to_unit_float(std::uint32_t x) { return static_cast<float>(x >> 8) * 0x1p-24f; }
+
+}  // namespace detail
+
 /// Sobol' (0,2)-sequence, first two dimensions, as 32-bit fixed point in [0, 2^32):
 /// dimension 0 is van der Corput (bit reversal), dimension 1 Sobol's second generator matrix.
 std::uint32_t sobol_dimension0(std::uint32_t index);
@@ -37,8 +71,28 @@ SobolSeeds sobol_seeds(std::uint64_t seed);
 /// Point `index` of the Owen-scrambled, index-shuffled Sobol (0,2)-sequence keyed by `seed`, in
 /// [0, 1)^2. For a fixed seed the first 2^k indices form a (0, k, 2)-net.
 Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed);
+/// x of scrambled_sobol_2d_reversed alone.
+inline float scrambled_sobol_x_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
+    using namespace detail;
+    const std::uint32_t shuffled =
+        reverse_bits(laine_karras_permutation(reversed_index, seeds.shuffle));
+    return to_unit_float(reverse_bits(laine_karras_permutation(shuffled, seeds.x)));
+}
+
 /// The same point from the seeds and the bit-reversed index, for callers that reuse both.
-Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds);
+inline Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
+    using namespace detail;
+    // Shuffling the index by an Owen scramble keeps every power-of-two prefix a (0, k, 2)-net
+    // while decorrelating dimension pairs from each other (Burley 2020, section 4).
+    // Equal to owen_scramble(sobol_dimension{0,1}(shuffled), ...) with shuffled =
+    // owen_scramble(index, ...), with the bit reversals that cancel taken out.
+    const std::uint32_t reversed_shuffled = laine_karras_permutation(reversed_index, seeds.shuffle);
+    const std::uint32_t shuffled = reverse_bits(reversed_shuffled);
+    const std::uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seeds.x));
+    const std::uint32_t y = reverse_bits(
+        laine_karras_permutation(apply(k_reversed_sobol1, reversed_shuffled), seeds.y));
+    return Vec2(to_unit_float(x), to_unit_float(y));
+}
 
 /// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
 /// sampler, the scramble seeds of its Sobol' dimension pairs, hashed on first use. All samples
@@ -78,9 +132,20 @@ public:
     PixelSampler(PixelStream& stream, std::uint32_t sample_index);
 
     /// Next pair of values in [0, 1)^2.
-    Vec2 next_2d();
-    /// Next single value in [0, 1) (uses up one dimension pair).
-    float next_1d() { return next_2d().x(); }
+    Vec2 next_2d() {
+        const std::uint32_t pair = m_pair++;
+        if (m_stream->kind() == SamplerKind::sobol && pair < PixelStream::k_sobol_pairs) {
+            return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(pair));
+        }
+        return next_2d_past_sobol(pair);
+    }
+    /// Next single value in [0, 1): next_2d().x(), without computing the y it drops.
+    float next_1d() {
+        if (m_stream->kind() == SamplerKind::sobol && m_pair < PixelStream::k_sobol_pairs) {
+            return scrambled_sobol_x_reversed(m_reversed_sample, m_stream->pair_seeds(m_pair++));
+        }
+        return next_2d().x();
+    }
     /// The next two pairs as one 4D point: Sobol' dimensions 0 to 3 at the pair's shuffled
     /// index, each Owen-scrambled, so that the four values together are stratified (a camera
     /// sample's film offset and lens point: a defocused pixel integrates over both). Uses up two
@@ -88,6 +153,8 @@ public:
     std::array<Vec2, 2> next_4d();
 
 private:
+    /// next_2d with the independent sampler, or past the Sobol' pairs.
+    Vec2 next_2d_past_sobol(std::uint32_t pair);
     Vec2 uniform_pair() {
         const float a = m_rng->uniform();
         return Vec2(a, m_rng->uniform());
