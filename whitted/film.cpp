@@ -24,6 +24,12 @@ FilmTile::FilmTile(const PixelFilter& filter, int x0, int y0, int x1, int y1)
 
 void FilmTile::add_sample(int x, int y, const Vec2& u, const Rgb& radiance) {
     const int border = m_filter->border();
+    if (m_filter->kind() == PixelFilterKind::box) {  // its own pixel, with weight 1
+        double* sum = &m_sums[4 * (static_cast<std::size_t>(y - m_y0) * m_width + (x - m_x0))];
+        for (int c = 0; c < 3; ++c) sum[c] += static_cast<double>(radiance[c]);
+        sum[3] += 1.0;
+        return;
+    }
     // Offsets from the sample to the centres of pixels x - border .. x + border, measured from
     // the sample's own pixel (exact for any image size, unlike x + u - centre).
     std::array<float, 2 * k_max_border + 1> wx{}, wy{};
