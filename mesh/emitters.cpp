@@ -100,12 +100,6 @@ EmitterSet::EmitterSet(const Scene& scene) {
     if (!m_selection_cdf.empty()) m_selection_cdf.back() = 1.0f;
 }
 
-std::uint32_t EmitterSet::select(float u) const {
-    const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u);
-    return static_cast<std::uint32_t>(std::min<std::size_t>(
-        static_cast<std::size_t>(it - m_selection_cdf.begin()), m_emitters.size() - 1));
-}
-
 std::optional<LightSample> EmitterSet::sample(const Point3& reference, float u_select,
                                               const Vec2& u,
                                               std::optional<TextureFilter> filter) const {
@@ -114,43 +108,23 @@ std::optional<LightSample> EmitterSet::sample(const Point3& reference, float u_s
     return sample_emitter(index, m_selection_pdf[index], reference, u, filter);
 }
 
-std::optional<LightSample> EmitterSet::sample(const Point3& reference, const Vec2& u,
-                                              std::optional<TextureFilter> filter) const {
-    if (m_emitters.empty()) return std::nullopt;
-    const std::uint32_t index = select(u.x());
-    const float low = index == 0 ? 0.0f : m_selection_cdf[index - 1];
-    const float stretched =
-        std::clamp((u.x() - low) / m_selection_pdf[index], 0.0f, 0x1.fffffep-1f);
-    return sample_emitter(index, m_selection_pdf[index], reference, Vec2(stretched, u.y()), filter);
-}
-
-std::optional<LightSample> EmitterSet::sample_emitter(std::uint32_t index, float select,
-                                                      const Point3& reference, const Vec2& u,
-                                                      std::optional<TextureFilter> filter) const {
+std::optional<LightSample> EmitterSet::sample_textured_or_sphere(
+    std::uint32_t index, float select, const Point3& reference, const Vec2& u,
+    std::optional<TextureFilter> filter) const {
     const Emitter& e = m_emitters[index];
-    LightSample ls;
-    ls.emitter = index;
-    ls.radiance = e.radiance;
     if (e.shape == Emitter::Shape::triangle) {
-        const auto b = sample_triangle(u);
-        ls.position = b[0] * e.p0 + b[1] * e.p1 + b[2] * e.p2;
-        ls.normal = e.normal;
-        if (e.emission_map) {
+        std::optional<LightSample> ls = sample_triangle_emitter(e, select, reference, u);
+        if (ls) {
+            ls->emitter = index;
+            const auto b = sample_triangle(u);
             UvFootprint f;
             f.uv = b[0] * e.uv[0] + b[1] * e.uv[1] + b[2] * e.uv[2];
-            ls.radiance = e.emission_map->value(f, filter);
+            ls->radiance = e.emission_map->value(f, filter);
         }
-        const Vec3 d = ls.position - reference;
-        const float dist2 = d.squaredNorm();
-        if (!(dist2 > 0.0f)) return std::nullopt;
-        const float inv_distance = 1.0f / std::sqrt(dist2);
-        ls.distance = dist2 * inv_distance;
-        ls.direction = d * inv_distance;
-        const float cos_light = -ls.direction.dot(e.normal);
-        if (cos_light <= 0.0f) return std::nullopt;  // the back side emits nothing
-        ls.pdf = select * dist2 / (cos_light * e.area);
         return ls;
     }
+    LightSample ls;
+    ls.emitter = index;
     // Sphere: uniform over the cone of directions it subtends (visible cap only).
     const Vec3 to_center = e.center - reference;
     const float dc2 = to_center.squaredNorm();

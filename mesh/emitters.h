@@ -2,13 +2,16 @@
 // The scene's emitters as lights: every emitting diffuse triangle and sphere with its radiance,
 // the power table that selects among them, and area (triangles) or solid-angle (spheres)
 // sampling with its density. Both renderers sample light through this one list.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
 
 #include "mesh/math.h"
+#include "mesh/sampling.h"
 #include "mesh/scene.h"
 #include "mesh/texture.h"
 
@@ -76,7 +79,15 @@ public:
     /// As above with one pair: u.x() picks the emitter and is then stretched back to [0, 1)
     /// within the chosen emitter's share, so a stratified pair stays stratified on each light.
     std::optional<LightSample> sample(const Point3& reference, const Vec2& u,
-                                      std::optional<TextureFilter> filter = std::nullopt) const;
+                                      std::optional<TextureFilter> filter = std::nullopt) const {
+        if (m_emitters.empty()) return std::nullopt;
+        const std::uint32_t index = select(u.x());
+        const float low = index == 0 ? 0.0f : m_selection_cdf[index - 1];
+        const float stretched =
+            std::clamp((u.x() - low) / m_selection_pdf[index], 0.0f, 0x1.fffffep-1f);
+        return sample_emitter(index, m_selection_pdf[index], reference, Vec2(stretched, u.y()),
+                              filter);
+    }
     /// A point on emitter `index` from `u`, as sample() chooses it once it has picked that
     /// emitter, for callers that select emitters their own way: the pdf is `selection` (the
     /// caller's probability of picking it) times the point's density on the emitter.
@@ -90,10 +101,48 @@ public:
     float pdf(const Point3& reference, std::uint32_t emitter, const Point3& position) const;
 
 private:
-    std::uint32_t select(float u) const;
+    std::uint32_t select(float u) const {
+        const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u);
+        return static_cast<std::uint32_t>(std::min<std::size_t>(
+            static_cast<std::size_t>(it - m_selection_cdf.begin()), m_emitters.size() - 1));
+    }
+    /// Inline for the common case, a triangle of constant radiance: every light sample of
+    /// every bounce comes here.
     std::optional<LightSample> sample_emitter(std::uint32_t index, float select,
                                               const Point3& reference, const Vec2& u,
-                                              std::optional<TextureFilter> filter) const;
+                                              std::optional<TextureFilter> filter) const {
+        const Emitter& e = m_emitters[index];
+        if (e.shape != Emitter::Shape::triangle || e.emission_map) {
+            return sample_textured_or_sphere(index, select, reference, u, filter);
+        }
+        std::optional<LightSample> ls = sample_triangle_emitter(e, select, reference, u);
+        if (ls) ls->emitter = index;
+        return ls;
+    }
+    /// The point, normal, direction and pdf of a triangle emitter's sample, with its mean
+    /// radiance; empty when `reference` is on the back side or on the emitter itself.
+    static std::optional<LightSample> sample_triangle_emitter(const Emitter& e, float select,
+                                                              const Point3& reference,
+                                                              const Vec2& u) {
+        LightSample ls;
+        ls.radiance = e.radiance;
+        const auto b = sample_triangle(u);
+        ls.position = b[0] * e.p0 + b[1] * e.p1 + b[2] * e.p2;
+        ls.normal = e.normal;
+        const Vec3 d = ls.position - reference;
+        const float dist2 = d.squaredNorm();
+        if (!(dist2 > 0.0f)) return std::nullopt;
+        const float inv_distance = 1.0f / std::sqrt(dist2);
+        ls.distance = dist2 * inv_distance;
+        ls.direction = d * inv_distance;
+        const float cos_light = -ls.direction.dot(e.normal);
+        if (cos_light <= 0.0f) return std::nullopt;  // the back side emits nothing
+        ls.pdf = select * dist2 / (cos_light * e.area);
+        return ls;
+    }
+    std::optional<LightSample> sample_textured_or_sphere(std::uint32_t index, float select,
+                                                         const Point3& reference, const Vec2& u,
+                                                         std::optional<TextureFilter> filter) const;
 
     std::vector<Emitter> m_emitters;
     /// Flattened per-triangle emitter index: m_first_triangle[mesh] + triangle.
