@@ -25,36 +25,12 @@ SceneGeometry::SceneGeometry(const mesh::Scene& scene,
     : m_scene(&scene),
       m_texture_filter(texture_filter),
       m_rays(build_rays(scene)),
+      m_sphere_geom_id(m_rays.sphere_geom_id()),
       m_lights(scene),
       m_sky(scene.sky) {}
 
 std::optional<SurfaceHit> SceneGeometry::intersect(const radiosity::Ray& ray) const {
     return surface_hit(ray, m_rays.intersect(ray));
-}
-
-std::optional<SurfaceHit> SceneGeometry::surface_hit(const radiosity::Ray& ray,
-                                                     const radiosity::Hit& h) const {
-    if (!h.valid()) return std::nullopt;
-    SurfaceHit s;
-    s.hit = h;
-    s.t = h.t;
-    s.normal = h.normal;
-    if (h.geom_id == m_rays.sphere_geom_id()) {
-        const mesh::Sphere& sphere = m_scene->spheres[h.prim_id];
-        // On the sphere itself rather than o + t d: offsets then start from the true surface.
-        s.position = sphere.center + sphere.radius * h.normal;
-        s.material = sphere.material;
-        s.emitter = m_lights.sphere_emitter(h.prim_id);
-    } else {
-        const mesh::TriangleMesh& m = m_scene->meshes[h.geom_id];
-        const auto& tri = m.triangles[h.prim_id];
-        s.position = (1.0f - h.u - h.v) * m.positions[tri[0]] + h.u * m.positions[tri[1]] +
-                     h.v * m.positions[tri[2]];
-        s.material = h.prim_id < m.face_material.size() ? m.face_material[h.prim_id] : 0;
-        s.emitter = m_lights.triangle_emitter(h.geom_id, h.prim_id);
-    }
-    s.front = ray.direction.dot(h.normal) < 0.0f;
-    return s;
 }
 
 mesh::UvFootprint SceneGeometry::footprint(const SurfaceHit& hit,

@@ -50,9 +50,31 @@ public:
     /// Closest surface along the ray, with its shading point.
     std::optional<SurfaceHit> intersect(const radiosity::Ray& ray) const;
     /// The shading point of `hit`, which m_rays returned for `ray` (for batched queries through
-    /// rays()); empty when the ray hit nothing.
+    /// rays()); empty when the ray hit nothing. Inline: the path tracer asks it for every hit.
     std::optional<SurfaceHit> surface_hit(const radiosity::Ray& ray,
-                                          const radiosity::Hit& hit) const;
+                                          const radiosity::Hit& h) const {
+        if (!h.valid()) return std::nullopt;
+        SurfaceHit s;
+        s.hit = h;
+        s.t = h.t;
+        s.normal = h.normal;
+        if (h.geom_id == m_sphere_geom_id) {
+            const mesh::Sphere& sphere = m_scene->spheres[h.prim_id];
+            // On the sphere itself rather than o + t d: offsets then start from the true surface.
+            s.position = sphere.center + sphere.radius * h.normal;
+            s.material = sphere.material;
+            s.emitter = m_lights.sphere_emitter(h.prim_id);
+        } else {
+            const mesh::TriangleMesh& m = m_scene->meshes[h.geom_id];
+            const auto& tri = m.triangles[h.prim_id];
+            s.position = (1.0f - h.u - h.v) * m.positions[tri[0]] + h.u * m.positions[tri[1]] +
+                         h.v * m.positions[tri[2]];
+            s.material = h.prim_id < m.face_material.size() ? m.face_material[h.prim_id] : 0;
+            s.emitter = m_lights.triangle_emitter(h.geom_id, h.prim_id);
+        }
+        s.front = ray.direction.dot(h.normal) < 0.0f;
+        return s;
+    }
     bool occluded(const radiosity::Ray& ray) const { return m_rays.occluded(ray); }
 
     std::optional<mesh::TextureFilter> texture_filter() const { return m_texture_filter; }
@@ -94,6 +116,7 @@ private:
     const mesh::Scene* m_scene;
     std::optional<mesh::TextureFilter> m_texture_filter;
     radiosity::RayScene m_rays;
+    std::uint32_t m_sphere_geom_id;  ///< m_rays.sphere_geom_id(), kept for surface_hit
     mesh::EmitterSet m_lights;
     SkyLight m_sky;
 };
