@@ -125,6 +125,7 @@ std::optional<LightSample> EmitterSet::sample_textured_or_sphere(
     }
     LightSample ls;
     ls.emitter = index;
+    ls.radiance = e.radiance;
     // Sphere: uniform over the cone of directions it subtends (visible cap only).
     const Vec3 to_center = e.center - reference;
     const float dc2 = to_center.squaredNorm();

@@ -30,19 +30,33 @@ struct Frame {
     Vec3 to_local(const Vec3& v) const { return Vec3(v.dot(s), v.dot(t), v.dot(n)); }
 };
 
-/// Concentric map of the square onto the unit disc (Shirley and Chiu 1997).
+/// sin(x) and cos(x) for |x| <= pi/4 by their Taylor polynomials to x^9 and x^10, within 1.2
+/// float ulps of the true values there: inline, where a libm call costs as much as the rest of
+/// a BSDF sample.
+inline Vec2 sin_cos_quarter_pi(float x) {
+    const float x2 = x * x;
+    const float sin =
+        x * (1.0f + x2 * (-1.0f / 6.0f +
+                          x2 * (1.0f / 120.0f + x2 * (-1.0f / 5040.0f + x2 * (1.0f / 362880.0f)))));
+    const float cos =
+        1.0f + x2 * (-0.5f +
+                     x2 * (1.0f / 24.0f + x2 * (-1.0f / 720.0f + x2 * (1.0f / 40320.0f -
+                                                                       x2 * (1.0f / 3628800.0f)))));
+    return Vec2(sin, cos);
+}
+
+/// Concentric map of the square onto the unit disc (Shirley and Chiu 1997). Its angle is
+/// pi/4 b/a, or pi/2 - pi/4 a/b, so sine and cosine are only needed on [-pi/4, pi/4].
 inline Vec2 sample_concentric_disk(const Vec2& u) {
     const float a = 2.0f * u.x() - 1.0f, b = 2.0f * u.y() - 1.0f;
     if (a == 0.0f && b == 0.0f) return Vec2(0, 0);
-    float r, phi;
     if (std::fabs(a) > std::fabs(b)) {
-        r = a;
-        phi = (k_pi / 4.0f) * (b / a);
-    } else {
-        r = b;
-        phi = (k_pi / 2.0f) - (k_pi / 4.0f) * (a / b);
+        const Vec2 sc = sin_cos_quarter_pi((k_pi / 4.0f) * (b / a));
+        return Vec2(a * sc.y(), a * sc.x());
     }
-    return Vec2(r * std::cos(phi), r * std::sin(phi));
+    // cos(pi/2 - y) = sin y, sin(pi/2 - y) = cos y.
+    const Vec2 sc = sin_cos_quarter_pi((k_pi / 4.0f) * (a / b));
+    return Vec2(b * sc.x(), b * sc.y());
 }
 
 /// Cosine-weighted direction about +z; density cos(theta) / pi per steradian.
