@@ -12,20 +12,14 @@ std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3
     return sample_bsdf(material, material.reflectance, wo, n, u, u_lobe);
 }
 
-std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Rgb& reflectance,
-                                      const Vec3& wo, const Vec3& n, const Vec2& u, float u_lobe) {
-    const float cos_o = wo.dot(n);
-    if (cos_o == 0.0f) return std::nullopt;
-    // The normal on the side wo leaves from: both diffuse and mirror reflect on that side.
+std::optional<BsdfSample> sample_specular_bsdf(const mesh::Material& material,
+                                               const Rgb& reflectance, const Vec3& wo,
+                                               const Vec3& n, float cos_o, float u_lobe) {
+    // The normal on the side wo leaves from: a mirror reflects on that side.
     const Vec3 n_wo = cos_o > 0.0f ? n : Vec3(-n);
     switch (material.type) {
-        case mesh::MaterialType::diffuse: {
-            const Vec3 local = sample_cosine_hemisphere(u);
-            if (local.z() <= 0.0f) return std::nullopt;
-            // f cos / pdf = (rho / pi) cos / (cos / pi) = rho.
-            return BsdfSample{Frame::from_normal(n_wo).to_world(local), reflectance,
-                              local.z() * k_inv_pi, false};
-        }
+        case mesh::MaterialType::diffuse:
+            break;  // sample_bsdf handles it inline
         case mesh::MaterialType::mirror:
             return BsdfSample{reflect(wo, n_wo), reflectance, 0.0f, true};
         case mesh::MaterialType::dielectric: {
@@ -46,21 +40,6 @@ std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Rgb&
 
 Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n) {
     return eval_bsdf_cos(material, material.reflectance, wo, wi, n);
-}
-
-Rgb eval_bsdf_cos(const mesh::Material& material, const Rgb& reflectance, const Vec3& wo,
-                  const Vec3& wi, const Vec3& n) {
-    if (material.type != mesh::MaterialType::diffuse) return Rgb::Zero();
-    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
-    if (cos_o * cos_i <= 0.0f) return Rgb::Zero();
-    return reflectance * (k_inv_pi * std::fabs(cos_i));
-}
-
-float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n) {
-    if (material.type != mesh::MaterialType::diffuse) return 0.0f;
-    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
-    if (cos_o * cos_i <= 0.0f) return 0.0f;
-    return std::fabs(cos_i) * k_inv_pi;
 }
 
 }  // namespace radbake::whitted

@@ -3,10 +3,12 @@
 // reflects on the side the ray arrives from, never transmits), mirror and smooth dielectric.
 // Directions point away from the surface; `wo` is toward the camera, `wi` toward the light.
 // Fresnel, reflect and refract are mesh/optics.h's.
+#include <cmath>
 #include <optional>
 
 #include "mesh/math.h"
 #include "mesh/optics.h"
+#include "mesh/sampling.h"
 #include "mesh/scene.h"
 
 namespace radbake::whitted {
@@ -27,19 +29,50 @@ struct BsdfSample {
 std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Vec3& wo, const Vec3& n,
                                       const Vec2& u, float u_lobe);
 
+/// sample_bsdf for mirror and dielectric materials.
+std::optional<BsdfSample> sample_specular_bsdf(const mesh::Material& material,
+                                               const Rgb& reflectance, const Vec3& wo,
+                                               const Vec3& n, float cos_o, float u_lobe);
+
 /// As above with `reflectance` in place of material.reflectance (a texture's value at the hit).
-std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Rgb& reflectance,
-                                      const Vec3& wo, const Vec3& n, const Vec2& u, float u_lobe);
+/// The diffuse case is inline: the path tracer samples it at almost every bounce.
+inline std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, const Rgb& reflectance,
+                                             const Vec3& wo, const Vec3& n, const Vec2& u,
+                                             float u_lobe) {
+    const float cos_o = wo.dot(n);
+    if (cos_o == 0.0f) return std::nullopt;
+    if (material.type != mesh::MaterialType::diffuse) {
+        return sample_specular_bsdf(material, reflectance, wo, n, cos_o, u_lobe);
+    }
+    // Lambertian reflection on the side wo leaves from.
+    const Vec3 n_wo = cos_o > 0.0f ? n : Vec3(-n);
+    const Vec3 local = sample_cosine_hemisphere(u);
+    if (local.z() <= 0.0f) return std::nullopt;
+    // f cos / pdf = (rho / pi) cos / (cos / pi) = rho.
+    return BsdfSample{Frame::from_normal(n_wo).to_world(local), reflectance, local.z() * k_inv_pi,
+                      false};
+}
 
 /// f(wo, wi) |cos theta_i| for the smooth (diffuse) part; zero for specular materials and for
 /// wi on the other side of the surface from wo.
 Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n);
 
 /// As above with `reflectance` in place of material.reflectance.
-Rgb eval_bsdf_cos(const mesh::Material& material, const Rgb& reflectance, const Vec3& wo,
-                  const Vec3& wi, const Vec3& n);
+inline Rgb eval_bsdf_cos(const mesh::Material& material, const Rgb& reflectance, const Vec3& wo,
+                         const Vec3& wi, const Vec3& n) {
+    if (material.type != mesh::MaterialType::diffuse) return Rgb::Zero();
+    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
+    if (cos_o * cos_i <= 0.0f) return Rgb::Zero();
+    return reflectance * (k_inv_pi * std::fabs(cos_i));
+}
 
 /// Solid-angle density with which sample_bsdf picks wi; zero for specular materials.
-float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n);
+inline float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi,
+                      const Vec3& n) {
+    if (material.type != mesh::MaterialType::diffuse) return 0.0f;
+    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
+    if (cos_o * cos_i <= 0.0f) return 0.0f;
+    return std::fabs(cos_i) * k_inv_pi;
+}
 
 }  // namespace radbake::whitted

@@ -42,11 +42,6 @@ mesh::UvFootprint SceneGeometry::footprint(const SurfaceHit& hit,
                               offsets);
 }
 
-Rgb SceneGeometry::reflectance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const {
-    const mesh::Material& m = material(hit.material);
-    return m.reflectance_map ? m.reflectance_map.value(footprint, m_texture_filter) : m.reflectance;
-}
-
 Rgb SceneGeometry::emitted_radiance(const SurfaceHit& hit,
                                     const mesh::UvFootprint& footprint) const {
     const Emitter& e = m_lights.emitters()[hit.emitter];

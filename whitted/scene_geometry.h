@@ -83,7 +83,11 @@ public:
     mesh::UvFootprint footprint(const SurfaceHit& hit,
                                 const std::optional<OffsetPoints>& offsets) const;
     /// rho at a hit: the reflectance map's value, or the material's constant.
-    Rgb reflectance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const;
+    Rgb reflectance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const {
+        const mesh::Material& m = material(hit.material);
+        return m.reflectance_map ? m.reflectance_map.value(footprint, m_texture_filter)
+                                 : m.reflectance;
+    }
     /// L_e at a hit on an emitter's emitting side (footprint as for reflectance).
     Rgb emitted_radiance(const SurfaceHit& hit, const mesh::UvFootprint& footprint) const;
 
