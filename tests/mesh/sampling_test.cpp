@@ -78,6 +78,22 @@ TEST(Sampling, UniformSphereFitsItsDensity) {
     EXPECT_GT(r.p_value, k_alpha) << "chi2 " << r.statistic << " dof " << r.degrees_of_freedom;
 }
 
+TEST(Sampling, QuarterPiSineAndCosineAreWithinTwoUlps) {
+    // The concentric map's polynomials against the double-precision functions, on a fine grid
+    // of [-pi/4, pi/4] and at its ends.
+    constexpr int n = 200001;
+    for (int i = 0; i < n; ++i) {
+        const float x = std::fmin(k_pi / 4.0f, -k_pi / 4.0f + (k_pi / 2.0f) * i / (n - 1));
+        const Vec2 sc = sin_cos_quarter_pi(x);
+        const double s = std::sin(static_cast<double>(x)), c = std::cos(static_cast<double>(x));
+        const double ulp_s = std::nextafter(std::fabs(static_cast<float>(s)), 1.0f) -
+                             std::fabs(static_cast<float>(s));
+        const double ulp_c = std::nextafter(static_cast<float>(c), 2.0f) - static_cast<float>(c);
+        ASSERT_LE(std::fabs(sc.x() - s), 2.0 * ulp_s + 1e-45) << "sin at " << x;
+        ASSERT_LE(std::fabs(sc.y() - c), 2.0 * ulp_c) << "cos at " << x;
+    }
+}
+
 TEST(Sampling, ConcentricDiskIsUniformInArea) {
     // Bins in (r^2, angle): uniform area density makes both uniform.
     constexpr int rb = 16, ab = 32;

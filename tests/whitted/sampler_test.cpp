@@ -102,6 +102,23 @@ TEST(PixelSampler, SameKeySameNumbersAndPairsAreDecorrelated) {
     EXPECT_NEAR(cov / (1.0 / 12.0), 0.0, 0.08);
 }
 
+TEST(PixelSampler, OneValueIsTheFirstOfItsPairAndUsesThePairUp) {
+    // next_1d skips the y it drops; it must still return next_2d's x and move past the pair.
+    for (SamplerKind kind : {SamplerKind::sobol, SamplerKind::independent}) {
+        PixelStream one(kind, 5, 321), two(kind, 5, 321);
+        for (std::uint32_t s = 0; s < 64; ++s) {
+            PixelSampler a(one, s), b(two, s);
+            for (int d = 0; d < 40; ++d) {  // past k_sobol_pairs: the Rng fallback too
+                if (d % 3 == 0) {
+                    EXPECT_EQ(a.next_1d(), b.next_2d().x()) << "sample " << s << " pair " << d;
+                } else {
+                    EXPECT_EQ(a.next_2d(), b.next_2d()) << "sample " << s << " pair " << d;
+                }
+            }
+        }
+    }
+}
+
 TEST(PixelSampler, EachPairOfAPixelIsStratified) {
     // The 256 samples of one pixel form a (0, 8, 2)-net in every Sobol' dimension pair.
     PixelStream stream(SamplerKind::sobol, 5, 4321);
