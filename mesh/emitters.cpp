@@ -113,10 +113,10 @@ std::optional<LightSample> EmitterSet::sample_textured_or_sphere(
     std::optional<TextureFilter> filter) const {
     const Emitter& e = m_emitters[index];
     if (e.shape == Emitter::Shape::triangle) {
-        std::optional<LightSample> ls = sample_triangle_emitter(e, select, reference, u);
+        const auto b = sample_triangle(u);
+        std::optional<LightSample> ls = sample_triangle_emitter(e, select, reference, b);
         if (ls) {
             ls->emitter = index;
-            const auto b = sample_triangle(u);
             UvFootprint f;
             f.uv = b[0] * e.uv[0] + b[1] * e.uv[1] + b[2] * e.uv[2];
             ls->radiance = e.emission_map->value(f, filter);

@@ -115,18 +115,19 @@ private:
         if (e.shape != Emitter::Shape::triangle || e.emission_map) {
             return sample_textured_or_sphere(index, select, reference, u, filter);
         }
-        std::optional<LightSample> ls = sample_triangle_emitter(e, select, reference, u);
+        std::optional<LightSample> ls =
+            sample_triangle_emitter(e, select, reference, sample_triangle(u));
         if (ls) ls->emitter = index;
         return ls;
     }
-    /// The point, normal, direction and pdf of a triangle emitter's sample, with its mean
-    /// radiance; empty when `reference` is on the back side or on the emitter itself.
+    /// The point, normal, direction and pdf of a triangle emitter's sample at barycentrics `b`
+    /// (sample_triangle's), with its mean radiance; empty when `reference` is on the back side
+    /// or on the emitter itself.
     static std::optional<LightSample> sample_triangle_emitter(const Emitter& e, float select,
                                                               const Point3& reference,
-                                                              const Vec2& u) {
+                                                              const std::array<float, 3>& b) {
         LightSample ls;
         ls.radiance = e.radiance;
-        const auto b = sample_triangle(u);
         ls.position = b[0] * e.p0 + b[1] * e.p1 + b[2] * e.p2;
         ls.normal = e.normal;
         const Vec3 d = ls.position - reference;
