@@ -98,6 +98,7 @@ EmitterSet::EmitterSet(const Scene& scene) {
         m_selection_pdf.push_back(static_cast<float>(power[i] / m_total_power));
     }
     if (!m_selection_cdf.empty()) m_selection_cdf.back() = 1.0f;
+    m_tree = LightTree(m_emitters, power);
 }
 
 std::optional<LightSample> EmitterSet::sample(const Point3& reference, float u_select,
@@ -156,10 +157,9 @@ std::optional<LightSample> EmitterSet::sample_textured_or_sphere(
     return ls;
 }
 
-float EmitterSet::pdf(const Point3& reference, std::uint32_t emitter,
-                      const Point3& position) const {
+float EmitterSet::point_pdf(const Point3& reference, std::uint32_t emitter, const Point3& position,
+                            float select) const {
     const Emitter& e = m_emitters[emitter];
-    const float select = m_selection_pdf[emitter];
     if (e.shape == Emitter::Shape::triangle) {
         const Vec3 d = position - reference;
         const float dist2 = d.squaredNorm();

@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "mesh/light_tree.h"
 #include "mesh/math.h"
 #include "mesh/sampling.h"
 #include "mesh/scene.h"
@@ -98,9 +99,38 @@ public:
     }
     /// Solid-angle density with which sample(), called at `reference`, returns the point
     /// `position` on the emitting side of emitter `emitter` (selection included).
-    float pdf(const Point3& reference, std::uint32_t emitter, const Point3& position) const;
+    float pdf(const Point3& reference, std::uint32_t emitter, const Point3& position) const {
+        return point_pdf(reference, emitter, position, m_selection_pdf[emitter]);
+    }
+
+    /// As sample(reference, u), with the emitter chosen for a receiver at `reference` whose
+    /// normal `normal` points to the side that receives (mesh/light_tree.h): by power over
+    /// distance and by the angles at which the light can arrive, so that a room's samples go
+    /// to its own lamps. Empty where no emitter can light that side.
+    std::optional<LightSample> sample(const Point3& reference, const Vec3& normal, const Vec2& u,
+                                      std::optional<TextureFilter> filter = std::nullopt) const {
+        const std::optional<LightChoice> choice = m_tree.choose(reference, normal, u.x());
+        if (!choice) return std::nullopt;
+        return sample_emitter(choice->emitter, choice->probability, reference,
+                              Vec2(choice->u, u.y()), filter);
+    }
+    /// Solid-angle density with which sample(reference, normal, .) returns the point `position`
+    /// of emitter `emitter` (selection included).
+    float pdf(const Point3& reference, const Vec3& normal, std::uint32_t emitter,
+              const Point3& position) const {
+        const float select = m_tree.probability(reference, normal, emitter);
+        return select > 0.0f ? point_pdf(reference, emitter, position, select) : 0.0f;
+    }
+    /// The probability that sample(reference, normal, .) picks emitter `emitter`.
+    float selection_probability(const Point3& reference, const Vec3& normal,
+                                std::uint32_t emitter) const {
+        return m_tree.probability(reference, normal, emitter);
+    }
 
 private:
+    /// The density of `position` on emitter `emitter` seen from `reference`, times `select`.
+    float point_pdf(const Point3& reference, std::uint32_t emitter, const Point3& position,
+                    float select) const;
     std::uint32_t select(float u) const {
         const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u);
         return static_cast<std::uint32_t>(std::min<std::size_t>(
@@ -152,6 +182,7 @@ private:
     std::vector<std::uint32_t> m_sphere_emitter;
     std::vector<float> m_selection_cdf;  ///< inclusive, last entry 1
     std::vector<float> m_selection_pdf;
+    LightTree m_tree;  ///< the same weights as the power table, over the emitters' bounds
     double m_total_power = 0.0;
 };
 

@@ -52,6 +52,7 @@ struct Path {
     bool specular_bounce = true;
     float previous_pdf = 0.0f;
     Point3 previous_point = Point3::Zero();
+    Vec3 previous_normal = Vec3::Zero();  ///< the receiving side's normal at previous_point
     /// Offset rays of the camera ray, followed through mirrors and glass; invalid after a
     /// diffuse bounce, where textures are looked up with no footprint (docs/textures.md).
     RayDifferential differential;
@@ -92,7 +93,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
         if (path.specular_bounce) {
             path.radiance += path.throughput * emitted;
         } else {
-            const float light = geometry.light_pdf(path.previous_point, hit);
+            const float light = geometry.light_pdf(path.previous_point, path.previous_normal, hit);
             path.radiance += path.throughput * emitted * power_heuristic(path.previous_pdf, light);
         }
     }
@@ -117,7 +118,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     // Rays leaving on the arriving side (shadow rays, reflections) share one offset origin.
     const Point3 origin_wo = radiosity::offset_ray_origin(hit.position, n_wo);
     if (material.type == mesh::MaterialType::diffuse) {
-        const std::optional<LightSample> light = geometry.sample_light(hit.position, u_light);
+        const std::optional<LightSample> light = geometry.sample_light(hit.position, n_wo, u_light);
         if (light && light->direction.dot(n_wo) > 0.0f) {
             const Rgb f = eval_bsdf_cos(material, reflectance, wo, light->direction, n);
             radiosity::Ray shadow;
@@ -165,6 +166,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     path.specular_bounce = scattered->specular;
     path.previous_pdf = scattered->pdf;
     path.previous_point = hit.position;
+    path.previous_normal = n_wo;
     path.ray.origin = scattered->wi.dot(n_wo) > 0.0f
                           ? origin_wo
                           : radiosity::offset_ray_origin(hit.position, Vec3(-n_wo));

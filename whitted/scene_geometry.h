@@ -109,11 +109,22 @@ public:
     std::optional<LightSample> sample_light(const Point3& reference, const Vec2& u) const {
         return m_lights.sample(reference, u, m_texture_filter);
     }
+    /// mesh::EmitterSet::sample for a receiver of normal `normal` (the side that receives),
+    /// with the emitter chosen by the light tree.
+    std::optional<LightSample> sample_light(const Point3& reference, const Vec3& normal,
+                                            const Vec2& u) const {
+        return m_lights.sample(reference, normal, u, m_texture_filter);
+    }
     /// Solid-angle density with which sample_light, called at `reference`, returns the point
     /// `hit` on an emitter (selection included); zero for non-emitters and back sides.
     float light_pdf(const Point3& reference, const SurfaceHit& hit) const {
         if (hit.emitter == k_not_emitter || !hit.front) return 0.0f;
         return m_lights.pdf(reference, hit.emitter, hit.position);
+    }
+    /// The same for sample_light(reference, normal, u).
+    float light_pdf(const Point3& reference, const Vec3& normal, const SurfaceHit& hit) const {
+        if (hit.emitter == k_not_emitter || !hit.front) return 0.0f;
+        return m_lights.pdf(reference, normal, hit.emitter, hit.position);
     }
 
 private:

@@ -107,7 +107,7 @@ Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rg
     for (int k = 0; k < count; ++k) {
         const Vec2 u =
             scrambled_sobol_2d(key.sample * static_cast<std::uint32_t>(count) + k, stream);
-        const std::optional<mesh::LightSample> light = lights.sample(x, u, o.texture_filter);
+        const std::optional<mesh::LightSample> light = lights.sample(x, n, u, o.texture_filter);
         if (!light) continue;
         const float cos_x = light->direction.dot(n);
         if (cos_x <= 0) continue;
