@@ -9,6 +9,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No code reads errno after a math call; without this GCC guards every sqrt with a branch to
+# libm's errno path. Results are the same bits (sqrt is correctly rounded either way).
+add_compile_options(-fno-math-errno)
 
 # Dependencies, all from Debian's packages (scripts/install-deps.sh). CONFIG mode everywhere and
 # CGAL last: its find module appends its own FindOpenMesh/FindEigen3/FindTBB to CMAKE_MODULE_PATH.
