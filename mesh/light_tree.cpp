@@ -1,8 +1,10 @@
 #include "mesh/light_tree.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "mesh/emitters.h"
 
@@ -42,38 +44,6 @@ LightCone::LightCone(const LightBounds& b)
     radius = std::sqrt(radius2);
 }
 
-float LightCone::importance(const Point3& p, const Vec3& n) const {
-    const Vec3 from_centre = p - centre;
-    const float d2 = from_centre.squaredNorm();
-    // Inside the bounding sphere light may come from anywhere and leave at any angle.
-    if (!(d2 > radius2)) return power / radius2;
-    // The cone of directions from p that meets the bounding sphere: half-angle theta_b.
-    const float inv_d = 1.0f / std::sqrt(d2);
-    const float sin_b = radius * inv_d;
-    const float cos_b = std::sqrt(1.0f - sin_b * sin_b);
-    const Vec3 w = from_centre * inv_d;  // from the centre to p
-    // The smallest angle between an emitting normal and a direction to p: theta_w (axis to
-    // p) less theta_o (the normals' spread) less theta_b (the sphere's extent), at least 0.
-    float cos_emit = 1.0f;
-    const float cos_w = axis.dot(w);
-    if (cos_w < cos_theta_o) {  // theta_w > theta_o
-        const float sin_w = sin_from_cos(cos_w);
-        const float cos_x = cos_w * cos_theta_o + sin_w * sin_theta_o;
-        const float sin_x = sin_w * cos_theta_o - cos_w * sin_theta_o;
-        if (cos_x < cos_b) cos_emit = cos_x * cos_b + sin_x * sin_b;  // theta_x > theta_b
-    }
-    if (cos_emit <= cos_theta_e) return 0.0f;
-    // At the receiver: the smallest angle between n and a direction into the sphere.
-    float cos_receive = 1.0f;
-    const float cos_i = -w.dot(n);
-    if (cos_i < cos_b) {
-        const float sin_i = sin_from_cos(cos_i);
-        cos_receive = cos_i * cos_b + sin_i * sin_b;
-        if (cos_receive <= 0.0f) return 0.0f;
-    }
-    return power * cos_emit * cos_receive * (inv_d * inv_d);
-}
-
 LightBounds merge(const LightBounds& a, const LightBounds& b) {
     if (!(a.power > 0.0)) return b;
     if (!(b.power > 0.0)) return a;
@@ -110,43 +80,114 @@ LightBounds merge(const LightBounds& a, const LightBounds& b) {
     return m;
 }
 
-LightTree::LightTree(std::span<const Emitter> emitters, std::span<const double> power) {
-    std::vector<LightBounds> leaves(emitters.size());
-    std::vector<std::uint32_t> order;
-    for (std::size_t i = 0; i < emitters.size(); ++i) {
-        leaves[i] = emitter_bounds(emitters[i], power[i]);
-        if (power[i] > 0.0) order.push_back(static_cast<std::uint32_t>(i));
+namespace {
+
+/// Union-find over emitters: triangles that share a corner position are one lamp.
+struct Components {
+    explicit Components(std::size_t n) : parent(n) {
+        for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::uint32_t>(i);
     }
-    m_trail.assign(emitters.size(), 0);
-    m_depth.assign(emitters.size(), -1);
-    if (order.empty()) return;
-    m_nodes.reserve(2 * order.size() - 1);
-    m_bounds.reserve(2 * order.size() - 1);
-    build(order, leaves, 0, 0);
-    for (std::size_t i = 0; i < m_nodes.size(); ++i) m_nodes[i].cone = LightCone(m_bounds[i]);
-    m_bounds = {};
+    std::uint32_t find(std::uint32_t i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+    }
+    void join(std::uint32_t a, std::uint32_t b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the lowest index leads
+    }
+    std::vector<std::uint32_t> parent;
+};
+
+/// Each emitter's lamp: the lowest emitter index of its connected piece.
+std::vector<std::uint32_t> lamp_leaders(std::span<const Emitter> emitters,
+                                        std::span<const double> power) {
+    Components c(emitters.size());
+    std::map<std::array<float, 3>, std::uint32_t> corner_owner;
+    for (std::size_t i = 0; i < emitters.size(); ++i) {
+        const Emitter& e = emitters[i];
+        if (e.shape != Emitter::Shape::triangle || !(power[i] > 0.0)) continue;
+        for (const Point3* corner : {&e.p0, &e.p1, &e.p2}) {
+            const std::array<float, 3> key{corner->x(), corner->y(), corner->z()};
+            const auto [it, added] = corner_owner.emplace(key, static_cast<std::uint32_t>(i));
+            if (!added) c.join(it->second, static_cast<std::uint32_t>(i));
+        }
+    }
+    std::vector<std::uint32_t> leader(emitters.size());
+    for (std::size_t i = 0; i < emitters.size(); ++i) {
+        leader[i] = c.find(static_cast<std::uint32_t>(i));
+    }
+    return leader;
 }
 
-std::uint32_t LightTree::build(std::span<std::uint32_t> order, std::span<const LightBounds> leaves,
-                               std::uint64_t trail, int depth) {
+}  // namespace
+
+LightTree::LightTree(std::span<const Emitter> emitters, std::span<const double> power) {
+    m_lamp_of.assign(emitters.size(), k_no_lamp);
+    m_within.assign(emitters.size(), 0.0f);
+    const std::vector<std::uint32_t> leader = lamp_leaders(emitters, power);
+    // Lamps in the order of their first emitter; members in emitter order.
+    std::vector<std::uint32_t> lamp_of_leader(emitters.size(), k_no_lamp);
+    std::vector<std::vector<std::uint32_t>> members;
+    for (std::size_t i = 0; i < emitters.size(); ++i) {
+        if (!(power[i] > 0.0)) continue;
+        std::uint32_t& lamp = lamp_of_leader[leader[i]];
+        if (lamp == k_no_lamp) {
+            lamp = static_cast<std::uint32_t>(members.size());
+            members.emplace_back();
+        }
+        members[lamp].push_back(static_cast<std::uint32_t>(i));
+        m_lamp_of[i] = lamp;
+    }
+    if (members.empty()) return;
+    std::vector<LightBounds> lamp_bounds(members.size());
+    m_lamps.resize(members.size());
+    for (std::size_t l = 0; l < members.size(); ++l) {
+        double total = 0.0;
+        for (const std::uint32_t e : members[l]) {
+            total += power[e];
+            lamp_bounds[l] = merge(lamp_bounds[l], emitter_bounds(emitters[e], power[e]));
+        }
+        m_lamps[l].first = static_cast<std::uint32_t>(m_members.size());
+        m_lamps[l].count = static_cast<std::uint32_t>(members[l].size());
+        double running = 0.0;
+        for (const std::uint32_t e : members[l]) {
+            running += power[e];
+            m_members.push_back(e);
+            m_member_cdf.push_back(static_cast<float>(running / total));
+            m_within[e] = static_cast<float>(power[e] / total);
+        }
+        m_member_cdf.back() = 1.0f;
+    }
+    std::vector<std::uint32_t> order(members.size());
+    for (std::size_t l = 0; l < order.size(); ++l) order[l] = static_cast<std::uint32_t>(l);
+    std::vector<LightBounds> bounds;
+    bounds.reserve(2 * order.size() - 1);
+    m_nodes.reserve(2 * order.size() - 1);
+    build(order, lamp_bounds, bounds, 0, 0);
+    for (std::size_t i = 0; i < m_nodes.size(); ++i) m_nodes[i].cone = LightCone(bounds[i]);
+}
+
+std::uint32_t LightTree::build(std::span<std::uint32_t> order, std::span<const LightBounds> lamps,
+                               std::vector<LightBounds>& bounds, std::uint64_t trail, int depth) {
     const auto node = static_cast<std::uint32_t>(m_nodes.size());
     m_nodes.emplace_back();
-    m_bounds.emplace_back();
+    bounds.emplace_back();
     if (order.size() == 1) {
-        const std::uint32_t e = order[0];
-        m_bounds[node] = leaves[e];
-        m_nodes[node].index = e;
+        const std::uint32_t l = order[0];
+        bounds[node] = lamps[l];
+        m_nodes[node].index = l;
         m_nodes[node].leaf = true;
-        m_trail[e] = trail;
-        m_depth[e] = depth;
+        m_lamps[l].trail = trail;
+        m_lamps[l].depth = depth;
         return node;
     }
     // Split at the median centroid along the widest axis of the centroids; ties by index, so
-    // the tree depends on the scene alone. Depth stays within log2 of the emitter count.
+    // the tree depends on the scene alone. Depth stays within log2 of the lamp count.
     constexpr float k_inf = std::numeric_limits<float>::infinity();
     Point3 lo = Point3::Constant(k_inf), hi = Point3::Constant(-k_inf);
-    for (const std::uint32_t e : order) {
-        const Point3 c = 0.5f * (leaves[e].lo + leaves[e].hi);
+    for (const std::uint32_t l : order) {
+        const Point3 c = 0.5f * (lamps[l].lo + lamps[l].hi);
         lo = lo.cwiseMin(c);
         hi = hi.cwiseMax(c);
     }
@@ -155,15 +196,15 @@ std::uint32_t LightTree::build(std::span<std::uint32_t> order, std::span<const L
     const std::size_t half = order.size() / 2;
     std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(half), order.end(),
                      [&](std::uint32_t a, std::uint32_t b) {
-                         const float ca = leaves[a].lo[axis] + leaves[a].hi[axis];
-                         const float cb = leaves[b].lo[axis] + leaves[b].hi[axis];
+                         const float ca = lamps[a].lo[axis] + lamps[a].hi[axis];
+                         const float cb = lamps[b].lo[axis] + lamps[b].hi[axis];
                          return ca < cb || (ca == cb && a < b);
                      });
-    build(order.first(half), leaves, trail, depth + 1);
+    build(order.first(half), lamps, bounds, trail, depth + 1);
     const std::uint32_t second =
-        build(order.subspan(half), leaves, trail | (std::uint64_t{1} << depth), depth + 1);
+        build(order.subspan(half), lamps, bounds, trail | (std::uint64_t{1} << depth), depth + 1);
     m_nodes[node].index = second;
-    m_bounds[node] = merge(m_bounds[node + 1], m_bounds[second]);
+    bounds[node] = merge(bounds[node + 1], bounds[second]);
     return node;
 }
 
@@ -191,21 +232,29 @@ std::optional<LightChoice> LightTree::choose(const Point3& p, const Vec3& n, flo
             node = m_nodes[node].index;
         }
     }
-    // A lone emitter is chosen only where it can light p, as a child would be.
-    if (node == 0 && !(m_nodes[0].cone.importance(p, n) > 0.0f)) return std::nullopt;
     if (!(probability > 0.0f)) return std::nullopt;
-    return LightChoice{m_nodes[node].index, probability, u};
+    // Within the lamp by power, u stretched again as the power table stretches it.
+    const Lamp& lamp = m_lamps[m_nodes[node].index];
+    const auto cdf = std::span<const float>(m_member_cdf).subspan(lamp.first, lamp.count);
+    const auto k = static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin(),
+                                 static_cast<std::ptrdiff_t>(lamp.count) - 1));
+    const std::uint32_t emitter = m_members[lamp.first + k];
+    const float low = k == 0 ? 0.0f : cdf[k - 1];
+    const float within = m_within[emitter];
+    const float stretched = std::clamp((u - low) / within, 0.0f, 0x1.fffffep-1f);
+    return LightChoice{emitter, probability * within, stretched};
 }
 
 float LightTree::probability(const Point3& p, const Vec3& n, std::uint32_t emitter) const {
-    if (emitter >= m_depth.size() || m_depth[emitter] < 0) return 0.0f;
-    if (m_nodes.size() == 1) return m_nodes[0].cone.importance(p, n) > 0.0f ? 1.0f : 0.0f;
+    if (emitter >= m_lamp_of.size() || m_lamp_of[emitter] == k_no_lamp) return 0.0f;
+    const Lamp& lamp = m_lamps[m_lamp_of[emitter]];
     std::uint32_t node = 0;
     float probability = 1.0f;
-    for (int d = 0; d < m_depth[emitter]; ++d) {
+    for (int d = 0; d < lamp.depth; ++d) {
         const float share = first_share(node, p, n);
         if (share < 0.0f) return 0.0f;
-        if ((m_trail[emitter] >> d) & 1u) {
+        if ((lamp.trail >> d) & 1u) {
             probability *= 1.0f - share;
             node = m_nodes[node].index;
         } else {
@@ -213,7 +262,7 @@ float LightTree::probability(const Point3& p, const Vec3& n, std::uint32_t emitt
             node = node + 1;
         }
     }
-    return probability;
+    return probability * m_within[emitter];
 }
 
 }  // namespace radbake::mesh

@@ -184,6 +184,33 @@ TEST(LightTree, PrefersTheNearLampOfEqualPower) {
     EXPECT_GT(tree.probability(Point3(0.03f, 0, 0.03f), Vec3::UnitY(), 0), 0.95f);
 }
 
+TEST(LightTree, TrianglesThatShareCornersAreOneLampChosenByPower) {
+    // Two quads of two triangles each (the second quad's triangles of areas 1 and 3): two
+    // lamps. Within a lamp the triangles go by power wherever the lamp is chosen.
+    const Point3 a(0, 2, 0), b(1, 2, 0), c(1, 2, 1), d(0, 2, 1);
+    const Point3 e(5, 2, 0), f(7, 2, 0), g(7, 2, 1), h(5, 2, 1);
+    std::vector<Emitter> emitters = {triangle(a, b, c), triangle(e, f, g), triangle(a, c, d),
+                                     triangle(e, g, h)};
+    const std::vector<double> power = {1.0, 1.0, 1.0, 3.0};
+    const LightTree tree(emitters, power);
+    EXPECT_EQ(tree.lamp_count(), 2u);
+    Rng rng(4);
+    for (int trial = 0; trial < 20; ++trial) {
+        const Point3 p(8.0f * rng.uniform() - 1.0f, 0.0f, 2.0f * rng.uniform() - 0.5f);
+        const float lamp0 =
+            tree.probability(p, Vec3::UnitY(), 0) + tree.probability(p, Vec3::UnitY(), 2);
+        EXPECT_NEAR(tree.probability(p, Vec3::UnitY(), 0), 0.5f * lamp0, 1e-6f);
+        const float lamp1 = 1.0f - lamp0;
+        EXPECT_NEAR(tree.probability(p, Vec3::UnitY(), 1), 0.25f * lamp1, 1e-6f);
+        EXPECT_NEAR(tree.probability(p, Vec3::UnitY(), 3), 0.75f * lamp1, 1e-6f);
+    }
+    // A single lamp is chosen everywhere, by power alone: no bounds to evaluate.
+    const LightTree one(std::span<const Emitter>(emitters).first(1),
+                        std::span<const double>(power).first(1));
+    EXPECT_EQ(one.lamp_count(), 1u);
+    EXPECT_EQ(one.probability(Point3(0, 5, 0), Vec3::UnitY(), 0), 1.0f);
+}
+
 // Irradiance at p (normal n) from a triangle of radiance 1 wholly above p's horizon and facing
 // p: Lambert's formula, (1/2) sum over edges of the angle they subtend times their unit
 // normal, dotted with n.
