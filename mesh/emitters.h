@@ -1,7 +1,8 @@
 #pragma once
 // The scene's emitters as lights: every emitting diffuse triangle and sphere with its radiance,
-// the power table that selects among them, and area (triangles) or solid-angle (spheres)
-// sampling with its density. Both renderers sample light through this one list.
+// the power table and the light tree (mesh/light_tree.h) that select among them, and area
+// (triangles) or solid-angle (spheres) sampling with its density. Both renderers sample light
+// through this one list.
 #include <algorithm>
 #include <array>
 #include <cmath>
