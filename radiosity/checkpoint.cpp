@@ -265,8 +265,11 @@ void BakeCheckpoint::load_solver() {
 }
 
 fs::path BakeCheckpoint::file(const char* stem) const {
-    return m_folder /
-           (std::string(stem) + (m_pass == 0 ? "" : "-" + std::to_string(m_pass)) + ".bin");
+    // Appended step by step: GCC 12 warns falsely (-Wrestrict) on "-" + std::to_string here.
+    std::string name = stem;
+    if (m_pass != 0) name += '-' + std::to_string(m_pass);
+    name += ".bin";
+    return m_folder / name;
 }
 
 void BakeCheckpoint::begin_pass(int pass) {
