@@ -109,6 +109,13 @@ struct Scene {
     /// same hash.
     std::uint64_t content_hash() const;
     std::size_t triangle_count() const;
+    /// Whether any material has a texture: without one, ray footprints serve no lookup.
+    bool has_textures() const {
+        for (const Material& m : materials) {
+            if (m.is_textured()) return true;
+        }
+        return false;
+    }
 };
 
 }  // namespace radbake::mesh

@@ -276,9 +276,7 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     Film film(width, height, PixelFilter(options.pixel_filter));
     std::vector<RayCounters> tile_counters(static_cast<std::size_t>(grid.count()));
     // Ray differentials only serve texture lookups; without textures every path skips them.
-    const std::vector<mesh::Material>& materials = geometry.scene().materials;
-    const bool footprints = std::any_of(materials.begin(), materials.end(),
-                                        [](const mesh::Material& m) { return m.is_textured(); });
+    const bool footprints = geometry.scene().has_textures();
     grid.run<TileScratch>(
         film, spp, passes, "path tracing", progress,
         [&](TileScratch& scratch, int tile, const TileRect& r, int s_begin, int s_end,

@@ -317,6 +317,8 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     WhittedResult result;
     Film film(w, h, PixelFilter(o.pixel_filter));
     std::vector<TileCounters> counters(static_cast<std::size_t>(grid.count()));
+    // Ray differentials only serve texture lookups; without textures every ray skips them.
+    const bool footprints = m_impl->scene->has_textures();
     const auto start = std::chrono::steady_clock::now();
     struct NoScratch {};
     grid.run<NoScratch>(
@@ -337,7 +339,8 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
                         const float py = static_cast<float>(y) + u.y();
                         const radiosity::Ray ray = camera.generate_ray(px, py, u_lens);
                         const RayDifferential differential =
-                            camera_differential(camera, px, py, u_lens);
+                            footprints ? camera_differential(camera, px, py, u_lens)
+                                       : RayDifferential{};
                         SampleKey key{o.seed, pixel, static_cast<std::uint32_t>(s)};
                         film_tile.add_sample(
                             x, y, u,
