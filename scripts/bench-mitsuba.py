@@ -22,6 +22,10 @@ emission, and a sky (docs/sky.md: a texture sky becomes an envmap emitter turned
 rotate_y, a radiance sky a constant emitter). --width/--height override the camera's image size
 for both renderers.
 
+--repeat N times each renderer N times in a row (Mitsuba after its one warm-up) and reports the
+fastest, with the slowest beside it: the host's speed can drift by a third within minutes, and a
+single render's time with it.
+
 --relmse-only skips the timing: each sampler (and radbake, unless --no-radbake) renders once per
 seed of --seeds without a warm-up, and the script prints each relMSE and their mean per renderer.
 """
@@ -70,6 +74,8 @@ def parse_args():
                         f"N spp, seed {REFERENCE_SEED} + pass) instead of radbake")
     p.add_argument("--reference-pass-spp", type=int, default=1024,
                    help="spp of each pass of a Mitsuba reference (default 1024; bounds its memory)")
+    p.add_argument("--repeat", type=int, default=1, metavar="N",
+                   help="timed renders per renderer; the table gives the fastest (default 1)")
     p.add_argument("--relmse-only", action="store_true",
                    help="no warm-up and no timing: render once per seed of --seeds and print relMSE")
     p.add_argument("--seeds", help="comma-separated seeds for --relmse-only (default --seed)")
@@ -218,7 +224,8 @@ def write_exr(mi, dr, img, out_exr):
 
 
 def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, height=None,
-                   warm_up=True):
+                   warm_up=True, repeat=1):
+    """Return (fastest time, slowest time, spp) of `repeat` timed renders."""
     scene = load_scene(mi, dr, mitsuba_scene_dict(mi, scene_path, sampler, spp, width, height))
     actual_spp = scene.sensors()[0].sampler().sample_count()
     if warm_up:
@@ -226,13 +233,15 @@ def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, 
         img = mi.render(scene, spp=actual_spp, seed=seed)
         dr.eval(img)
         dr.sync_thread()
-    t0 = time.perf_counter()
-    img = mi.render(scene, spp=actual_spp, seed=seed)
-    dr.eval(img)
-    dr.sync_thread()  # waits for the result
-    seconds = time.perf_counter() - t0
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        img = mi.render(scene, spp=actual_spp, seed=seed)
+        dr.eval(img)
+        dr.sync_thread()  # waits for the result
+        times.append(time.perf_counter() - t0)
     write_exr(mi, dr, img, out_exr)
-    return seconds, actual_spp
+    return min(times), max(times), actual_spp
 
 
 def render_mitsuba_reference(mi, dr, scene_path, spp, pass_spp, out_exr, width=None, height=None):
@@ -296,8 +305,8 @@ def relmse_only(args, mi, dr, samplers, ref, width, height):
         for seed in seeds:
             exr = args.out / f"mitsuba-{s}-seed{seed}.exr"
             print(f"Mitsuba {s}, {args.spp} spp, seed {seed} ...", file=sys.stderr)
-            _, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, seed, exr, args.width,
-                                    args.height, warm_up=False)
+            _, _, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, seed, exr, args.width,
+                                       args.height, warm_up=False)
             values.append(compare(args.radbake, exr, ref))
         rows.append((f"Mitsuba {mi.__version__}, {s}", spp, values))
     if not args.no_radbake:
@@ -326,6 +335,8 @@ def relmse_only(args, mi, dr, samplers, ref, width, height):
 
 def main():
     args = parse_args()
+    if args.repeat < 1:
+        sys.exit("bench-mitsuba.py: --repeat must be at least 1")
     samplers = [s for s in args.samplers.split(",") if s]
     for s in samplers:
         if s not in MITSUBA_SAMPLERS:
@@ -361,34 +372,42 @@ def main():
     for s in samplers:
         exr = args.out / f"mitsuba-{s}.exr"
         print(f"Mitsuba {s}, {args.spp} spp (after a warm-up render) ...", file=sys.stderr)
-        seconds, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, args.seed, exr, args.width,
-                                      args.height)
-        rows.append((f"Mitsuba {mi.__version__}, {s}", spp, seconds, compare(args.radbake, exr, ref)))
+        seconds, slowest, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, args.seed, exr,
+                                               args.width, args.height, repeat=args.repeat)
+        rows.append((f"Mitsuba {mi.__version__}, {s}", spp, seconds, slowest,
+                     compare(args.radbake, exr, ref)))
     exr = args.out / "radbake-sobol.exr"
     print(f"radbake Sobol', {args.spp} spp ...", file=sys.stderr)
-    seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp, args.seed, exr,
-                                   args.width, args.height)
-    rows.append(("radbake, Sobol' (default)", args.spp, seconds, compare(args.radbake, exr, ref)))
+    times = []
+    for _ in range(args.repeat):
+        seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp, args.seed,
+                                       exr, args.width, args.height)
+        times.append(seconds)
+    rows.append(("radbake, Sobol' (default)", args.spp, min(times), max(times),
+                 compare(args.radbake, exr, ref)))
 
     print(f"Cornell box {width}x{height}, {args.spp} spp requested, seed {args.seed}, "
           f"threads {args.threads or 'all'}; reference {ref}")
     print(f"Mitsuba {mi.__version__} {mi.variant()}: path, max_depth -1, Russian roulette from depth 5 "
           f"(its default); radbake: roulette from bounce 3. Time: Mitsuba mi.render + the wait for "
           f"the pixels, after one warm-up render; radbake the render time it prints (process wall "
-          f"time {wall:.2f} s, with scene load).")
+          f"time {wall:.2f} s, with scene load)."
+          + (f" Each time is the fastest of {args.repeat} renders in a row; the slowest is in "
+             f"brackets." if args.repeat > 1 else ""))
     print()
     print("| renderer | spp | time (s) | relMSE | efficiency (s^-1) | samples/s | mean R G B |")
     print("|---|---|---|---|---|---|---|")
     eff = {}
     sps = {}
-    for name, spp, seconds, m in rows:
+    for name, spp, seconds, slowest, m in rows:
         e = 1.0 / (m["relmse"] * seconds) if m["relmse"] > 0 else float("inf")
         eff[name] = e
         sps[name] = pixels * spp / seconds
         means = " ".join(f"{c:.4f}" for c in m["test_mean"])
-        print(f"| {name} | {spp} | {seconds:.2f} | {m['relmse']:.3e} | {fmt(e)} | "
+        time_text = f"{seconds:.2f}" + (f" ({slowest:.2f})" if args.repeat > 1 else "")
+        print(f"| {name} | {spp} | {time_text} | {m['relmse']:.3e} | {fmt(e)} | "
               f"{sps[name] / 1e6:.2f} M | {means} |")
-    ref_means = " ".join(f"{c:.4f}" for c in rows[0][3]["reference_mean"])
+    ref_means = " ".join(f"{c:.4f}" for c in rows[0][4]["reference_mean"])
     print(f"| reference | | | | | | {ref_means} |")
     print()
     rb = rows[-1][0]
