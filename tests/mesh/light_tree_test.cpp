@@ -24,6 +24,16 @@ Point3 random_point(Rng& rng, float extent) {
                   extent * (2.0f * rng.uniform() - 1.0f));
 }
 
+/// A shading point in the cube [-extent, extent]^3 with a random unit normal.
+struct Receiver {
+    Point3 p;
+    Vec3 n;
+};
+Receiver random_receiver(Rng& rng, float extent) {
+    const Point3 p = random_point(rng, extent);
+    return {p, random_unit(rng)};
+}
+
 Emitter triangle(const Point3& a, const Point3& b, const Point3& c) {
     Emitter e;
     e.p0 = a;
@@ -65,8 +75,7 @@ TEST(LightTree, ProbabilitiesAddUpToTheChoicesThatSucceed) {
         Rng rng(7);
         int full = 0;
         for (int trial = 0; trial < 25; ++trial) {
-            const Point3 p = random_point(rng, 7.0f);
-            const Vec3 n = random_unit(rng);
+            const auto [p, n] = random_receiver(rng, 7.0f);
             double sum = 0.0;
             for (std::size_t e = 0; e < s.emitters.size(); ++e) {
                 sum += tree.probability(p, n, static_cast<std::uint32_t>(e));
@@ -137,8 +146,7 @@ TEST(LightTree, NeverRulesOutAnEmitterThatCanLightThePoint) {
     Rng rng(11);
     int checked = 0;
     for (int trial = 0; trial < 400; ++trial) {
-        const Point3 p = random_point(rng, 6.0f);
-        const Vec3 n = random_unit(rng);
+        const auto [p, n] = random_receiver(rng, 6.0f);
         for (std::size_t i = 0; i < s.emitters.size(); ++i) {
             const Emitter& e = s.emitters[i];
             bool can_light = false;
