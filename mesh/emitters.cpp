@@ -105,7 +105,8 @@ std::optional<LightSample> EmitterSet::sample(const Point3& reference, float u_s
                                               const Vec2& u,
                                               std::optional<TextureFilter> filter) const {
     if (m_emitters.empty()) return std::nullopt;
-    const std::uint32_t index = select(u_select);
+    const auto index =
+        static_cast<std::uint32_t>(pick_in_cdf(m_selection_cdf, m_selection_pdf, u_select).index);
     return sample_emitter(index, m_selection_pdf[index], reference, u, filter);
 }
 

@@ -83,11 +83,9 @@ public:
     std::optional<LightSample> sample(const Point3& reference, const Vec2& u,
                                       std::optional<TextureFilter> filter = std::nullopt) const {
         if (m_emitters.empty()) return std::nullopt;
-        const std::uint32_t index = select(u.x());
-        const float low = index == 0 ? 0.0f : m_selection_cdf[index - 1];
-        const float stretched =
-            std::clamp((u.x() - low) / m_selection_pdf[index], 0.0f, 0x1.fffffep-1f);
-        return sample_emitter(index, m_selection_pdf[index], reference, Vec2(stretched, u.y()),
+        const CdfPick pick = pick_in_cdf(m_selection_cdf, m_selection_pdf, u.x());
+        const auto index = static_cast<std::uint32_t>(pick.index);
+        return sample_emitter(index, m_selection_pdf[index], reference, Vec2(pick.u, u.y()),
                               filter);
     }
     /// A point on emitter `index` from `u`, as sample() chooses it once it has picked that
@@ -122,21 +120,11 @@ public:
         const float select = m_tree.probability(reference, normal, emitter);
         return select > 0.0f ? point_pdf(reference, emitter, position, select) : 0.0f;
     }
-    /// The probability that sample(reference, normal, .) picks emitter `emitter`.
-    float selection_probability(const Point3& reference, const Vec3& normal,
-                                std::uint32_t emitter) const {
-        return m_tree.probability(reference, normal, emitter);
-    }
 
 private:
     /// The density of `position` on emitter `emitter` seen from `reference`, times `select`.
     float point_pdf(const Point3& reference, std::uint32_t emitter, const Point3& position,
                     float select) const;
-    std::uint32_t select(float u) const {
-        const auto it = std::upper_bound(m_selection_cdf.begin(), m_selection_cdf.end(), u);
-        return static_cast<std::uint32_t>(std::min<std::size_t>(
-            static_cast<std::size_t>(it - m_selection_cdf.begin()), m_emitters.size() - 1));
-    }
     /// Inline for the common case, a triangle of constant radiance: every light sample of
     /// every bounce comes here.
     std::optional<LightSample> sample_emitter(std::uint32_t index, float select,

@@ -31,19 +31,8 @@ LightBounds emitter_bounds(const Emitter& e, double power) {
     return b;
 }
 
-}  // namespace
-
-LightCone::LightCone(const LightBounds& b)
-    : centre(0.5f * (b.lo + b.hi)),
-      radius2(0.25f * (b.hi - b.lo).squaredNorm()),
-      axis(b.axis),
-      cos_theta_o(b.cos_theta_o),
-      sin_theta_o(sin_from_cos(b.cos_theta_o)),
-      cos_theta_e(b.cos_theta_e),
-      power(static_cast<float>(b.power)) {
-    radius = std::sqrt(radius2);
-}
-
+/// Bounds of both: the union of the boxes, the summed power, and the smallest cone this
+/// construction finds that holds both normal cones (axes unit).
 LightBounds merge(const LightBounds& a, const LightBounds& b) {
     if (!(a.power > 0.0)) return b;
     if (!(b.power > 0.0)) return a;
@@ -78,6 +67,19 @@ LightBounds merge(const LightBounds& a, const LightBounds& b) {
     m.axis = unit_vector(std::cos(turn) * a.axis + std::sin(turn) * k_unit.cross(a.axis));
     m.cos_theta_o = std::cos(theta_o);
     return m;
+}
+
+}  // namespace
+
+LightCone::LightCone(const LightBounds& b)
+    : centre(0.5f * (b.lo + b.hi)),
+      radius2(0.25f * (b.hi - b.lo).squaredNorm()),
+      axis(b.axis),
+      cos_theta_o(b.cos_theta_o),
+      sin_theta_o(sin_from_cos(b.cos_theta_o)),
+      cos_theta_e(b.cos_theta_e),
+      power(static_cast<float>(b.power)) {
+    radius = std::sqrt(radius2);
 }
 
 namespace {
@@ -124,7 +126,7 @@ std::vector<std::uint32_t> lamp_leaders(std::span<const Emitter> emitters,
 
 LightTree::LightTree(std::span<const Emitter> emitters, std::span<const double> power) {
     m_lamp_of.assign(emitters.size(), k_no_lamp);
-    m_within.assign(emitters.size(), 0.0f);
+    m_member_of.assign(emitters.size(), 0);
     const std::vector<std::uint32_t> leader = lamp_leaders(emitters, power);
     // Lamps in the order of their first emitter; members in emitter order.
     std::vector<std::uint32_t> lamp_of_leader(emitters.size(), k_no_lamp);
@@ -153,9 +155,10 @@ LightTree::LightTree(std::span<const Emitter> emitters, std::span<const double> 
         double running = 0.0;
         for (const std::uint32_t e : members[l]) {
             running += power[e];
+            m_member_of[e] = static_cast<std::uint32_t>(m_members.size());
             m_members.push_back(e);
             m_member_cdf.push_back(static_cast<float>(running / total));
-            m_within[e] = static_cast<float>(power[e] / total);
+            m_member_pdf.push_back(static_cast<float>(power[e] / total));
         }
         m_member_cdf.back() = 1.0f;
     }
@@ -235,15 +238,11 @@ std::optional<LightChoice> LightTree::choose(const Point3& p, const Vec3& n, flo
     if (!(probability > 0.0f)) return std::nullopt;
     // Within the lamp by power, u stretched again as the power table stretches it.
     const Lamp& lamp = m_lamps[m_nodes[node].index];
-    const auto cdf = std::span<const float>(m_member_cdf).subspan(lamp.first, lamp.count);
-    const auto k = static_cast<std::size_t>(
-        std::min<std::ptrdiff_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin(),
-                                 static_cast<std::ptrdiff_t>(lamp.count) - 1));
-    const std::uint32_t emitter = m_members[lamp.first + k];
-    const float low = k == 0 ? 0.0f : cdf[k - 1];
-    const float within = m_within[emitter];
-    const float stretched = std::clamp((u - low) / within, 0.0f, 0x1.fffffep-1f);
-    return LightChoice{emitter, probability * within, stretched};
+    const CdfPick pick =
+        pick_in_cdf(std::span<const float>(m_member_cdf).subspan(lamp.first, lamp.count),
+                    std::span<const float>(m_member_pdf).subspan(lamp.first, lamp.count), u);
+    const std::size_t member = lamp.first + pick.index;
+    return LightChoice{m_members[member], probability * m_member_pdf[member], pick.u};
 }
 
 float LightTree::probability(const Point3& p, const Vec3& n, std::uint32_t emitter) const {
@@ -262,7 +261,7 @@ float LightTree::probability(const Point3& p, const Vec3& n, std::uint32_t emitt
             node = node + 1;
         }
     }
-    return probability * m_within[emitter];
+    return probability * m_member_pdf[m_member_of[emitter]];
 }
 
 }  // namespace radbake::mesh

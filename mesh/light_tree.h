@@ -73,9 +73,6 @@ struct LightCone {
     }
 };
 
-/// The smallest cone this construction finds that holds two cones; both axes unit.
-LightBounds merge(const LightBounds& a, const LightBounds& b);
-
 /// A chosen emitter, its probability, and the selecting value stretched back to [0, 1) within
 /// the chosen emitter's share, so that a stratified value stays stratified on each emitter.
 struct LightChoice {
@@ -125,11 +122,11 @@ private:
     std::vector<Node> m_nodes;
     std::vector<Lamp> m_lamps;
     std::vector<std::uint32_t> m_members;  ///< emitters, lamp by lamp
-    std::vector<float> m_member_cdf;       ///< inclusive, within each lamp, last entry 1
-    /// Per emitter: its lamp (k_no_lamp when left out) and its probability within the lamp.
+    /// Per member: inclusive CDF within its lamp (last entry 1), and probability within it.
+    std::vector<float> m_member_cdf, m_member_pdf;
+    /// Per emitter: its lamp (k_no_lamp when left out) and its place in m_members.
     static constexpr std::uint32_t k_no_lamp = 0xffffffffu;
-    std::vector<std::uint32_t> m_lamp_of;
-    std::vector<float> m_within;
+    std::vector<std::uint32_t> m_lamp_of, m_member_of;
 };
 
 }  // namespace radbake::mesh

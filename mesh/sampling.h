@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <span>
 #include <vector>
 
 #include "mesh/math.h"
@@ -83,6 +84,21 @@ inline std::array<float, 3> sample_triangle(const Vec2& u) {
     const float b0 = 1.0f - su;
     const float b1 = u.y() * su;
     return {b0, b1, 1.0f - b0 - b1};
+}
+
+/// The entry of an inclusive CDF (last entry 1) that u in [0, 1) falls in, and u stretched back
+/// to [0, 1) within that entry's share pdf[index], so that a stratified u stays stratified within
+/// each entry. cdf and pdf have one value per entry.
+struct CdfPick {
+    std::size_t index;
+    float u;
+};
+inline CdfPick pick_in_cdf(std::span<const float> cdf, std::span<const float> pdf, float u) {
+    const auto it = std::upper_bound(cdf.begin(), cdf.end(), u);
+    const std::size_t i =
+        std::min<std::size_t>(static_cast<std::size_t>(it - cdf.begin()), cdf.size() - 1);
+    const float low = i == 0 ? 0.0f : cdf[i - 1];
+    return {i, std::clamp((u - low) / pdf[i], 0.0f, 0x1.fffffep-1f)};
 }
 
 /// Side m of the largest grid of m x m strata that n samples fill (m * m <= n); 0 when n < 1.
