@@ -43,6 +43,12 @@ inline std::uint32_t laine_karras_permutation(std::uint32_t x, std::uint32_t see
 
 inline float to_unit_float(std::uint32_t x) { return static_cast<float>(x >> 8) * 0x1p-24f; }
 
+/// x of a pair's point, from its shuffled index bit-reversed: van der Corput of the shuffled
+/// index (itself bit reversal), Owen-scrambled by seed_x.
+inline std::uint32_t scrambled_x(std::uint32_t reversed_shuffled, std::uint32_t seed_x) {
+    return reverse_bits(laine_karras_permutation(reverse_bits(reversed_shuffled), seed_x));
+}
+
 }  // namespace detail
 
 /// Sobol' (0,2)-sequence, first two dimensions, as 32-bit fixed point in [0, 2^32):
@@ -74,9 +80,8 @@ Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed);
 /// x of scrambled_sobol_2d_reversed alone.
 inline float scrambled_sobol_x_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
     using namespace detail;
-    const std::uint32_t shuffled =
-        reverse_bits(laine_karras_permutation(reversed_index, seeds.shuffle));
-    return to_unit_float(reverse_bits(laine_karras_permutation(shuffled, seeds.x)));
+    return to_unit_float(
+        scrambled_x(laine_karras_permutation(reversed_index, seeds.shuffle), seeds.x));
 }
 
 /// The same point from the seeds and the bit-reversed index, for callers that reuse both.
@@ -87,8 +92,7 @@ inline Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const Sobo
     // Equal to owen_scramble(sobol_dimension{0,1}(shuffled), ...) with shuffled =
     // owen_scramble(index, ...), with the bit reversals that cancel taken out.
     const std::uint32_t reversed_shuffled = laine_karras_permutation(reversed_index, seeds.shuffle);
-    const std::uint32_t shuffled = reverse_bits(reversed_shuffled);
-    const std::uint32_t x = reverse_bits(laine_karras_permutation(shuffled, seeds.x));
+    const std::uint32_t x = scrambled_x(reversed_shuffled, seeds.x);
     const std::uint32_t y = reverse_bits(
         laine_karras_permutation(apply(k_reversed_sobol1, reversed_shuffled), seeds.y));
     return Vec2(to_unit_float(x), to_unit_float(y));
