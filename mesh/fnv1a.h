@@ -4,6 +4,8 @@
 // Stable across runs and machines; not a cryptographic hash.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 namespace radbake {
 
@@ -27,6 +29,13 @@ inline std::uint64_t fnv1a64(const void* data, std::size_t n) {
     Fnv1a64 h;
     h.bytes(data, n);
     return h.value;
+}
+
+/// A 64-bit hash as bake.json, checkpoints and glTF extras write it: 16 lowercase hex digits.
+inline std::string hash_text(std::uint64_t hash) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
+    return text;
 }
 
 }  // namespace radbake

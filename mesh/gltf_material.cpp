@@ -7,13 +7,13 @@ namespace {
 
 constexpr double k_default_ior = 1.5;  // KHR_materials_ior's default
 
+}  // namespace
+
 std::string number_text(double v) {
     std::ostringstream s;
     s << v;
     return s.str();
 }
-
-}  // namespace
 
 Material material_from_gltf(const GltfMaterialFactors& f, std::vector<std::string>& dropped) {
     Material m;

@@ -31,4 +31,8 @@ inline constexpr double k_max_gltf_reflectance = 0.99;
 /// is finite.
 Material material_from_gltf(const GltfMaterialFactors& f, std::vector<std::string>& dropped);
 
+/// A factor as the glTF reader's messages print it (the stream's default, six significant
+/// digits: "0.5", "1.33").
+std::string number_text(double v);
+
 }  // namespace radbake::mesh

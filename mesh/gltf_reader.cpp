@@ -25,12 +25,6 @@ std::string at(const std::string& array, std::size_t i) {
     return array + "[" + std::to_string(i) + "]";
 }
 
-std::string number_text(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
-
 std::string component_name(int type) {
     switch (type) {
         case TINYGLTF_COMPONENT_TYPE_BYTE:

@@ -13,10 +13,6 @@
 namespace radbake::radiosity {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 /// Passes a library's progress on under the bake's own phase name.
 ProgressFn renamed(const ProgressFn& progress, std::string_view phase) {
     if (!progress) return {};

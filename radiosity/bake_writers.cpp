@@ -15,7 +15,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -23,6 +22,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/fnv1a.h"
 #include "mesh/image.h"
 #include "radiosity/bake_file.h"
 #include "radiosity/bake_folder.h"
@@ -59,12 +59,6 @@ void add_hierarchy_arrays(const mesh::PatchMesh& mesh, vtkDataSetAttributes* cel
 }
 
 nlohmann::ordered_json rgb_json(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
-
-std::string hex(std::uint64_t v) {
-    char buf[24];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-    return buf;
-}
 
 }  // namespace
 
@@ -253,7 +247,7 @@ void write_bake_json(const Bake& bake, const std::filesystem::path& file) {
     json j;
     j["format"] = "radbake bake report";
     j["version"] = 1;
-    j["scene"] = {{"path", bake.scene_source.string()}, {"hash", hex(bake.scene_hash)}};
+    j["scene"] = {{"path", bake.scene_source.string()}, {"hash", hash_text(bake.scene_hash)}};
     j["method"] = std::string(bake_method_name(s.method));
     j["options"] = {{"patches",
                      {{"max_edge", o.patches.max_edge},

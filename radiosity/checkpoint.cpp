@@ -139,12 +139,6 @@ bool parse_row(In& in, std::size_t unknowns, FormFactorRow& r) {
     return in.ok;
 }
 
-std::string hex(std::uint64_t v) {
-    char text[17];
-    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
-    return text;
-}
-
 std::string number(double v) {
     char text[32];
     std::snprintf(text, sizeof text, "%.17g", v);
@@ -199,7 +193,7 @@ BakeCheckpoint::BakeCheckpoint(const fs::path& bake_folder, std::uint64_t scene_
       m_event(std::move(event)),
       m_last_write(std::chrono::steady_clock::now()) {
     const fs::path state = m_folder / "state.txt";
-    std::vector<std::string> lines = {k_state_magic, "scene " + hex(scene_hash)};
+    std::vector<std::string> lines = {k_state_magic, "scene " + hash_text(scene_hash)};
     lines.insert(lines.end(), fingerprint.begin(), fingerprint.end());
     std::error_code ec;
     if (resume && fs::exists(state, ec)) {
@@ -213,7 +207,7 @@ BakeCheckpoint::BakeCheckpoint(const fs::path& bake_folder, std::uint64_t scene_
         if (there.size() < 2 || there[1] != lines[1]) {
             throw InputError(where + "written for another scene (scene hash " +
                              (there.size() < 2 ? "missing" : value_of(there[1])) + " there, " +
-                             hex(scene_hash) + " here)");
+                             hash_text(scene_hash) + " here)");
         }
         for (std::size_t i = 2; i < lines.size(); ++i) {
             if (i < there.size() && there[i] == lines[i]) continue;

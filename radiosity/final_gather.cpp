@@ -22,7 +22,6 @@ namespace {
 
 constexpr std::uint64_t k_stream_gather_light = 21;
 constexpr std::uint64_t k_stream_gather_rays = 22;
-constexpr float k_shadow_t_far = 1.0f - 1e-4f;
 constexpr float k_inv_pi = std::numbers::inv_pi_v<float>;
 /// How far into its patches a vertex is gathered, as a fraction of the way to their centroids.
 constexpr float k_inset = 0.01f;

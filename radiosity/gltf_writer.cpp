@@ -5,7 +5,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -16,6 +15,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/fnv1a.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -35,12 +35,6 @@ constexpr const char* k_radiance_meaning =
 tg::Value rgb_value(const Rgb& c) {
     return tg::Value(tg::Value::Array{tg::Value(double(c[0])), tg::Value(double(c[1])),
                                       tg::Value(double(c[2]))});
-}
-
-std::string hex(std::uint64_t v) {
-    char buf[24];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-    return buf;
 }
 
 /// Unit normal per shading vertex: the area-weighted mean of the normals of the patches that
@@ -333,7 +327,7 @@ tg::Value asset_extras(const Bake& bake, const Lightmap* lightmap) {
          tg::Value(std::string("reflectance: rho, linear Rec.709; emitted_radiance: L_e, "
                                "W sr^-1 m^-2, front side"))},
         {"scene", tg::Value(bake.scene_source.string())},
-        {"scene_hash", tg::Value(hex(bake.scene_hash))}};
+        {"scene_hash", tg::Value(hash_text(bake.scene_hash))}};
     if (lightmap) {
         tg::Value::Array exr;
         for (int page = 0; page < lightmap->atlas.pages; ++page)

@@ -28,9 +28,6 @@ constexpr std::size_t k_default_max_links = std::size_t(64) << 20;
 constexpr std::uint64_t k_escape_ray_budget = 1u << 21;
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 /// Radiosity and irradiance of every node: three slots each (front, back, both sides).
 struct Field {

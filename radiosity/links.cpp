@@ -14,8 +14,6 @@ namespace radbake::radiosity {
 namespace {
 
 constexpr std::uint64_t k_stream_links = 11;
-/// End of a shadow ray between two offset points, in units of their distance.
-constexpr float k_shadow_t_far = 1.0f - 1e-4f;
 
 /// A point of node `id` in stratum `cell` of `count`: elements are stratified over their
 /// triangle, clusters over their faces' cumulative area (which face) and randomly inside it.

@@ -82,6 +82,10 @@ private:
     std::unique_ptr<Impl> m_impl;
 };
 
+/// Where a shadow ray between two offset points ends, in units of their distance: just short of
+/// the far point, so that the surface it lies on (an emitter's own patch) does not block it.
+inline constexpr float k_shadow_t_far = 1.0f - 1e-4f;
+
 /// A point just off the surface at `p` (geometric normal `n`, pointing to the side the new ray
 /// leaves from), far enough that a ray from it does not hit the surface it starts on.
 /// Integer-ULP offset of Waechter and Binder, Ray Tracing Gems ch. 6.

@@ -27,10 +27,6 @@ constexpr int k_passes = 16;
 /// Branches of the glass ray tree whose weight falls below this are dropped: after a few
 /// internal reflections (R ~ 0.04 each) they carry no visible radiance.
 constexpr float k_min_branch_weight = 1e-4f;
-/// Shadow rays stop this fraction of the way short of the light point, so the emitter's own
-/// patch (coplanar with the emitting triangle) does not occlude it.
-constexpr float k_shadow_t_far = 1.0f - 1e-4f;
-
 /// rho and L_e where a ray meets a patch: the textures' values there, or the patch's own.
 struct PatchShading {
     Rgb reflectance;
@@ -114,7 +110,7 @@ Rgb WhittedRenderer::Impl::direct_light(const Point3& x, const Vec3& n, const Rg
         radiosity::Ray shadow;
         shadow.origin = origin;
         shadow.direction = light->position - origin;
-        shadow.t_far = k_shadow_t_far;
+        shadow.t_far = radiosity::k_shadow_t_far;
         ++counters.shadow_rays;
         if (geometry.rays.occluded(shadow)) continue;
         sum += light->radiance * (cos_x / light->pdf);
