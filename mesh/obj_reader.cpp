@@ -226,7 +226,7 @@ float read_scalar(const LineReader& in, std::string_view key) {
     return in.to_float(t[first], key);
 }
 
-std::string format_rgb(const Rgb& c) {
+std::string mtl_rgb_text(const Rgb& c) {
     auto f = [](float v) {
         std::string s = std::to_string(v);
         s.erase(s.find_last_not_of('0') + 1);
@@ -257,7 +257,7 @@ MtlMaterial finish(const MtlBlock& b, const std::filesystem::path& path) {
         m.type = MaterialType::mirror;
         m.reflectance = b.ks.value_or(Rgb::Ones());
         if ((m.reflectance < 0.0f).any() || (m.reflectance > 1.0f).any()) {
-            fail_at(b.ks_line, "mirror reflectance Ks " + format_rgb(m.reflectance) +
+            fail_at(b.ks_line, "mirror reflectance Ks " + mtl_rgb_text(m.reflectance) +
                                    " is outside [0, 1] (material " + in_quotes(b.name) + ")");
         }
     } else if (illum == 4 || illum == 6 || illum == 7 || (b.dissolve < 1.0f && b.ni)) {
@@ -272,13 +272,13 @@ MtlMaterial finish(const MtlBlock& b, const std::filesystem::path& path) {
         m.type = MaterialType::diffuse;
         m.reflectance = b.kd.value_or(Rgb::Constant(0.8f));
         if ((m.reflectance < 0.0f).any() || (m.reflectance >= 1.0f).any()) {
-            fail_at(b.kd_line, "diffuse reflectance Kd " + format_rgb(m.reflectance) +
+            fail_at(b.kd_line, "diffuse reflectance Kd " + mtl_rgb_text(m.reflectance) +
                                    " is outside [0, 1) (material " + in_quotes(b.name) + ")");
         }
     }
     if (b.ke) {
         if ((*b.ke < 0.0f).any()) {
-            fail_at(b.ke_line, "emission Ke " + format_rgb(*b.ke) + " is negative (material " +
+            fail_at(b.ke_line, "emission Ke " + mtl_rgb_text(*b.ke) + " is negative (material " +
                                    in_quotes(b.name) + ")");
         }
         if ((*b.ke > 0.0f).any() && m.type != MaterialType::diffuse) {

@@ -21,7 +21,7 @@ using Affine = Eigen::Affine3d;
 constexpr float k_model_fov_y_degrees = 40.0f;
 constexpr int k_default_image_size = 256;
 
-std::string format_rgb(const Rgb& c) {
+std::string json_rgb_text(const Rgb& c) {
     std::ostringstream s;
     s << "[" << c[0] << ", " << c[1] << ", " << c[2] << "]";
     return s.str();
@@ -33,16 +33,16 @@ void validate_material(const Material& m, const Fail& fail) {
     if (m.type == MaterialType::diffuse) {
         if ((m.reflectance < 0.0f).any() || (m.reflectance >= 1.0f).any()) {
             fail("reflectance",
-                 "diffuse reflectance " + format_rgb(m.reflectance) + " is outside [0, 1)");
+                 "diffuse reflectance " + json_rgb_text(m.reflectance) + " is outside [0, 1)");
         }
     } else if (m.type == MaterialType::mirror) {
         if ((m.reflectance < 0.0f).any() || (m.reflectance > 1.0f).any()) {
             fail("reflectance",
-                 "mirror reflectance " + format_rgb(m.reflectance) + " is outside [0, 1]");
+                 "mirror reflectance " + json_rgb_text(m.reflectance) + " is outside [0, 1]");
         }
     }
     if ((m.emission < 0.0f).any()) {
-        fail("emission", "emission " + format_rgb(m.emission) + " is negative");
+        fail("emission", "emission " + json_rgb_text(m.emission) + " is negative");
     }
     if (m.type == MaterialType::dielectric && !(m.ior > 0.0f)) {
         fail("ior", "ior must be positive");
@@ -168,7 +168,7 @@ Sky parse_sky(const JsonChecker& in, const Json& j, const std::filesystem::path&
         sky.kind = Sky::Kind::constant;
         sky.radiance = in.rgb(j["radiance"], "sky.radiance");
         if ((sky.radiance < 0.0f).any()) {
-            in.fail("sky.radiance", "radiance " + format_rgb(sky.radiance) + " is negative");
+            in.fail("sky.radiance", "radiance " + json_rgb_text(sky.radiance) + " is negative");
         }
         return sky;
     }
@@ -191,7 +191,7 @@ Sky parse_sky(const JsonChecker& in, const Json& j, const std::filesystem::path&
             const Rgb& p = sky.map.at(x, y);
             if (!p.isFinite().all() || (p < 0.0f).any()) {
                 in.fail("sky.texture", sky.file.string() + ": pixel (" + std::to_string(x) + ", " +
-                                           std::to_string(y) + ") is " + format_rgb(p) +
+                                           std::to_string(y) + ") is " + json_rgb_text(p) +
                                            ", not a finite radiance >= 0");
             }
         }

@@ -28,7 +28,7 @@ constexpr std::uint64_t k_stream_shoot = 3;
 
 // Rows per parallel task (fixed, so the split never depends on the thread count) and rows per
 // progress report.
-constexpr std::size_t k_row_grain = 4;
+constexpr std::size_t k_form_factor_row_grain = 4;
 constexpr std::size_t k_rows_per_report = 512;
 
 using Vec3d = Eigen::Vector3d;
@@ -601,7 +601,7 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
     if (progress && restored > 0) progress("form factors", restored, total);
     for (std::size_t begin = restored; begin < unknowns; begin += k_rows_per_report) {
         const std::size_t end = std::min(unknowns, begin + k_rows_per_report);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, k_row_grain),
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, k_form_factor_row_grain),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               prepare_thread_for_rays();
                               for (std::size_t u = r.begin(); u < r.end(); ++u) {

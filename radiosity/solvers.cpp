@@ -14,7 +14,7 @@ namespace radbake::radiosity {
 namespace {
 
 using Rgbd = Eigen::Array3d;
-constexpr std::size_t k_row_grain = 256;
+constexpr std::size_t k_solver_row_grain = 256;
 
 using Clock = std::chrono::steady_clock;
 
@@ -52,7 +52,7 @@ std::array<double, 3> residual_and_irradiance(const System& sys, const std::vect
     const std::size_t n = b.size();
     h.resize(n);
     std::vector<Rgbd> r(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, k_row_grain),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, k_solver_row_grain),
                       [&](const tbb::blocked_range<std::size_t>& range) {
                           for (std::size_t u = range.begin(); u < range.end(); ++u) {
                               h[u] = gather(sys.ff, u, b);

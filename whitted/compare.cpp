@@ -42,13 +42,13 @@ std::vector<double> encoded_luminance(const Image& image, float exposure_ev) {
 
 // Separable Gaussian filter keeping only the "valid" part (windows fully inside the image),
 // as in Wang et al.'s reference implementation. Returns the filtered image and its size.
-struct Plane {
+struct FilteredPlane {
     int width, height;
     std::vector<double> values;
 };
 
-Plane gaussian_valid(const std::vector<double>& in, int width, int height,
-                     const std::vector<double>& kernel) {
+FilteredPlane gaussian_valid(const std::vector<double>& in, int width, int height,
+                             const std::vector<double>& kernel) {
     const int k = static_cast<int>(kernel.size());
     const int w1 = width - k + 1, h1 = height - k + 1;
     std::vector<double> rows(static_cast<std::size_t>(w1) * height);
@@ -60,7 +60,7 @@ Plane gaussian_valid(const std::vector<double>& in, int width, int height,
             rows[static_cast<std::size_t>(y) * w1 + x] = s;
         }
     }
-    Plane out{w1, h1, std::vector<double>(static_cast<std::size_t>(w1) * h1)};
+    FilteredPlane out{w1, h1, std::vector<double>(static_cast<std::size_t>(w1) * h1)};
     for (int y = 0; y < h1; ++y) {
         for (int x = 0; x < w1; ++x) {
             double s = 0;
@@ -92,9 +92,11 @@ double ssim(const Image& test, const Image& reference, float exposure_ev) {
         ab[i] = a[i] * b[i];
     }
     const int w = test.width, h = test.height;
-    const Plane mu_a = gaussian_valid(a, w, h, kernel), mu_b = gaussian_valid(b, w, h, kernel);
-    const Plane s_aa = gaussian_valid(aa, w, h, kernel), s_bb = gaussian_valid(bb, w, h, kernel);
-    const Plane s_ab = gaussian_valid(ab, w, h, kernel);
+    const FilteredPlane mu_a = gaussian_valid(a, w, h, kernel),
+                        mu_b = gaussian_valid(b, w, h, kernel);
+    const FilteredPlane s_aa = gaussian_valid(aa, w, h, kernel),
+                        s_bb = gaussian_valid(bb, w, h, kernel);
+    const FilteredPlane s_ab = gaussian_valid(ab, w, h, kernel);
     constexpr double c1 = (0.01 * 1.0) * (0.01 * 1.0), c2 = (0.03 * 1.0) * (0.03 * 1.0);
     double total = 0;
     for (std::size_t i = 0; i < mu_a.values.size(); ++i) {
