@@ -141,7 +141,7 @@ public:
         if (m_stream->kind() == SamplerKind::sobol && pair < PixelStream::k_sobol_pairs) {
             return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(pair));
         }
-        return next_2d_past_sobol(pair);
+        return next_2d_past_sobol();
     }
     /// Next single value in [0, 1): next_2d().x(), without computing the y it drops.
     float next_1d() {
@@ -158,7 +158,7 @@ public:
 
 private:
     /// next_2d with the independent sampler, or past the Sobol' pairs.
-    Vec2 next_2d_past_sobol(std::uint32_t pair);
+    Vec2 next_2d_past_sobol();
     Vec2 uniform_pair() {
         const float a = m_rng->uniform();
         return Vec2(a, m_rng->uniform());
