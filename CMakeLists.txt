@@ -57,10 +57,26 @@ elseif(RADBAKE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The libraries are compiled as unity builds: up to 8 of their sources in one translation unit,
+# which parses and instantiates the headers they share (Eigen, CLI11, nlohmann::json) once
+# instead of once per file. Four tools/ commands compiled 2.5 times faster as one unit than
+# apart, under the sanitized build's flags. A file's names in its anonymous namespace must
+# therefore differ from the other files' of its library. -DRADBAKE_UNITY_BUILD=OFF compiles one
+# unit per file (quicker rebuilds while editing one source). The CGAL sources opt out
+# (mesh/CMakeLists.txt), and test programs have one source each.
+option(RADBAKE_UNITY_BUILD "Compile the libraries as unity builds of up to 8 sources" ON)
+set(CMAKE_UNITY_BUILD ${RADBAKE_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+if(RADBAKE_UNITY_BUILD)
+  # GCC warns of a class whose member's type is in an anonymous namespace unless both are in
+  # the main file; in a unity build the main file is CMake's generated one, never the source.
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 add_subdirectory(mesh)
 add_subdirectory(radiosity)
 add_subdirectory(whitted)
 add_subdirectory(tools)
+set(CMAKE_UNITY_BUILD OFF)
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -17,6 +17,9 @@ target_compile_options(radbake_mesh PRIVATE -Wno-maybe-uninitialized)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/repair.cpp)
   add_library(radbake_mesh_cgal OBJECT repair.cpp contacts.cpp coplanar.cpp lscm.cpp)
   target_compile_definitions(radbake_mesh_cgal PRIVATE CGAL_EIGEN3_ENABLED)
+  # Not a unity build: the four files declare CGAL types under the same names, and each is
+  # already one large unit (1.7 GB of compiler memory).
+  set_target_properties(radbake_mesh_cgal PROPERTIES UNITY_BUILD OFF)
   target_include_directories(radbake_mesh_cgal PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(radbake_mesh_cgal PRIVATE CGAL::CGAL Eigen3::Eigen TBB::tbb)
   target_link_libraries(radbake_mesh PRIVATE radbake_mesh_cgal CGAL::CGAL)
