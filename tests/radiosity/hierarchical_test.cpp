@@ -15,6 +15,7 @@
 #include "radiosity/links.h"
 #include "radiosity/vertex_radiance.h"
 #include "tests/radiosity/form_factors_test_scenes.h"
+#include "tests/sanitized.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -194,7 +195,10 @@ namespace {
 // The mean irradiance of a unit square from an emitting unit square, one unit above it or
 // standing on its edge, is E F with F = 0.19982 and 0.20004 (DESIGN.md), however the hierarchy
 // splits the two; at coarse settings too, where links are kept on their own samples' spread.
+// The sanitized build leaves out the finest setting, most of the test's time there.
 TEST(Hierarchical, SquaresExchangeTheirClosedForms) {
+    std::vector<float> errors = {1.0f, 0.1f};
+    if (!radbake_test::k_sanitized_build) errors.push_back(0.01f);
     for (const bool perpendicular : {false, true})
         for (const int n : {1, 4}) {
             PatchBuilder b;
@@ -208,7 +212,7 @@ TEST(Hierarchical, SquaresExchangeTheirClosedForms) {
                        e);  // -y
             }
             const double exact = perpendicular ? 0.20004 : 0.19982;
-            for (const float error : {1.0f, 0.1f, 0.01f}) {
+            for (const float error : errors) {
                 const HierarchicalSolution h = hierarchical(b, error);
                 double sum = 0, area = 0;
                 for (std::size_t i = 0; i < h.patches.patches.size(); ++i) {
@@ -348,13 +352,14 @@ PatchBuilder lit_room() {
 }
 
 // The same bytes for one and two threads: links are evaluated in parallel but refined and
-// gathered in a fixed order.
+// gathered in a fixed order. The sanitized build refines less (error 0.2), through the same code.
 TEST(Hierarchical, SameResultForOneAndTwoThreads) {
     const PatchBuilder b = lit_room();
+    const float error = radbake_test::k_sanitized_build ? 0.2f : 0.05f;
     std::vector<Rgb> first, first_vertices;
     for (const int threads : {1, 2}) {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-        const HierarchicalSolution h = hierarchical(b, 0.05f);
+        const HierarchicalSolution h = hierarchical(b, error);
         ASSERT_TRUE(h.vertices.has_value());
         if (first.empty()) {
             first = h.solution.radiosity;

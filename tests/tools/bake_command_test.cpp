@@ -86,26 +86,50 @@ std::string bake_method(const fs::path& out) {
     return nlohmann::json::parse(in).at("method").get<std::string>();
 }
 
+// Two diffuse unit squares, a lamp facing a floor one unit below it: a scene whose default bakes
+// take a fraction of a second, for tests of options rather than of the bake. `extra_material`
+// ("name": {...}) is added to its materials, used by no surface.
+std::string two_squares_scene(const std::string& extra_material = "") {
+    const fs::path scene = scratch("two-squares") / "scene.json";
+    fs::create_directories(scene.parent_path());
+    fs::copy_file(RADBAKE_DATA_DIR "/scenes/unit-quad.obj", scene.parent_path() / "unit-quad.obj");
+    std::ofstream(scene) << R"({
+  "camera": {"position": [0, 0.5, 3], "look_at": [0, 0.5, 0], "up": [0, 1, 0], "fov_y": 60,
+             "width": 16, "height": 16},
+  "materials": {
+    "lamp": {"type": "diffuse", "reflectance": 0.5, "emission": 1},
+    "grey": {"type": "diffuse", "reflectance": 0.5})"
+                         << (extra_material.empty() ? "" : ",\n    " + extra_material) << R"(
+  },
+  "objects": [
+    {"mesh": "unit-quad.obj", "material": "grey",
+     "transform": {"rotate": {"axis": [1, 0, 0], "degrees": -90}}},
+    {"mesh": "unit-quad.obj", "material": "lamp",
+     "transform": {"rotate": {"axis": [1, 0, 0], "degrees": 90}, "translate": [0, 1, 0]}}
+  ]
+})";
+    return scene.string();
+}
+
 // Without --method the scene chooses (hierarchical for a diffuse scene); an option of one
 // method chooses that method; options of both are refused.
 TEST(BakeCommand, MethodAutoFollowsTheSceneUnlessAnOptionChooses) {
-    const std::string furnace = RADBAKE_DATA_DIR "/scenes/furnace.json";
+    const std::string scene = two_squares_scene();
     const fs::path out = scratch("auto");
-    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string()).exit_code, 0);
+    ASSERT_EQ(radbake("--quiet bake " + scene + " -o " + out.string()).exit_code, 0);
     EXPECT_EQ(bake_method(out), "hierarchical");
-    ASSERT_EQ(
-        radbake("--quiet bake " + furnace + " -o " + out.string() + " --patches 300").exit_code, 0);
+    ASSERT_EQ(radbake("--quiet bake " + scene + " -o " + out.string() + " --patches 300").exit_code,
+              0);
     EXPECT_EQ(bake_method(out), "flat");
-    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() +
-                      " --checkpoint-interval 5 --threads 1")
+    ASSERT_EQ(radbake("--quiet bake " + scene + " -o " + out.string() + " --checkpoint-interval 5")
                   .exit_code,
               0);
     EXPECT_EQ(bake_method(out), "flat");
-    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() + " --error 0.8").exit_code,
+    ASSERT_EQ(radbake("--quiet bake " + scene + " -o " + out.string() + " --error 0.8").exit_code,
               0);
     EXPECT_EQ(bake_method(out), "hierarchical");
     // The final gather's light samples: a hierarchical option, reported in bake.json.
-    ASSERT_EQ(radbake("--quiet bake " + furnace + " -o " + out.string() +
+    ASSERT_EQ(radbake("--quiet bake " + scene + " -o " + out.string() +
                       " --gather-light-samples 16 --gather-rays 64")
                   .exit_code,
               0);
@@ -117,12 +141,12 @@ TEST(BakeCommand, MethodAutoFollowsTheSceneUnlessAnOptionChooses) {
         EXPECT_EQ(gather.at("rays_per_vertex_side").get<int>(), 64);
     }
     for (const std::string bad : {"--gather-light-samples -1", "--gather-light-samples 70000"}) {
-        const CommandRun run = radbake("bake " + furnace + " -o " + out.string() + " " + bad);
+        const CommandRun run = radbake("bake " + scene + " -o " + out.string() + " " + bad);
         EXPECT_EQ(run.exit_code, 2) << bad << ": " << run.output;
         EXPECT_NE(run.output.find("--gather-light-samples"), std::string::npos) << run.output;
     }
     const CommandRun both =
-        radbake("bake " + furnace + " -o " + out.string() + " --patches 300 --error 0.8");
+        radbake("bake " + scene + " -o " + out.string() + " --patches 300 --error 0.8");
     EXPECT_EQ(both.exit_code, 2) << both.output;
     EXPECT_NE(both.output.find("--error"), std::string::npos) << both.output;
 }
@@ -140,19 +164,10 @@ TEST(BakeCommand, HierarchicalWarnsOfMirrorSurfacesNotOfUnusedMirrorMaterials) {
     ASSERT_EQ(mirror.exit_code, 0) << mirror.output;
     EXPECT_NE(mirror.output.find(warning), std::string::npos) << mirror.output;
 
-    const fs::path scene = scratch("unused-mirror") / "scene.json";
-    fs::create_directories(scene.parent_path());
-    fs::copy_file(RADBAKE_DATA_DIR "/scenes/inward-cube.obj",
-                  scene.parent_path() / "inward-cube.obj", fs::copy_options::overwrite_existing);
-    std::ofstream(scene) << R"({
-  "materials": {
-    "furnace": {"type": "diffuse", "reflectance": 0.5, "emission": 1},
-    "chrome": {"type": "mirror", "reflectance": 0.9}
-  },
-  "objects": [{"mesh": "inward-cube.obj", "material": "furnace", "transform": {"scale": 100}}]
-})";
-    const CommandRun unused = radbake("--quiet bake " + scene.string() +
-                                      " --method hierarchical -o " + out.string() + coarse);
+    const std::string scene =
+        two_squares_scene(R"("chrome": {"type": "mirror", "reflectance": 0.9})");
+    const CommandRun unused =
+        radbake("--quiet bake " + scene + " --method hierarchical -o " + out.string() + coarse);
     ASSERT_EQ(unused.exit_code, 0) << unused.output;
     EXPECT_EQ(unused.output.find(warning), std::string::npos) << unused.output;
 }
