@@ -88,9 +88,11 @@ std::string bake_method(const fs::path& out) {
 
 // Two diffuse unit squares, a lamp facing a floor one unit below it: a scene whose default bakes
 // take a fraction of a second, for tests of options rather than of the bake. `extra_material`
-// ("name": {...}) is added to its materials, used by no surface.
+// ("name": {...}) is added to its materials, used by no surface. Written into the running
+// test's own folder: ctest runs the tests that use it in parallel.
 std::string two_squares_scene(const std::string& extra_material = "") {
-    const fs::path scene = scratch("two-squares") / "scene.json";
+    const fs::path scene = radbake_test::scratch_dir() / "two-squares" / "scene.json";
+    fs::remove_all(scene.parent_path());
     fs::create_directories(scene.parent_path());
     fs::copy_file(RADBAKE_DATA_DIR "/scenes/unit-quad.obj", scene.parent_path() / "unit-quad.obj");
     std::ofstream(scene) << R"({
