@@ -14,6 +14,7 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "mesh/fnv1a.h"
+#include "mesh/progress.h"
 #include "radiosity/bake.h"
 #include "radiosity/bake_file.h"
 
@@ -282,10 +283,7 @@ BakeCheckpoint::~BakeCheckpoint() {
     if (m_rows_fd >= 0) ::close(m_rows_fd);
 }
 
-bool BakeCheckpoint::due() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_last_write).count() >=
-           m_interval;
-}
+bool BakeCheckpoint::due() const { return seconds_since(m_last_write) >= m_interval; }
 
 std::size_t BakeCheckpoint::restore(std::vector<FormFactorRow>& rows) {
     const fs::path file = this->file("rows");

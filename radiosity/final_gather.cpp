@@ -471,7 +471,7 @@ FinalGatherStats final_gather(const mesh::Scene& scene, const mesh::PatchMesh& e
     stats.gather_rays =
         std::uint64_t(stats.vertex_sides + stats.offset_sides) * std::uint64_t(options.rays);
     stats.shadow_rays = shadow_rays.load();
-    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats.seconds = seconds_since(start);
     return stats;
 }
 

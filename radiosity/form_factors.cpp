@@ -705,8 +705,7 @@ FormFactors compute_form_factors(const mesh::Scene& scene, const mesh::PatchMesh
     }
     ff.m_stats = stats;
     ff.finish();
-    ff.m_stats.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ff.m_stats.seconds = seconds_since(start);
     return ff;
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -139,9 +138,7 @@ std::string atlas_hash(const mesh::UvAtlas& atlas) {
     h.bytes(atlas.patch_chart.data(), atlas.patch_chart.size() * sizeof(std::uint32_t));
     for (const auto& corners : atlas.corner_texels)
         for (const Vec2& t : corners) h.bytes(t.data(), 2 * sizeof(float));
-    char text[24];
-    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h.value));
-    return text;
+    return hash_text(h.value);
 }
 
 std::string page_name(int page, const char* extension) {

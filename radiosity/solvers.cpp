@@ -108,8 +108,7 @@ void iterate(const System& sys, const SolverOptions& options, std::vector<Rgb>& 
     for (int it = first; it < options.max_iterations; ++it) {
         if (options.on_sweep) options.on_sweep(it, b, out.history);
         const auto res = residual_and_irradiance(sys, b, h);
-        out.history.push_back(
-            {it, std::chrono::duration<double>(Clock::now() - start).count(), res});
+        out.history.push_back({it, seconds_since(start), res});
         if (options.intermediate) options.intermediate(it, b);
         if (largest(res) <= options.tolerance) return;
         sweep(b, h);
@@ -259,9 +258,7 @@ void solve_progressive(const System& sys, const SolverOptions& options, std::vec
     const Rgbd overall = 1.0 / (1.0 - rho_avg.min(0.999999));
     std::vector<Rgb> shown(n);
     auto record = [&](int it) {
-        out.history.push_back({it,
-                               std::chrono::duration<double>(Clock::now() - start).count(),
-                               {residual[0], residual[1], residual[2]}});
+        out.history.push_back({it, seconds_since(start), {residual[0], residual[1], residual[2]}});
         if (!options.intermediate) return;
         Rgbd unshot_power = Rgbd::Zero();
         for (std::size_t v = 0; v < n; ++v) unshot_power += sys.area[v] * unshot[v];

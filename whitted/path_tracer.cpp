@@ -336,8 +336,7 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
         result.stats.closest_rays += c.closest;
         result.stats.shadow_rays += c.shadow;
     }
-    result.stats.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.stats.seconds = seconds_since(start);
     return result;
 }
 

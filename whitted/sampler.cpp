@@ -130,9 +130,9 @@ PixelSampler::PixelSampler(PixelStream& stream, std::uint32_t sample_index)
 }
 
 Vec2 PixelSampler::next_2d_past_sobol() {
-    if (m_stream->kind() == SamplerKind::independent) return uniform_pair();
-    // Deep dimensions: an Rng of their own, started on first use (pairs are drawn in order, so
-    // that is pair k_sobol_pairs).
+    // The independent sampler's Rng is started with the sampler. Sobol' streams' deep dimensions
+    // get an Rng of their own, started on first use (pairs are drawn in order, so that is pair
+    // k_sobol_pairs).
     if (!m_rng) {
         m_rng.emplace(m_stream->seed(), m_stream->pixel(), 0x8000000000000000ull | m_sample);
     }

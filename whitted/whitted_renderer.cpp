@@ -346,8 +346,7 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
             }
         });
     result.image = film.resolve();
-    result.stats.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.stats.seconds = seconds_since(start);
     result.stats.camera_rays = static_cast<std::uint64_t>(w) * h * spp;
     for (const TileCounters& c : counters) {
         result.stats.rays += c.rays;
