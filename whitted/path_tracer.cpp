@@ -1,6 +1,7 @@
 #include "whitted/path_tracer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <span>
 #include <string>
@@ -66,6 +67,23 @@ struct ShadowQuery {
     Rgb contribution;
 };
 
+/// The numbers one scattering event uses, in the order they are drawn: light (choice and point),
+/// BSDF, the sky's sample (scenes with a sky map or constant sky only), and Russian roulette's,
+/// which is drawn ahead only when the Sobol' pairs allow (has_roulette).
+struct BounceNumbers {
+    Vec2 light, bsdf, sky;
+    float roulette = 0.0f;
+    bool has_roulette = false;
+};
+
+/// The Sobol' pairs of one bounce for many paths, drawn together (scrambled_sobol_2d_many).
+struct BounceDraws {
+    static constexpr int k_max_pairs = 4;
+    std::array<SobolSeedArrays, k_max_pairs> seeds;
+    std::array<std::vector<float>, k_max_pairs> x, y;
+    std::vector<std::uint32_t> lanes;  ///< positions in `active` of the paths drawn together
+};
+
 /// Ray and result buffers of one wave, reused from step to step.
 struct WaveBuffers {
     std::vector<std::uint32_t> active, next;
@@ -73,14 +91,68 @@ struct WaveBuffers {
     std::vector<radiosity::Hit> hits;
     std::vector<ShadowQuery> shadow_queries;
     std::vector<std::uint8_t> occluded;
+    std::vector<BounceNumbers> numbers;  ///< per entry of `active`
+    BounceDraws draws;
 };
+
+/// Draws the numbers of the next scattering event of every active path, as scatter would draw
+/// them one path at a time: the same pairs of each path's sampler, so the same values. Paths
+/// whose next pairs are Sobol' pairs (all of them but deep ones, with the default sampler) get
+/// theirs from vector loops over the whole wave; the others draw one at a time. A path that
+/// ends before it scatters has used up numbers it never needed, which changes nothing after it.
+void draw_bounce_numbers(std::span<Path> paths, std::span<const std::uint32_t> active, bool sky,
+                         WaveBuffers& buffers) {
+    const std::uint32_t pairs = sky ? 3 : 2;  // light, BSDF and perhaps sky
+    std::vector<BounceNumbers>& numbers = buffers.numbers;
+    BounceDraws& draws = buffers.draws;
+    numbers.resize(active.size());
+    draws.lanes.clear();
+    for (std::size_t i = 0; i < active.size(); ++i) {
+        PixelSampler& sampler = paths[active[i]].sampler;
+        if (sampler.sobol_ahead(pairs + 1)) {
+            draws.lanes.push_back(static_cast<std::uint32_t>(i));
+            continue;
+        }
+        BounceNumbers& u = numbers[i];
+        u.light = sampler.next_2d();
+        u.bsdf = sampler.next_2d();
+        u.sky = sky ? sampler.next_2d() : Vec2(0.5f, 0.5f);
+        u.has_roulette = false;
+    }
+    const std::size_t n = draws.lanes.size();
+    if (n == 0) return;
+    for (std::uint32_t j = 0; j <= pairs; ++j) {
+        SobolSeedArrays& seeds = draws.seeds[j];
+        seeds.resize(n);
+        for (std::size_t l = 0; l < n; ++l) {
+            PixelSampler& sampler = paths[active[draws.lanes[l]]].sampler;
+            const SobolSeeds& s = sampler.seeds_ahead(j);
+            seeds.shuffle[l] = s.shuffle;
+            seeds.x[l] = s.x;
+            seeds.y[l] = s.y;
+            seeds.reversed_index[l] = sampler.reversed_sample();
+        }
+        draws.x[j].resize(n);
+        draws.y[j].resize(n);
+        scrambled_sobol_2d_many(seeds, draws.x[j], draws.y[j]);
+    }
+    for (std::size_t l = 0; l < n; ++l) {
+        BounceNumbers& u = numbers[draws.lanes[l]];
+        u.light = Vec2(draws.x[0][l], draws.y[0][l]);
+        u.bsdf = Vec2(draws.x[1][l], draws.y[1][l]);
+        u.sky = sky ? Vec2(draws.x[2][l], draws.y[2][l]) : Vec2(0.5f, 0.5f);
+        u.roulette = draws.x[pairs][l];
+        u.has_roulette = true;
+        paths[active[draws.lanes[l]]].sampler.skip(pairs);
+    }
+}
 
 /// One scattering event of `path` at `hit`: adds the emission found there, queues a light
 /// sample's shadow ray (its contribution is added once the ray is traced), samples the BSDF and
 /// plays Russian roulette. Returns false when the path ends here; otherwise path.ray is the next
 /// ray.
-bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth, Path& path,
-             std::uint32_t index, WaveBuffers& buffers) {
+bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth,
+             const BounceNumbers& numbers, Path& path, std::uint32_t index, WaveBuffers& buffers) {
     const radiosity::Ray& ray = path.ray;
     const mesh::Material& material = geometry.material(hit.material);
     mesh::UvFootprint footprint;
@@ -103,13 +175,13 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     }
 
     // Dimension pairs are always drawn in the same order so that each keeps its meaning
-    // across the samples of a pixel: light (choice and point), BSDF, and from the third
-    // bounce on Russian roulette.
-    const Vec2 u_light = path.sampler.next_2d();
-    const Vec2 u_bsdf = path.sampler.next_2d();
-    // Drawn only when the scene has a sky to sample, so other scenes keep their streams.
+    // across the samples of a pixel: light (choice and point), BSDF, the sky's (only when the
+    // scene has a sky to sample, so other scenes keep their streams), and from the third bounce
+    // on Russian roulette. draw_bounce_numbers drew all but the last.
+    const Vec2& u_light = numbers.light;
+    const Vec2& u_bsdf = numbers.bsdf;
     const SkyLight& sky = geometry.sky();
-    const Vec2 u_sky = sky.can_sample() ? path.sampler.next_2d() : Vec2(0.5f, 0.5f);
+    const Vec2& u_sky = numbers.sky;
 
     const Rgb reflectance = geometry.reflectance(hit, footprint);
     const Vec3 wo = -ray.direction;
@@ -176,7 +248,12 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     path.depth = depth + 1;
 
     if (path.depth >= k_roulette_start) {
-        const float u_roulette = path.sampler.next_1d();
+        float u_roulette = numbers.roulette;
+        if (numbers.has_roulette) {
+            path.sampler.skip(1);
+        } else {
+            u_roulette = path.sampler.next_1d();
+        }
         const float survive =
             std::min(1.0f, path.throughput.maxCoeff() * (1.0f / k_roulette_threshold));
         if (u_roulette >= survive) return false;
@@ -214,6 +291,7 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         coherent = false;
         counters.closest += active.size();
 
+        draw_bounce_numbers(paths, active, geometry.sky().can_sample(), buffers);
         buffers.next.clear();
         buffers.shadow_rays.clear();
         buffers.shadow_queries.clear();
@@ -224,7 +302,8 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
                 add_sky(geometry.sky(), paths[active[i]]);
                 continue;
             }
-            if (scatter(geometry, *hit, max_depth, paths[active[i]], active[i], buffers)) {
+            if (scatter(geometry, *hit, max_depth, buffers.numbers[i], paths[active[i]], active[i],
+                        buffers)) {
                 buffers.next.push_back(active[i]);
             }
         }

@@ -4,42 +4,9 @@
 
 namespace radbake::whitted {
 
-using detail::apply;
-using detail::ByteTables;
 using detail::laine_karras_permutation;
 using detail::reverse_bits;
 using detail::to_unit_float;
-
-namespace {
-
-// Column k of the generator matrix of Sobol's second dimension: row k of Pascal's triangle
-// mod 2, most significant bit first (Kollig and Keller 2002).
-constexpr std::uint32_t sobol1_column(int k) {
-    std::uint32_t v = 1u << 31;
-    for (int i = 0; i < k; ++i) v ^= v >> 1;
-    return v;
-}
-
-// The tables of detail::k_reversed_sobol1.
-constexpr ByteTables make_reversed_sobol1_tables() {
-    ByteTables tables{};
-    for (int b = 0; b < 4; ++b) {
-        for (std::uint32_t e = 0; e < 256; ++e) {
-            std::uint32_t r = 0;
-            for (int j = 0; j < 8; ++j) {
-                if (e & (1u << j)) r ^= reverse_bits(sobol1_column(31 - (8 * b + j)));
-            }
-            tables[static_cast<std::size_t>(b)][e] = r;
-        }
-    }
-    return tables;
-}
-
-}  // namespace
-
-namespace detail {
-constinit const ByteTables k_reversed_sobol1 = make_reversed_sobol1_tables();
-}  // namespace detail
 
 std::uint32_t sobol_dimension0(std::uint32_t index) { return reverse_bits(index); }
 
@@ -74,7 +41,13 @@ constexpr std::array<std::uint32_t, 32> sobol_directions(int s, std::uint32_t a,
     return v;
 }
 
-// XOR tables over the four bytes of the index, as for reversed_sobol1.
+/// A linear map over GF(2)^32 as XOR tables over the four bytes of its input.
+using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
+std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
+    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
+}
+
+// The tables of a Sobol' dimension's generator matrix, from its direction numbers.
 constexpr ByteTables make_sobol_tables(const std::array<std::uint32_t, 32>& v) {
     ByteTables tables{};
     for (int b = 0; b < 4; ++b) {
@@ -109,6 +82,21 @@ SobolSeeds sobol_seeds(std::uint64_t seed) {
 
 Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
     return scrambled_sobol_2d_reversed(reverse_bits(index), sobol_seeds(seed));
+}
+
+void scrambled_sobol_2d_many(const SobolSeedArrays& seeds, std::span<float> x, std::span<float> y) {
+    const std::size_t n = seeds.reversed_index.size();
+    const std::uint32_t* __restrict shuffle = seeds.shuffle.data();
+    const std::uint32_t* __restrict seed_x = seeds.x.data();
+    const std::uint32_t* __restrict seed_y = seeds.y.data();
+    const std::uint32_t* __restrict reversed = seeds.reversed_index.data();
+    float* __restrict out_x = x.data();
+    float* __restrict out_y = y.data();
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t shuffled = detail::shuffled_index(reversed[i], shuffle[i]);
+        out_x[i] = to_unit_float(detail::scrambled_x(shuffled, seed_x[i]));
+        out_y[i] = to_unit_float(detail::scrambled_y(shuffled, seed_y[i]));
+    }
 }
 
 PixelStream::PixelStream(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel)
@@ -150,8 +138,7 @@ std::array<Vec2, 2> PixelSampler::next_4d() {
     // Dimensions 0 and 1 exactly as next_2d draws them; 2 and 3 at the same shuffled index
     // with the second pair's scrambles (its shuffle is not used).
     const Vec2 first = scrambled_sobol_2d_reversed(m_reversed_sample, a);
-    const std::uint32_t shuffled =
-        reverse_bits(laine_karras_permutation(m_reversed_sample, a.shuffle));
+    const std::uint32_t shuffled = detail::shuffled_index(m_reversed_sample, a.shuffle);
     const std::uint32_t z = owen_scramble(sobol_dimension2(shuffled), b.x);
     const std::uint32_t w = owen_scramble(sobol_dimension3(shuffled), b.y);
     return {first, Vec2(to_unit_float(z), to_unit_float(w))};

@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "mesh/math.h"
 #include "mesh/random.h"
@@ -21,14 +23,19 @@ constexpr std::uint32_t reverse_bits(std::uint32_t x) {
     return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
 }
 
-/// A linear map over GF(2)^32 as XOR tables over the four bytes of its input.
-using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
-inline std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
-    return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
+/// reverse_bits(sobol_dimension1(index)) by five shift-and-XOR steps, with no tables, so that
+/// loops over many samples vectorise. Sobol's second generator matrix is Pascal's triangle mod 2:
+/// read as a polynomial in t with index bit k the coefficient of t^k, the reversed output is the
+/// index polynomial at t = 1 + s. Over GF(2), (1 + s)^(2^b) = 1 + s^(2^b), so each level b folds
+/// the upper half of every 2^(b+1)-bit block onto its lower half.
+constexpr std::uint32_t reversed_sobol1(std::uint32_t index) {
+    index ^= (index >> 1) & 0x55555555u;
+    index ^= (index >> 2) & 0x33333333u;
+    index ^= (index >> 4) & 0x0f0f0f0fu;
+    index ^= (index >> 8) & 0x00ff00ffu;
+    index ^= (index >> 16) & 0x0000ffffu;
+    return index;
 }
-/// Sobol's second dimension on bit-reversed input and output, reverse(sobol1(reverse(s))):
-/// shuffled indices use all 32 bits, so a loop over bits would cost 32 steps per sample.
-extern const ByteTables k_reversed_sobol1;
 
 /// Laine and Karras (2011): a hash in which each bit depends only on the bits below it, so on
 /// bit-reversed values it acts as an Owen scramble (Burley 2020, listing 1).
@@ -43,10 +50,22 @@ inline std::uint32_t laine_karras_permutation(std::uint32_t x, std::uint32_t see
 
 inline float to_unit_float(std::uint32_t x) { return static_cast<float>(x >> 8) * 0x1p-24f; }
 
-/// x of a pair's point, from its shuffled index bit-reversed: van der Corput of the shuffled
-/// index (itself bit reversal), Owen-scrambled by seed_x.
-inline std::uint32_t scrambled_x(std::uint32_t reversed_shuffled, std::uint32_t seed_x) {
-    return reverse_bits(laine_karras_permutation(reverse_bits(reversed_shuffled), seed_x));
+/// A pair's shuffled index from the bit-reversed sample index: an Owen scramble of the index by
+/// seed_shuffle, which keeps every power-of-two prefix a (0, k, 2)-net while decorrelating
+/// dimension pairs from each other (Burley 2020, section 4).
+inline std::uint32_t shuffled_index(std::uint32_t reversed_index, std::uint32_t seed_shuffle) {
+    return reverse_bits(laine_karras_permutation(reversed_index, seed_shuffle));
+}
+/// x of a pair's point: van der Corput of the shuffled index (bit reversal), Owen-scrambled by
+/// seed_x. owen_scramble(sobol_dimension0(shuffled), seed_x) with the reversals that cancel
+/// taken out.
+inline std::uint32_t scrambled_x(std::uint32_t shuffled, std::uint32_t seed_x) {
+    return reverse_bits(laine_karras_permutation(shuffled, seed_x));
+}
+/// y of a pair's point: Sobol's second dimension of the shuffled index, Owen-scrambled by
+/// seed_y; owen_scramble(sobol_dimension1(shuffled), seed_y).
+inline std::uint32_t scrambled_y(std::uint32_t shuffled, std::uint32_t seed_y) {
+    return reverse_bits(laine_karras_permutation(reversed_sobol1(shuffled), seed_y));
 }
 
 }  // namespace detail
@@ -80,23 +99,32 @@ Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed);
 /// x of scrambled_sobol_2d_reversed alone.
 inline float scrambled_sobol_x_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
     using namespace detail;
-    return to_unit_float(
-        scrambled_x(laine_karras_permutation(reversed_index, seeds.shuffle), seeds.x));
+    return to_unit_float(scrambled_x(shuffled_index(reversed_index, seeds.shuffle), seeds.x));
 }
 
 /// The same point from the seeds and the bit-reversed index, for callers that reuse both.
 inline Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const SobolSeeds& seeds) {
     using namespace detail;
-    // Shuffling the index by an Owen scramble keeps every power-of-two prefix a (0, k, 2)-net
-    // while decorrelating dimension pairs from each other (Burley 2020, section 4).
-    // Equal to owen_scramble(sobol_dimension{0,1}(shuffled), ...) with shuffled =
-    // owen_scramble(index, ...), with the bit reversals that cancel taken out.
-    const std::uint32_t reversed_shuffled = laine_karras_permutation(reversed_index, seeds.shuffle);
-    const std::uint32_t x = scrambled_x(reversed_shuffled, seeds.x);
-    const std::uint32_t y = reverse_bits(
-        laine_karras_permutation(apply(k_reversed_sobol1, reversed_shuffled), seeds.y));
-    return Vec2(to_unit_float(x), to_unit_float(y));
+    const std::uint32_t shuffled = shuffled_index(reversed_index, seeds.shuffle);
+    return Vec2(to_unit_float(scrambled_x(shuffled, seeds.x)),
+                to_unit_float(scrambled_y(shuffled, seeds.y)));
 }
+
+/// Seeds of one dimension pair for many samples, as arrays (one entry per sample).
+struct SobolSeedArrays {
+    std::vector<std::uint32_t> shuffle, x, y, reversed_index;
+    void resize(std::size_t n) {
+        shuffle.resize(n);
+        x.resize(n);
+        y.resize(n);
+        reversed_index.resize(n);
+    }
+};
+
+/// scrambled_sobol_2d_reversed for many samples at once: (x[i], y[i]) is the point of
+/// seeds.reversed_index[i] with the seeds at i. One loop of integer arithmetic over arrays, which
+/// the compiler turns into vector instructions; the values are the same bits as one at a time.
+void scrambled_sobol_2d_many(const SobolSeedArrays& seeds, std::span<float> x, std::span<float> y);
 
 /// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
 /// sampler, the scramble seeds of its Sobol' dimension pairs, hashed on first use. All samples
@@ -155,6 +183,21 @@ public:
     /// sample's film offset and lens point: a defocused pixel integrates over both). Uses up two
     /// dimension pairs; past the Sobol' pairs, or with the independent sampler, two plain pairs.
     std::array<Vec2, 2> next_4d();
+
+    /// For callers that draw many samples' numbers at once (scrambled_sobol_2d_many): whether
+    /// the next `pairs` pairs are all Sobol' pairs, whose values depend only on their seeds and
+    /// the sample index.
+    bool sobol_ahead(std::uint32_t pairs) const {
+        return m_stream->kind() == SamplerKind::sobol &&
+               m_pair + pairs <= PixelStream::k_sobol_pairs;
+    }
+    /// The seeds of the pair `ahead` places past the next one (sobol_ahead(ahead + 1) holds).
+    const SobolSeeds& seeds_ahead(std::uint32_t ahead) {
+        return m_stream->pair_seeds(m_pair + ahead);
+    }
+    std::uint32_t reversed_sample() const { return m_reversed_sample; }
+    /// Uses up `pairs` Sobol' pairs whose values were drawn elsewhere.
+    void skip(std::uint32_t pairs) { m_pair += pairs; }
 
 private:
     /// next_2d with the independent sampler, or past the Sobol' pairs.

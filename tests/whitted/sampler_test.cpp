@@ -35,7 +35,8 @@ TEST(Sobol, FirstDimensionsAreKnownValues) {
 }
 
 TEST(Sobol, FastScrambledPointEqualsTheDefinition) {
-    // scrambled_sobol_2d takes shortcuts (cancelled bit reversals, byte tables); it must equal
+    // scrambled_sobol_2d takes shortcuts (cancelled bit reversals, Sobol's second dimension by
+    // shifts and XORs); it must equal
     // the plain composition of Burley's steps, with its seeds derived as it documents.
     for (std::uint64_t seed : {0ull, 99ull}) {
         const std::uint64_t a = mix64(seed), b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
@@ -49,6 +50,39 @@ TEST(Sobol, FastScrambledPointEqualsTheDefinition) {
             EXPECT_EQ(p.x(), static_cast<float>(x >> 8) * 0x1p-24f) << i;
             EXPECT_EQ(p.y(), static_cast<float>(y >> 8) * 0x1p-24f) << i;
         }
+    }
+}
+
+TEST(Sobol, ReversedSecondDimensionByShiftsEqualsTheGeneratorMatrix) {
+    // sobol_dimension1 multiplies by the generator matrix one index bit at a time.
+    Rng rng(7, 0, 0);
+    for (int k = 0; k < 4096; ++k) {
+        const std::uint32_t i = k < 1024 ? static_cast<std::uint32_t>(k) : rng.next_u32();
+        EXPECT_EQ(detail::reversed_sobol1(i), detail::reverse_bits(sobol_dimension1(i))) << i;
+    }
+}
+
+TEST(Sobol, ManyPointsAtOnceEqualThePointsOneAtATime) {
+    // The path tracer's batch draw must give the same bits as PixelSampler's, lane by lane, with
+    // each lane's own seeds and index; 1000 lanes cover the vector loop and its remainder.
+    constexpr std::size_t n = 1000;
+    SobolSeedArrays seeds;
+    seeds.resize(n);
+    std::vector<SobolSeeds> one(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        one[i] = sobol_seeds(mix64(i));
+        seeds.shuffle[i] = one[i].shuffle;
+        seeds.x[i] = one[i].x;
+        seeds.y[i] = one[i].y;
+        seeds.reversed_index[i] = detail::reverse_bits(static_cast<std::uint32_t>(i * 37 % 512));
+    }
+    std::vector<float> x(n), y(n);
+    scrambled_sobol_2d_many(seeds, x, y);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec2 p = scrambled_sobol_2d_reversed(seeds.reversed_index[i], one[i]);
+        EXPECT_EQ(x[i], p.x()) << i;
+        EXPECT_EQ(y[i], p.y()) << i;
+        EXPECT_EQ(x[i], scrambled_sobol_x_reversed(seeds.reversed_index[i], one[i])) << i;
     }
 }
 
