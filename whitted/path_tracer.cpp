@@ -61,6 +61,36 @@ struct Path {
     PixelSampler sampler;
 };
 
+/// The Sobol' scramble seeds of a tile's pixels as arrays per dimension pair, filled from the
+/// pixels' streams on first use, for scrambled_sobol_2d_grid.
+class TileSeeds {
+public:
+    void reset(std::span<PixelStream> streams) {
+        m_streams = streams;
+        m_filled = 0;
+    }
+    /// The seeds of pair `pair` < PixelStream::k_sobol_pairs, one per pixel of the tile.
+    const SobolSeedArrays& pair(std::uint32_t pair) {
+        while (m_filled <= pair) {
+            SobolSeedArrays& table = m_pairs[m_filled];
+            table.resize(m_streams.size());
+            for (std::size_t p = 0; p < m_streams.size(); ++p) {
+                const SobolSeeds& s = m_streams[p].pair_seeds(m_filled);
+                table.shuffle[p] = s.shuffle;
+                table.x[p] = s.x;
+                table.y[p] = s.y;
+            }
+            ++m_filled;
+        }
+        return m_pairs[pair];
+    }
+
+private:
+    std::span<PixelStream> m_streams;
+    std::array<SobolSeedArrays, PixelStream::k_sobol_pairs> m_pairs;
+    std::uint32_t m_filled = 0;
+};
+
 /// A shadow ray's path and what that path gains when nothing blocks the ray.
 struct ShadowQuery {
     std::uint32_t path;
@@ -76,12 +106,14 @@ struct BounceNumbers {
     bool has_roulette = false;
 };
 
-/// The Sobol' pairs of one bounce for many paths, drawn together (scrambled_sobol_2d_many).
-struct BounceDraws {
-    static constexpr int k_max_pairs = 4;
-    std::array<SobolSeedArrays, k_max_pairs> seeds;
-    std::array<std::vector<float>, k_max_pairs> x, y;
-    std::vector<std::uint32_t> lanes;  ///< positions in `active` of the paths drawn together
+/// The numbers of one bounce for every path of a wave, drawn together by vector loops
+/// (scrambled_sobol_2d_grid) while most of the wave's paths live; then one at a time.
+struct WaveDraws {
+    static constexpr std::uint32_t k_max_pairs = 4;  // light, BSDF, sky, roulette
+    bool drawn = false;
+    std::uint32_t pair = 0;   ///< the first pair drawn: each path's next one
+    std::uint32_t pairs = 0;  ///< pairs a bounce uses up before roulette's: 2, or 3 with a sky
+    std::array<std::vector<float>, k_max_pairs> x, y;  ///< per pair, indexed by path
 };
 
 /// Ray and result buffers of one wave, reused from step to step.
@@ -91,60 +123,53 @@ struct WaveBuffers {
     std::vector<radiosity::Hit> hits;
     std::vector<ShadowQuery> shadow_queries;
     std::vector<std::uint8_t> occluded;
-    std::vector<BounceNumbers> numbers;  ///< per entry of `active`
-    BounceDraws draws;
+    /// The wave's sample indices, bit-reversed. Its paths are its tile's pixels at these
+    /// samples, sample-major: path i is pixel i % P of the tile (P pixels) at sample i / P.
+    std::vector<std::uint32_t> reversed_samples;
+    TileSeeds seeds;  ///< of the tile whose samples the wave traces
+    WaveDraws draws;
 };
 
-/// Draws the numbers of the next scattering event of every active path, as scatter would draw
-/// them one path at a time: the same pairs of each path's sampler, so the same values. Paths
-/// whose next pairs are Sobol' pairs (all of them but deep ones, with the default sampler) get
-/// theirs from vector loops over the whole wave; the others draw one at a time. A path that
-/// ends before it scatters has used up numbers it never needed, which changes nothing after it.
-void draw_bounce_numbers(std::span<Path> paths, std::span<const std::uint32_t> active, bool sky,
-                         WaveBuffers& buffers) {
-    const std::uint32_t pairs = sky ? 3 : 2;  // light, BSDF and perhaps sky
-    std::vector<BounceNumbers>& numbers = buffers.numbers;
-    BounceDraws& draws = buffers.draws;
-    numbers.resize(active.size());
-    draws.lanes.clear();
-    for (std::size_t i = 0; i < active.size(); ++i) {
-        PixelSampler& sampler = paths[active[i]].sampler;
-        if (sampler.sobol_ahead(pairs + 1)) {
-            draws.lanes.push_back(static_cast<std::uint32_t>(i));
-            continue;
-        }
-        BounceNumbers& u = numbers[i];
-        u.light = sampler.next_2d();
-        u.bsdf = sampler.next_2d();
-        u.sky = sky ? sampler.next_2d() : Vec2(0.5f, 0.5f);
-        u.has_roulette = false;
+/// Draws the numbers of the next bounce for the whole wave at once when that pays: with the
+/// Sobol' sampler, at least a quarter of the wave alive, and the pairs still Sobol' pairs. All
+/// live paths of a wave have drawn the same number of pairs (each bounce draws the same ones),
+/// so they share draws.pair; bounce_numbers checks it path by path. Dead paths' lanes are
+/// computed and never read, which costs less than gathering the live ones.
+void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, bool sky,
+               WaveBuffers& buffers) {
+    WaveDraws& draws = buffers.draws;
+    draws.pairs = sky ? 3 : 2;
+    const PixelSampler& first = paths[active.front()].sampler;
+    draws.drawn = 4 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
+    if (!draws.drawn) return;
+    draws.pair = first.pair_index();
+    for (std::uint32_t j = 0; j <= draws.pairs; ++j) {
+        draws.x[j].resize(paths.size());
+        draws.y[j].resize(paths.size());
+        scrambled_sobol_2d_grid(buffers.seeds.pair(draws.pair + j), buffers.reversed_samples,
+                                draws.x[j], draws.y[j]);
     }
-    const std::size_t n = draws.lanes.size();
-    if (n == 0) return;
-    for (std::uint32_t j = 0; j <= pairs; ++j) {
-        SobolSeedArrays& seeds = draws.seeds[j];
-        seeds.resize(n);
-        for (std::size_t l = 0; l < n; ++l) {
-            PixelSampler& sampler = paths[active[draws.lanes[l]]].sampler;
-            const SobolSeeds& s = sampler.seeds_ahead(j);
-            seeds.shuffle[l] = s.shuffle;
-            seeds.x[l] = s.x;
-            seeds.y[l] = s.y;
-            seeds.reversed_index[l] = sampler.reversed_sample();
-        }
-        draws.x[j].resize(n);
-        draws.y[j].resize(n);
-        scrambled_sobol_2d_many(seeds, draws.x[j], draws.y[j]);
-    }
-    for (std::size_t l = 0; l < n; ++l) {
-        BounceNumbers& u = numbers[draws.lanes[l]];
-        u.light = Vec2(draws.x[0][l], draws.y[0][l]);
-        u.bsdf = Vec2(draws.x[1][l], draws.y[1][l]);
-        u.sky = sky ? Vec2(draws.x[2][l], draws.y[2][l]) : Vec2(0.5f, 0.5f);
-        u.roulette = draws.x[pairs][l];
+}
+
+/// The numbers of path `index`'s next scattering event, as scatter would draw them itself:
+/// the same pairs of its sampler, so the same values. A path that ends before it scatters has
+/// used up numbers it never needed, which changes nothing after it.
+BounceNumbers bounce_numbers(Path& path, std::uint32_t index, const WaveDraws& draws, bool sky) {
+    BounceNumbers u;
+    PixelSampler& sampler = path.sampler;
+    if (draws.drawn && sampler.pair_index() == draws.pair) {
+        u.light = Vec2(draws.x[0][index], draws.y[0][index]);
+        u.bsdf = Vec2(draws.x[1][index], draws.y[1][index]);
+        u.sky = sky ? Vec2(draws.x[2][index], draws.y[2][index]) : Vec2(0.5f, 0.5f);
+        u.roulette = draws.x[draws.pairs][index];
         u.has_roulette = true;
-        paths[active[draws.lanes[l]]].sampler.skip(pairs);
+        sampler.skip(draws.pairs);
+        return u;
     }
+    u.light = sampler.next_2d();
+    u.bsdf = sampler.next_2d();
+    u.sky = sky ? sampler.next_2d() : Vec2(0.5f, 0.5f);
+    return u;
 }
 
 /// One scattering event of `path` at `hit`: adds the emission found there, queues a light
@@ -177,7 +202,7 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     // Dimension pairs are always drawn in the same order so that each keeps its meaning
     // across the samples of a pixel: light (choice and point), BSDF, the sky's (only when the
     // scene has a sky to sample, so other scenes keep their streams), and from the third bounce
-    // on Russian roulette. draw_bounce_numbers drew all but the last.
+    // on Russian roulette. bounce_numbers drew all but the last.
     const Vec2& u_light = numbers.light;
     const Vec2& u_bsdf = numbers.bsdf;
     const SkyLight& sky = geometry.sky();
@@ -291,19 +316,21 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         coherent = false;
         counters.closest += active.size();
 
-        draw_bounce_numbers(paths, active, geometry.sky().can_sample(), buffers);
+        const bool sky = geometry.sky().can_sample();
+        draw_wave(paths, active, sky, buffers);
         buffers.next.clear();
         buffers.shadow_rays.clear();
         buffers.shadow_queries.clear();
         for (std::size_t i = 0; i < active.size(); ++i) {
             const std::optional<SurfaceHit> hit =
                 geometry.surface_hit(buffers.rays[i], buffers.hits[i]);
+            Path& path = paths[active[i]];
             if (!hit) {
-                add_sky(geometry.sky(), paths[active[i]]);
+                add_sky(geometry.sky(), path);
                 continue;
             }
-            if (scatter(geometry, *hit, max_depth, buffers.numbers[i], paths[active[i]], active[i],
-                        buffers)) {
+            const BounceNumbers numbers = bounce_numbers(path, active[i], buffers.draws, sky);
+            if (scatter(geometry, *hit, max_depth, numbers, path, active[i], buffers)) {
                 buffers.next.push_back(active[i]);
             }
         }
@@ -372,13 +399,18 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                                          static_cast<std::uint32_t>(y * width + x));
                 }
             }
+            scratch.buffers.seeds.reset(streams);
             // Waves of whole samples of the tile, sample-major so that neighbouring camera rays
             // share a packet; each pixel still sums its samples in order.
             const int wave_samples = std::max(1, k_wave_paths / tile_pixels);
             for (int s0 = s_begin; s0 < s_end; s0 += wave_samples) {
                 const int s1 = std::min(s0 + wave_samples, s_end);
                 paths.clear();
+                // The layout WaveBuffers::reversed_samples describes, made in one place.
+                std::vector<std::uint32_t>& reversed_samples = scratch.buffers.reversed_samples;
+                reversed_samples.clear();
                 for (int s = s0; s < s1; ++s) {
+                    reversed_samples.push_back(detail::reverse_bits(static_cast<std::uint32_t>(s)));
                     for (int p = 0; p < tile_pixels; ++p) {
                         Path& path = paths.emplace_back(streams[static_cast<std::size_t>(p)],
                                                         static_cast<std::uint32_t>(s));

@@ -84,18 +84,28 @@ Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
     return scrambled_sobol_2d_reversed(reverse_bits(index), sobol_seeds(seed));
 }
 
-void scrambled_sobol_2d_many(const SobolSeedArrays& seeds, std::span<float> x, std::span<float> y) {
-    const std::size_t n = seeds.reversed_index.size();
+// Compiled for three instruction sets and chosen when the program starts, as Embree chooses its
+// kernels: x86-64's baseline has no 32-bit vector multiply, so only the AVX2 and AVX-512 copies
+// run as vector loops (8 and 16 lanes). Integer arithmetic, so every copy gives the same bits.
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
+                             std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                             std::span<float> y) {
+    const std::size_t pixels = seeds.x.size();
     const std::uint32_t* __restrict shuffle = seeds.shuffle.data();
     const std::uint32_t* __restrict seed_x = seeds.x.data();
     const std::uint32_t* __restrict seed_y = seeds.y.data();
-    const std::uint32_t* __restrict reversed = seeds.reversed_index.data();
-    float* __restrict out_x = x.data();
-    float* __restrict out_y = y.data();
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t shuffled = detail::shuffled_index(reversed[i], shuffle[i]);
-        out_x[i] = to_unit_float(detail::scrambled_x(shuffled, seed_x[i]));
-        out_y[i] = to_unit_float(detail::scrambled_y(shuffled, seed_y[i]));
+    for (std::size_t s = 0; s < reversed_index.size(); ++s) {
+        const std::uint32_t reversed = reversed_index[s];
+        float* __restrict out_x = x.data() + s * pixels;
+        float* __restrict out_y = y.data() + s * pixels;
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const std::uint32_t shuffled = detail::shuffled_index(reversed, shuffle[p]);
+            out_x[p] = to_unit_float(detail::scrambled_x(shuffled, seed_x[p]));
+            out_y[p] = to_unit_float(detail::scrambled_y(shuffled, seed_y[p]));
+        }
     }
 }
 

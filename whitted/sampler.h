@@ -110,21 +110,23 @@ inline Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const Sobo
                 to_unit_float(scrambled_y(shuffled, seeds.y)));
 }
 
-/// Seeds of one dimension pair for many samples, as arrays (one entry per sample).
+/// The seeds of one dimension pair for many pixels, as arrays (one entry per pixel).
 struct SobolSeedArrays {
-    std::vector<std::uint32_t> shuffle, x, y, reversed_index;
+    std::vector<std::uint32_t> shuffle, x, y;
     void resize(std::size_t n) {
         shuffle.resize(n);
         x.resize(n);
         y.resize(n);
-        reversed_index.resize(n);
     }
 };
 
-/// scrambled_sobol_2d_reversed for many samples at once: (x[i], y[i]) is the point of
-/// seeds.reversed_index[i] with the seeds at i. One loop of integer arithmetic over arrays, which
-/// the compiler turns into vector instructions; the values are the same bits as one at a time.
-void scrambled_sobol_2d_many(const SobolSeedArrays& seeds, std::span<float> x, std::span<float> y);
+/// scrambled_sobol_2d_reversed for every pixel at several samples: (x, y)[s * pixels + p], with
+/// pixels = seeds.x.size(), is the point of bit-reversed sample index reversed_index[s] with the
+/// seeds of pixel p. Integer arithmetic over arrays, which the compiler turns into vector
+/// instructions; the values are the same bits as one point at a time.
+void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
+                             std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                             std::span<float> y);
 
 /// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
 /// sampler, the scramble seeds of its Sobol' dimension pairs, hashed on first use. All samples
@@ -184,18 +186,15 @@ public:
     /// dimension pairs; past the Sobol' pairs, or with the independent sampler, two plain pairs.
     std::array<Vec2, 2> next_4d();
 
-    /// For callers that draw many samples' numbers at once (scrambled_sobol_2d_many): whether
+    /// For callers that draw many samples' numbers at once (scrambled_sobol_2d_grid): whether
     /// the next `pairs` pairs are all Sobol' pairs, whose values depend only on their seeds and
     /// the sample index.
     bool sobol_ahead(std::uint32_t pairs) const {
         return m_stream->kind() == SamplerKind::sobol &&
                m_pair + pairs <= PixelStream::k_sobol_pairs;
     }
-    /// The seeds of the pair `ahead` places past the next one (sobol_ahead(ahead + 1) holds).
-    const SobolSeeds& seeds_ahead(std::uint32_t ahead) {
-        return m_stream->pair_seeds(m_pair + ahead);
-    }
-    std::uint32_t reversed_sample() const { return m_reversed_sample; }
+    /// The pair the next draw uses.
+    std::uint32_t pair_index() const { return m_pair; }
     /// Uses up `pairs` Sobol' pairs whose values were drawn elsewhere.
     void skip(std::uint32_t pairs) { m_pair += pairs; }
 

@@ -62,27 +62,31 @@ TEST(Sobol, ReversedSecondDimensionByShiftsEqualsTheGeneratorMatrix) {
     }
 }
 
-TEST(Sobol, ManyPointsAtOnceEqualThePointsOneAtATime) {
+TEST(Sobol, AGridOfPointsEqualsThePointsOneAtATime) {
     // The path tracer's batch draw must give the same bits as PixelSampler's, lane by lane, with
-    // each lane's own seeds and index; 1000 lanes cover the vector loop and its remainder.
-    constexpr std::size_t n = 1000;
+    // each pixel's own seeds; 250 pixels cover the vector loop and its remainder.
+    constexpr std::size_t pixels = 250;
+    const std::vector<std::uint32_t> reversed = {0u, detail::reverse_bits(1u),
+                                                 detail::reverse_bits(77u), 0xdeadbeefu};
     SobolSeedArrays seeds;
-    seeds.resize(n);
-    std::vector<SobolSeeds> one(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        one[i] = sobol_seeds(mix64(i));
-        seeds.shuffle[i] = one[i].shuffle;
-        seeds.x[i] = one[i].x;
-        seeds.y[i] = one[i].y;
-        seeds.reversed_index[i] = detail::reverse_bits(static_cast<std::uint32_t>(i * 37 % 512));
+    seeds.resize(pixels);
+    std::vector<SobolSeeds> one(pixels);
+    for (std::size_t p = 0; p < pixels; ++p) {
+        one[p] = sobol_seeds(mix64(p));
+        seeds.shuffle[p] = one[p].shuffle;
+        seeds.x[p] = one[p].x;
+        seeds.y[p] = one[p].y;
     }
-    std::vector<float> x(n), y(n);
-    scrambled_sobol_2d_many(seeds, x, y);
-    for (std::size_t i = 0; i < n; ++i) {
-        const Vec2 p = scrambled_sobol_2d_reversed(seeds.reversed_index[i], one[i]);
-        EXPECT_EQ(x[i], p.x()) << i;
-        EXPECT_EQ(y[i], p.y()) << i;
-        EXPECT_EQ(x[i], scrambled_sobol_x_reversed(seeds.reversed_index[i], one[i])) << i;
+    std::vector<float> x(pixels * reversed.size()), y(x.size());
+    scrambled_sobol_2d_grid(seeds, reversed, x, y);
+    for (std::size_t s = 0; s < reversed.size(); ++s) {
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const std::size_t i = s * pixels + p;
+            const Vec2 point = scrambled_sobol_2d_reversed(reversed[s], one[p]);
+            EXPECT_EQ(x[i], point.x()) << i;
+            EXPECT_EQ(y[i], point.y()) << i;
+            EXPECT_EQ(x[i], scrambled_sobol_x_reversed(reversed[s], one[p])) << i;
+        }
     }
 }
 
