@@ -4,6 +4,7 @@
 // test in tests/mesh/sampling_test.cpp. (The renderers' pixel samples are whitted/sampler.h's.)
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -46,18 +47,26 @@ inline Vec2 sin_cos_quarter_pi(float x) {
     return Vec2(sin, cos);
 }
 
+/// `first ? a : b` without a branch, for choices no processor predicts (GCC compiles the plain
+/// conditional on floats to one).
+inline float select_branch_free(bool first, float a, float b) {
+    const std::uint32_t mask = 0u - static_cast<std::uint32_t>(first);
+    return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & mask) |
+                                (std::bit_cast<std::uint32_t>(b) & ~mask));
+}
+
 /// Concentric map of the square onto the unit disc (Shirley and Chiu 1997). Its angle is
 /// pi/4 b/a, or pi/2 - pi/4 a/b, so sine and cosine are only needed on [-pi/4, pi/4].
 inline Vec2 sample_concentric_disk(const Vec2& u) {
     const float a = 2.0f * u.x() - 1.0f, b = 2.0f * u.y() - 1.0f;
     if (a == 0.0f && b == 0.0f) return Vec2(0, 0);
-    if (std::fabs(a) > std::fabs(b)) {
-        const Vec2 sc = sin_cos_quarter_pi((k_pi / 4.0f) * (b / a));
-        return Vec2(a * sc.y(), a * sc.x());
-    }
-    // cos(pi/2 - y) = sin y, sin(pi/2 - y) = cos y.
-    const Vec2 sc = sin_cos_quarter_pi((k_pi / 4.0f) * (a / b));
-    return Vec2(b * sc.x(), b * sc.y());
+    // Which of a and b is larger is a coin toss for every sample: selects, not branches, so
+    // that the processor never guesses it wrong. cos(pi/2 - y) = sin y, sin(pi/2 - y) = cos y.
+    const bool wide = std::fabs(a) > std::fabs(b);
+    const float r = select_branch_free(wide, a, b), q = select_branch_free(wide, b, a);
+    const Vec2 sc = sin_cos_quarter_pi((k_pi / 4.0f) * (q / r));
+    return Vec2(r * select_branch_free(wide, sc.y(), sc.x()),
+                r * select_branch_free(wide, sc.x(), sc.y()));
 }
 
 /// Cosine-weighted direction about +z; density cos(theta) / pi per steradian.
@@ -94,10 +103,17 @@ struct CdfPick {
     float u;
 };
 inline CdfPick pick_in_cdf(std::span<const float> cdf, std::span<const float> pdf, float u) {
-    const auto it = std::upper_bound(cdf.begin(), cdf.end(), u);
-    const std::size_t i =
-        std::min<std::size_t>(static_cast<std::size_t>(it - cdf.begin()), cdf.size() - 1);
-    const float low = i == 0 ? 0.0f : cdf[i - 1];
+    // The entries <= u, which upper_bound finds by bisection. For a few entries (a lamp of two
+    // triangles) a branch-free count: bisection's branches go by u, which no processor predicts.
+    std::size_t below = 0;
+    if (cdf.size() <= 8) {
+        for (const float c : cdf) below += c <= u ? 1 : 0;
+    } else {
+        below = static_cast<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+    }
+    const std::size_t i = std::min<std::size_t>(below, cdf.size() - 1);
+    // A load that is always valid, then a select: no branch on i either.
+    const float low = select_branch_free(i > 0, cdf[i > 0 ? i - 1 : 0], 0.0f);
     return {i, std::clamp((u - low) / pdf[i], 0.0f, 0x1.fffffep-1f)};
 }
 
