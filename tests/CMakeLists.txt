@@ -1,7 +1,8 @@
-# One GoogleTest program per tests/<layer>/<name>_test.cpp, mirroring the source tree, labelled
-# with its layer; programs named *_slow_test.cpp (more than a few seconds) are labelled
-# <layer>_slow instead. The viewer's tests need an X server: the README's test command runs ctest
-# under xvfb-run.
+# One GoogleTest program per layer, tests/<layer>/*_test.cpp, and one for the layer's slow tests
+# (*_slow_test.cpp, more than a few seconds each) labelled <layer>_slow instead of <layer>. One
+# program per layer rather than per file: linking 77 programs against VTK, CGAL and Embree took
+# a fifth of the test build. The viewer's tests need an X server: the README's test command runs
+# ctest under xvfb-run.
 include(GoogleTest)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # The sanitized suite (scripts/test.sh --sanitize) runs without the slow tests: not built there.
@@ -17,11 +18,24 @@ if(RADBAKE_SANITIZE)
 else()
   set(test_compile_options -O1)
 endif()
+set(test_programs "")
 foreach(src ${test_sources})
-  get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(layer ${dir} NAME)
-  add_executable(${name} ${src})
+  if(src MATCHES "_slow_test\\.cpp$")
+    set(name ${layer}_slow_tests)
+  else()
+    set(name ${layer}_tests)
+  endif()
+  if(NOT name IN_LIST test_programs)
+    list(APPEND test_programs ${name})
+    set(${name}_layer ${layer})
+  endif()
+  list(APPEND ${name}_sources ${src})
+endforeach()
+foreach(name ${test_programs})
+  set(layer ${${name}_layer})
+  add_executable(${name} ${${name}_sources})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${test_compile_options})
   target_link_libraries(${name} PRIVATE radbake_cli GTest::gtest_main
@@ -33,7 +47,7 @@ foreach(src ${test_sources})
     $<$<BOOL:${RADBAKE_SANITIZE}>:RADBAKE_SANITIZED_TESTS>)
   add_dependencies(${name} radbake)
   # One precompiled header for every test program (the first builds it): a fifth of each
-  # program's compile time. Their flags and definitions must therefore stay identical.
+  # source's compile time. Their flags and definitions must therefore stay identical.
   if(NOT DEFINED first_test)
     set(first_test ${name})
     target_precompile_headers(${name} PRIVATE precompiled.h)
@@ -45,7 +59,7 @@ foreach(src ${test_sources})
   # One label per test (the discovery script cannot carry a list): the layer, or <layer>_slow.
   # ctest -L takes a regular expression, so -L slow and -L whitted both match whitted_slow.
   set(label ${layer})
-  if(name MATCHES "_slow_test$")
+  if(name MATCHES "_slow_tests$")
     set(label ${layer}_slow)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})

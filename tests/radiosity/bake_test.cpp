@@ -30,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = radbake_test::program_tmp() / name;
+    const fs::path dir = radbake_test::scratch_dir() / name;
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;

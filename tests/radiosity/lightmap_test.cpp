@@ -273,7 +273,7 @@ TEST(Lightmap, IrradianceTurnsBackIntoRadiance) {
 
 TEST(Lightmap, FilesRoundTripAtHalfPrecision) {
     const Bake bake = cornell_bake();
-    const std::filesystem::path dir = radbake_test::program_tmp() / "round-trip";
+    const std::filesystem::path dir = radbake_test::scratch_dir() / "round-trip";
     std::filesystem::create_directories(dir);
     const Lightmap lightmap = make_lightmap(bake, page(256));
     write_lightmap(lightmap, bake, dir);

@@ -44,7 +44,7 @@ CommandRun radbake(const std::string& arguments) {
 const std::string k_scene = RADBAKE_DATA_DIR "/cornell-box/scene.json";
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = radbake_test::program_tmp() / name;
+    const fs::path dir = radbake_test::scratch_dir() / name;
     fs::remove_all(dir);
     fs::create_directories(dir.parent_path());
     return dir;
