@@ -58,11 +58,15 @@ foreach(name ${test_programs})
   vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
   # One label per test (the discovery script cannot carry a list): the layer, or <layer>_slow.
   # ctest -L takes a regular expression, so -L slow and -L whitted both match whitted_slow.
+  # Slow tests also get a higher COST: a parallel ctest starts them first, so that a long one
+  # does not run alone at the end of a clean clone's first run (ctest has no timings yet then).
   set(label ${layer})
+  set(cost 1)
   if(name MATCHES "_slow_tests$")
     set(label ${layer}_slow)
+    set(cost 10)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label} COST ${cost})
 endforeach()
 
 # House style: every C++ file as .clang-format says (scripts/check-format.sh).
