@@ -85,8 +85,9 @@ Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
 }
 
 // Compiled for three instruction sets and chosen when the program starts, as Embree chooses its
-// kernels: x86-64's baseline has no 32-bit vector multiply, so only the AVX2 and AVX-512 copies
-// run as vector loops (8 and 16 lanes). Integer arithmetic, so every copy gives the same bits.
+// kernels: x86-64's baseline (SSE2) has no 32-bit vector multiply, so only the AVX2 and AVX-512
+// copies run as vector loops (GCC 12 gives both 8 lanes: it prefers 256-bit vectors). Integer
+// arithmetic, so every copy gives the same bits.
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
