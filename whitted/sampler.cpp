@@ -139,7 +139,7 @@ Vec2 PixelSampler::next_2d_past_sobol() {
 }
 
 std::array<Vec2, 2> PixelSampler::next_4d() {
-    if (m_stream->kind() == SamplerKind::independent || m_pair + 1 >= PixelStream::k_sobol_pairs) {
+    if (!sobol_ahead(2)) {
         const Vec2 first = next_2d();
         return {first, next_2d()};
     }

@@ -167,15 +167,15 @@ public:
 
     /// Next pair of values in [0, 1)^2.
     Vec2 next_2d() {
-        const std::uint32_t pair = m_pair++;
-        if (m_stream->kind() == SamplerKind::sobol && pair < PixelStream::k_sobol_pairs) {
-            return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(pair));
+        if (sobol_ahead(1)) {
+            return scrambled_sobol_2d_reversed(m_reversed_sample, m_stream->pair_seeds(m_pair++));
         }
+        ++m_pair;
         return next_2d_past_sobol();
     }
     /// Next single value in [0, 1): next_2d().x(), without computing the y it drops.
     float next_1d() {
-        if (m_stream->kind() == SamplerKind::sobol && m_pair < PixelStream::k_sobol_pairs) {
+        if (sobol_ahead(1)) {
             return scrambled_sobol_x_reversed(m_reversed_sample, m_stream->pair_seeds(m_pair++));
         }
         return next_2d().x();

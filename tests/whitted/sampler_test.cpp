@@ -36,8 +36,8 @@ TEST(Sobol, FirstDimensionsAreKnownValues) {
 
 TEST(Sobol, FastScrambledPointEqualsTheDefinition) {
     // scrambled_sobol_2d takes shortcuts (cancelled bit reversals, Sobol's second dimension by
-    // shifts and XORs); it must equal
-    // the plain composition of Burley's steps, with its seeds derived as it documents.
+    // shifts and XORs); it must equal the plain composition of Burley's steps, with its seeds
+    // derived as it documents.
     for (std::uint64_t seed : {0ull, 99ull}) {
         const std::uint64_t a = mix64(seed), b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
         for (std::uint32_t i : {0u, 1u, 2u, 77u, 1000u, 65535u, 4000000000u}) {
