@@ -21,6 +21,34 @@ namespace radbake::mesh {
 
 inline constexpr std::uint32_t k_not_emitter = 0xffffffffu;
 
+/// A point on a triangle light seen from `reference`, before the checks that may reject it.
+struct TrianglePoint {
+    Point3 position;
+    Vec3 direction;  ///< unit, from the reference point to `position`
+    float distance, pdf;
+    bool valid;  ///< false when `reference` is on the back side or on the triangle itself
+};
+
+/// The point at barycentrics `b` (sample_triangle's) on the triangle (p0, p1, p2) of unit front
+/// normal `normal` and area `area`, with its solid-angle density from `reference` times
+/// `select`. Every value is computed whether or not the point is valid, without branches, so
+/// that loops over many light samples vectorise (the path tracer's diffuse bounces).
+inline TrianglePoint triangle_light_point(const Point3& p0, const Point3& p1, const Point3& p2,
+                                          const Vec3& normal, float area, float select,
+                                          const Point3& reference, const std::array<float, 3>& b) {
+    TrianglePoint t;
+    t.position = b[0] * p0 + b[1] * p1 + b[2] * p2;
+    const Vec3 d = t.position - reference;
+    const float dist2 = d.squaredNorm();
+    const float inv_distance = 1.0f / std::sqrt(dist2);
+    t.distance = dist2 * inv_distance;
+    t.direction = d * inv_distance;
+    const float cos_light = -t.direction.dot(normal);
+    t.pdf = select * dist2 / (cos_light * area);
+    t.valid = (dist2 > 0.0f) & (cos_light > 0.0f);  // the back side emits nothing
+    return t;
+}
+
 /// An emitting triangle (front side) or sphere (outward): constant radiance L_e, or L_e(u, v)
 /// from the material's emission texture.
 struct Emitter {
@@ -108,10 +136,16 @@ public:
     /// to its own lamps. Empty where no emitter can light that side.
     std::optional<LightSample> sample(const Point3& reference, const Vec3& normal, const Vec2& u,
                                       std::optional<TextureFilter> filter = std::nullopt) const {
-        const std::optional<LightChoice> choice = m_tree.choose(reference, normal, u.x());
+        const std::optional<LightChoice> choice = choose(reference, normal, u.x());
         if (!choice) return std::nullopt;
         return sample_emitter(choice->emitter, choice->probability, reference,
                               Vec2(choice->u, u.y()), filter);
+    }
+    /// The first step of sample(reference, normal, u): the emitter, its probability and u.x()
+    /// stretched within it (the point then comes from sample_on with (choice.u, u.y())).
+    std::optional<LightChoice> choose(const Point3& reference, const Vec3& normal,
+                                      float u_select) const {
+        return m_tree.choose(reference, normal, u_select);
     }
     /// Solid-angle density with which sample(reference, normal, .) returns the point `position`
     /// of emitter `emitter` (selection included).
@@ -145,19 +179,16 @@ private:
     static std::optional<LightSample> sample_triangle_emitter(const Emitter& e, float select,
                                                               const Point3& reference,
                                                               const std::array<float, 3>& b) {
+        const TrianglePoint t =
+            triangle_light_point(e.p0, e.p1, e.p2, e.normal, e.area, select, reference, b);
+        if (!t.valid) return std::nullopt;
         LightSample ls;
         ls.radiance = e.radiance;
-        ls.position = b[0] * e.p0 + b[1] * e.p1 + b[2] * e.p2;
+        ls.position = t.position;
         ls.normal = e.normal;
-        const Vec3 d = ls.position - reference;
-        const float dist2 = d.squaredNorm();
-        if (!(dist2 > 0.0f)) return std::nullopt;
-        const float inv_distance = 1.0f / std::sqrt(dist2);
-        ls.distance = dist2 * inv_distance;
-        ls.direction = d * inv_distance;
-        const float cos_light = -ls.direction.dot(e.normal);
-        if (cos_light <= 0.0f) return std::nullopt;  // the back side emits nothing
-        ls.pdf = select * dist2 / (cos_light * e.area);
+        ls.distance = t.distance;
+        ls.direction = t.direction;
+        ls.pdf = t.pdf;
         return ls;
     }
     std::optional<LightSample> sample_textured_or_sphere(std::uint32_t index, float select,

@@ -3,6 +3,7 @@
 // sums that need more (form-factor rows, image means) use double where they happen.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -23,6 +24,14 @@ inline constexpr float k_inv_pi = 0.31830988618379067154f;
 /// v / |v| with one division where Eigen's normalized() takes three: for the renderers' inner
 /// loops. `v` must not be zero.
 inline Vec3 unit_vector(const Vec3& v) { return v * (1.0f / std::sqrt(v.squaredNorm())); }
+
+/// `first ? a : b` without a branch: for choices no processor predicts, and in loops that
+/// should vectorise (GCC compiles the plain conditional on floats to a branch).
+inline float select_branch_free(bool first, float a, float b) {
+    const std::uint32_t mask = 0u - static_cast<std::uint32_t>(first);
+    return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & mask) |
+                                (std::bit_cast<std::uint32_t>(b) & ~mask));
+}
 
 /// Key of the undirected edge between vertices a and b: the smaller index in the high 32 bits,
 /// so both directions give the same key (edge tables of meshes and patch meshes).

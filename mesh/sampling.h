@@ -47,32 +47,34 @@ inline Vec2 sin_cos_quarter_pi(float x) {
     return Vec2(sin, cos);
 }
 
-/// `first ? a : b` without a branch, for choices no processor predicts (GCC compiles the plain
-/// conditional on floats to one).
-inline float select_branch_free(bool first, float a, float b) {
-    const std::uint32_t mask = 0u - static_cast<std::uint32_t>(first);
-    return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & mask) |
-                                (std::bit_cast<std::uint32_t>(b) & ~mask));
-}
-
 /// Concentric map of the square onto the unit disc (Shirley and Chiu 1997). Its angle is
 /// pi/4 b/a, or pi/2 - pi/4 a/b, so sine and cosine are only needed on [-pi/4, pi/4].
 inline Vec2 sample_concentric_disk(const Vec2& u) {
     const float a = 2.0f * u.x() - 1.0f, b = 2.0f * u.y() - 1.0f;
-    if (a == 0.0f && b == 0.0f) return Vec2(0, 0);
     // Which of a and b is larger is a coin toss for every sample: selects, not branches, so
     // that the processor never guesses it wrong. cos(pi/2 - y) = sin y, sin(pi/2 - y) = cos y.
+    // The centre (a = b = 0, where q / r is NaN) is a select too, so that a loop over many
+    // samples has no branch and vectorises (the path tracer's diffuse bounces).
     const bool wide = std::fabs(a) > std::fabs(b);
     const float r = select_branch_free(wide, a, b), q = select_branch_free(wide, b, a);
     const Vec2 sc = sin_cos_quarter_pi((k_pi / 4.0f) * (q / r));
-    return Vec2(r * select_branch_free(wide, sc.y(), sc.x()),
-                r * select_branch_free(wide, sc.x(), sc.y()));
+    const bool centre = (a == 0.0f) & (b == 0.0f);
+    return Vec2(select_branch_free(centre, 0.0f, r * select_branch_free(wide, sc.y(), sc.x())),
+                select_branch_free(centre, 0.0f, r * select_branch_free(wide, sc.x(), sc.y())));
+}
+
+/// Power heuristic with beta = 2 (Veach 1997, eq. 9.13): the multiple-importance weight of a
+/// sample from the strategy of density a, against the other strategy's density b there.
+inline float power_heuristic(float a, float b) {
+    const float a2 = a * a, b2 = b * b;
+    return a2 / (a2 + b2);
 }
 
 /// Cosine-weighted direction about +z; density cos(theta) / pi per steradian.
 inline Vec3 sample_cosine_hemisphere(const Vec2& u) {
     const Vec2 d = sample_concentric_disk(u);
-    const float z = std::sqrt(std::max(0.0f, 1.0f - d.squaredNorm()));
+    const float z2 = 1.0f - d.squaredNorm();
+    const float z = std::sqrt(select_branch_free(z2 > 0.0f, z2, 0.0f));  // a select: see above
     return Vec3(d.x(), d.y(), z);
 }
 inline float cosine_hemisphere_pdf(float cos_theta) { return std::max(cos_theta, 0.0f) * k_inv_pi; }

@@ -100,7 +100,8 @@ inline Point3 offset_ray_origin(const Point3& p, const Vec3& n) {
         const auto ulps = static_cast<std::int32_t>(k_int_scale * n[a]);
         const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
         const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -ulps : ulps));
-        out[a] = std::fabs(p[a]) < k_origin ? p[a] + k_float_scale * n[a] : moved;
+        // A select rather than a branch, so that loops over many points vectorise.
+        out[a] = select_branch_free(std::fabs(p[a]) < k_origin, p[a] + k_float_scale * n[a], moved);
     }
     return out;
 }

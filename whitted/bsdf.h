@@ -57,22 +57,27 @@ inline std::optional<BsdfSample> sample_bsdf(const mesh::Material& material, con
 /// wi on the other side of the surface from wo.
 Rgb eval_bsdf_cos(const mesh::Material& material, const Vec3& wo, const Vec3& wi, const Vec3& n);
 
+/// The Lambertian lobe's |cos theta_i| / pi, which is both f |cos theta_i| / rho and the density
+/// of cosine sampling, given cos_o = wo . n and cos_i = wi . n: zero when wo and wi are on
+/// different sides. Either sign of n gives the same value.
+inline float lambert_cos_over_pi(float cos_o, float cos_i) {
+    return select_branch_free(cos_o * cos_i <= 0.0f, 0.0f, k_inv_pi * std::fabs(cos_i));
+}
+
 /// As above with `reflectance` in place of material.reflectance.
 inline Rgb eval_bsdf_cos(const mesh::Material& material, const Rgb& reflectance, const Vec3& wo,
                          const Vec3& wi, const Vec3& n) {
     if (material.type != mesh::MaterialType::diffuse) return Rgb::Zero();
     const float cos_o = wo.dot(n), cos_i = wi.dot(n);
     if (cos_o * cos_i <= 0.0f) return Rgb::Zero();
-    return reflectance * (k_inv_pi * std::fabs(cos_i));
+    return reflectance * lambert_cos_over_pi(cos_o, cos_i);
 }
 
 /// Solid-angle density with which sample_bsdf picks wi; zero for specular materials.
 inline float bsdf_pdf(const mesh::Material& material, const Vec3& wo, const Vec3& wi,
                       const Vec3& n) {
     if (material.type != mesh::MaterialType::diffuse) return 0.0f;
-    const float cos_o = wo.dot(n), cos_i = wi.dot(n);
-    if (cos_o * cos_i <= 0.0f) return 0.0f;
-    return std::fabs(cos_i) * k_inv_pi;
+    return lambert_cos_over_pi(wo.dot(n), wi.dot(n));
 }
 
 }  // namespace radbake::whitted
