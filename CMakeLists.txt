@@ -12,6 +12,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # No code reads errno after a math call; without this GCC guards every sqrt with a branch to
 # libm's errno path. Results are the same bits (sqrt is correctly rounded either way).
 add_compile_options(-fno-math-errno)
+# Never fuse a multiply and an add: the loops compiled for AVX2 and AVX-512 beside x86-64's
+# baseline (target_clones in whitted/) then give the same bits as the baseline, which has no FMA.
+add_compile_options(-ffp-contract=off)
 
 # Dependencies, all from Debian's packages (scripts/install-deps.sh). CONFIG mode everywhere and
 # CGAL last: its find module appends its own FindOpenMesh/FindEigen3/FindTBB to CMAKE_MODULE_PATH.

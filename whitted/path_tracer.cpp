@@ -10,6 +10,7 @@
 #include "mesh/errors.h"
 #include "whitted/bsdf.h"
 #include "whitted/camera.h"
+#include "whitted/diffuse_lanes.h"
 #include "whitted/film.h"
 #include "whitted/sampler.h"
 #include "whitted/tiles.h"
@@ -34,12 +35,6 @@ struct RayCounters {
     std::uint64_t closest = 0;
     std::uint64_t shadow = 0;
 };
-
-/// Power heuristic with beta = 2 (Veach 1997, eq. 9.13) for the strategy of density a.
-float power_heuristic(float a, float b) {
-    const float a2 = a * a, b2 = b * b;
-    return a2 / (a2 + b2);
-}
 
 /// One camera path in flight: the ray it traces next and what it has gathered so far.
 struct Path {
@@ -116,6 +111,25 @@ struct WaveDraws {
     std::array<std::vector<float>, k_max_pairs> x, y;  ///< per pair, indexed by path
 };
 
+/// What scatter needs of a hit beyond the hit itself: its material and texture footprint.
+struct ShadingPoint {
+    const mesh::Material* material;
+    mesh::UvFootprint footprint;
+};
+
+/// One live path's scattering event in a wave step, between the pass that finds the hit and
+/// the pass that queues the path's rays.
+struct BounceStep {
+    static constexpr std::int32_t k_ended = -2;   ///< the path ends at this hit (or left the scene)
+    static constexpr std::int32_t k_scalar = -1;  ///< scatter takes the event on
+    std::int32_t lane = k_ended;                  ///< else the path's entry in DiffuseLanes
+    std::uint32_t emitter = k_not_emitter;        ///< a lane's chosen emitter
+    SurfaceHit hit;
+    ShadingPoint point;
+    BounceNumbers numbers;
+    Rgb reflectance;  ///< a lane's rho at the hit
+};
+
 /// Ray and result buffers of one wave, reused from step to step.
 struct WaveBuffers {
     std::vector<std::uint32_t> active, next;
@@ -128,6 +142,8 @@ struct WaveBuffers {
     std::vector<std::uint32_t> reversed_samples;
     TileSeeds seeds;  ///< of the tile whose samples the wave traces
     WaveDraws draws;
+    std::vector<BounceStep> steps;  ///< per active path, for the step at hand
+    DiffuseLanes lanes;
 };
 
 /// Draws the numbers of the next bounce for the whole wave at once when that pays: with the
@@ -172,21 +188,19 @@ BounceNumbers bounce_numbers(Path& path, std::uint32_t index, const WaveDraws& d
     return u;
 }
 
-/// One scattering event of `path` at `hit`: adds the emission found there, queues a light
-/// sample's shadow ray (its contribution is added once the ray is traced), samples the BSDF and
-/// plays Russian roulette. Returns false when the path ends here; otherwise path.ray is the next
-/// ray.
-bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth,
-             const BounceNumbers& numbers, Path& path, std::uint32_t index, WaveBuffers& buffers) {
-    const radiosity::Ray& ray = path.ray;
+/// The first part of a scattering event of `path` at `hit`: adds the emission found there
+/// (with the MIS weight of the BSDF sample that found it). Returns false when the path ends
+/// here, at its depth limit; otherwise scatter or the diffuse lanes take the event on.
+bool add_emission(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth, Path& path,
+                  ShadingPoint& point) {
     const mesh::Material& material = geometry.material(hit.material);
-    mesh::UvFootprint footprint;
+    point.material = &material;
     if (material.is_textured()) {
-        footprint =
+        point.footprint =
             geometry.footprint(hit, offset_points(path.differential, hit.position, hit.normal));
     }
     if (hit.emitter != k_not_emitter && hit.front) {
-        const Rgb emitted = geometry.emitted_radiance(hit, footprint);
+        const Rgb emitted = geometry.emitted_radiance(hit, point.footprint);
         if (path.specular_bounce) {
             path.radiance += path.throughput * emitted;
         } else {
@@ -195,9 +209,36 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
         }
     }
     const int depth = path.depth;
-    if ((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap) {
-        return false;
+    return !((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap);
+}
+
+/// Russian roulette after a bounce has set the path's new throughput and depth. Returns false
+/// when the path ends.
+bool play_roulette(const BounceNumbers& numbers, Path& path) {
+    if (path.depth < k_roulette_start) return true;
+    float u_roulette = numbers.roulette;
+    if (numbers.has_roulette) {
+        path.sampler.skip(1);
+    } else {
+        u_roulette = path.sampler.next_1d();
     }
+    const float survive =
+        std::min(1.0f, path.throughput.maxCoeff() * (1.0f / k_roulette_threshold));
+    if (u_roulette >= survive) return false;
+    path.throughput *= 1.0f / survive;
+    return true;
+}
+
+/// The rest of a scattering event of `path` at `hit`, after add_emission: queues a light
+/// sample's shadow ray (its contribution is added once the ray is traced), samples the BSDF and
+/// plays Russian roulette. Returns false when the path ends here; otherwise path.ray is the next
+/// ray.
+bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const ShadingPoint& point,
+             const BounceNumbers& numbers, Path& path, std::uint32_t index, WaveBuffers& buffers) {
+    const radiosity::Ray& ray = path.ray;
+    const mesh::Material& material = *point.material;
+    const mesh::UvFootprint& footprint = point.footprint;
+    const int depth = path.depth;
 
     // Dimension pairs are always drawn in the same order so that each keeps its meaning
     // across the samples of a pixel: light (choice and point), BSDF, the sky's (only when the
@@ -271,20 +312,73 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, int max_depth
     path.ray.t_near = 0.0f;
     path.ray.t_far = radiosity::k_infinity;
     path.depth = depth + 1;
+    return play_roulette(numbers, path);
+}
 
-    if (path.depth >= k_roulette_start) {
-        float u_roulette = numbers.roulette;
-        if (numbers.has_roulette) {
-            path.sampler.skip(1);
-        } else {
-            u_roulette = path.sampler.next_1d();
-        }
-        const float survive =
-            std::min(1.0f, path.throughput.maxCoeff() * (1.0f / k_roulette_threshold));
-        if (u_roulette >= survive) return false;
-        path.throughput *= 1.0f / survive;
+/// Makes `step` a lane of `lanes` when its hit is diffuse and the light tree chooses a
+/// triangle of constant radiance (or no emitter); otherwise leaves it to scatter.
+void add_diffuse_lane(const SceneGeometry& geometry, const Path& path, BounceStep& step,
+                      DiffuseLanes& lanes) {
+    const SurfaceHit& hit = step.hit;
+    if (step.point.material->type != mesh::MaterialType::diffuse) return;
+    const Vec3 n_wo = hit.front ? hit.normal : Vec3(-hit.normal);
+    const std::optional<mesh::LightChoice> choice =
+        geometry.lights().choose(hit.position, n_wo, step.numbers.light.x());
+    const Emitter* emitter = choice ? &geometry.emitters()[choice->emitter] : nullptr;
+    if (emitter && (emitter->shape != Emitter::Shape::triangle || emitter->emission_map)) return;
+
+    const std::size_t j = lanes.count++;
+    step.lane = static_cast<std::int32_t>(j);
+    step.reflectance = geometry.reflectance(hit, step.point.footprint);
+    set_lane(lanes.p, j, hit.position);
+    set_lane(lanes.n, j, n_wo);
+    set_lane(lanes.wo, j, -path.ray.direction);
+    lanes.u_bsdf[0][j] = step.numbers.bsdf.x();
+    lanes.u_bsdf[1][j] = step.numbers.bsdf.y();
+    lanes.lit[j] = emitter ? 1.0f : 0.0f;
+    if (!emitter) return;  // the lane's light values are computed and never read
+    step.emitter = choice->emitter;
+    set_lane(lanes.e0, j, emitter->p0);
+    set_lane(lanes.e1, j, emitter->p1);
+    set_lane(lanes.e2, j, emitter->p2);
+    set_lane(lanes.e_normal, j, emitter->normal);
+    lanes.e_area[j] = emitter->area;
+    lanes.select[j] = choice->probability;
+    lanes.u_light[0][j] = choice->u;
+    lanes.u_light[1][j] = step.numbers.light.y();
+}
+
+/// scatter's bookkeeping for a lane that shade_diffuse_lanes has computed: the shadow ray, the
+/// next ray and Russian roulette. Returns false when the path ends here.
+bool finish_diffuse_lane(const SceneGeometry& geometry, const BounceStep& step, Path& path,
+                         std::uint32_t index, WaveBuffers& buffers) {
+    const DiffuseLanes& lanes = buffers.lanes;
+    const auto j = static_cast<std::size_t>(step.lane);
+    if (lanes.shadow[j] != 0.0f) {
+        radiosity::Ray shadow;
+        shadow.origin = lane_vec(lanes.origin, j);
+        shadow.direction = lane_vec(lanes.shadow_dir, j);
+        shadow.t_far = 1.0f;
+        const Rgb f = step.reflectance * lanes.f_scale[j];
+        const Rgb& radiance = geometry.emitters()[step.emitter].radiance;
+        buffers.shadow_rays.push_back(shadow);
+        buffers.shadow_queries.push_back(
+            {index, path.throughput * f * radiance * lanes.light_weight[j]});
     }
-    return true;
+    if (lanes.scattered[j] == 0.0f) return false;
+    path.differential.valid = false;
+    path.throughput *= step.reflectance;
+    if (!(path.throughput.maxCoeff() > 0.0f)) return false;
+    path.specular_bounce = false;
+    path.previous_pdf = lanes.bsdf_pdf[j];
+    path.previous_point = step.hit.position;
+    path.previous_normal = lane_vec(lanes.n, j);
+    path.ray.origin = lane_vec(lanes.next_origin, j);
+    path.ray.direction = lane_vec(lanes.wi, j);
+    path.ray.t_near = 0.0f;
+    path.ray.t_far = radiosity::k_infinity;
+    path.depth += 1;
+    return play_roulette(step.numbers, path);
 }
 
 /// A path whose ray left the scene ends with the sky's radiance, weighted by MIS against the
@@ -321,18 +415,40 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         buffers.next.clear();
         buffers.shadow_rays.clear();
         buffers.shadow_queries.clear();
+        // First pass: the hits, their emission, and the diffuse bounces' inputs as lanes.
+        std::vector<BounceStep>& steps = buffers.steps;
+        steps.resize(active.size());
+        DiffuseLanes& lanes = buffers.lanes;
+        lanes.reset(active.size());
         for (std::size_t i = 0; i < active.size(); ++i) {
+            BounceStep& step = steps[i];
+            step.lane = BounceStep::k_ended;
+            Path& path = paths[active[i]];
             const std::optional<SurfaceHit> hit =
                 geometry.surface_hit(buffers.rays[i], buffers.hits[i]);
-            Path& path = paths[active[i]];
             if (!hit) {
                 add_sky(geometry.sky(), path);
                 continue;
             }
-            const BounceNumbers numbers = bounce_numbers(path, active[i], buffers.draws, sky);
-            if (scatter(geometry, *hit, max_depth, numbers, path, active[i], buffers)) {
-                buffers.next.push_back(active[i]);
-            }
+            step.hit = *hit;
+            step.numbers = bounce_numbers(path, active[i], buffers.draws, sky);
+            step.point.footprint = {};
+            if (!add_emission(geometry, step.hit, max_depth, path, step.point)) continue;
+            step.lane = BounceStep::k_scalar;
+            if (!sky) add_diffuse_lane(geometry, path, step, lanes);
+        }
+        shade_diffuse_lanes(lanes);
+        // Second pass, in the paths' order: the rays each event queues.
+        for (std::size_t i = 0; i < active.size(); ++i) {
+            const BounceStep& step = steps[i];
+            if (step.lane == BounceStep::k_ended) continue;
+            Path& path = paths[active[i]];
+            const bool goes_on =
+                step.lane == BounceStep::k_scalar
+                    ? scatter(geometry, step.hit, step.point, step.numbers, path, active[i],
+                              buffers)
+                    : finish_diffuse_lane(geometry, step, path, active[i], buffers);
+            if (goes_on) buffers.next.push_back(active[i]);
         }
 
         buffers.occluded.resize(buffers.shadow_rays.size());
