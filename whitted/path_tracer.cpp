@@ -117,17 +117,30 @@ struct ShadingPoint {
     mesh::UvFootprint footprint;
 };
 
-/// One live path's scattering event in a wave step, between the pass that finds the hit and
-/// the pass that queues the path's rays.
+/// What the second pass of a wave step does with a live path (trace_wave).
 struct BounceStep {
-    static constexpr std::int32_t k_ended = -2;   ///< the path ends at this hit (or left the scene)
-    static constexpr std::int32_t k_scalar = -1;  ///< scatter takes the event on
-    std::int32_t lane = k_ended;                  ///< else the path's entry in DiffuseLanes
-    std::uint32_t emitter = k_not_emitter;        ///< a lane's chosen emitter
+    enum class Kind : std::uint8_t {
+        ended,   ///< the path ends at this hit, or left the scene
+        scalar,  ///< scatter takes the event on: `index` into WaveBuffers::scalar_steps
+        lane,    ///< a diffuse lane: `index` into DiffuseLanes and WaveBuffers::lane_steps
+    };
+    Kind kind = Kind::ended;
+    std::uint32_t index = 0;
+};
+
+/// A hit that scatter shades, kept from the first pass to the second.
+struct ScalarStep {
     SurfaceHit hit;
     ShadingPoint point;
     BounceNumbers numbers;
-    Rgb reflectance;  ///< a lane's rho at the hit
+};
+
+/// What the second pass needs of a diffuse lane beside the lane's arrays.
+struct LaneStep {
+    Rgb reflectance;                ///< rho at the hit
+    const Rgb* radiance = nullptr;  ///< the chosen emitter's L_e
+    float roulette = 0.0f;          ///< BounceNumbers::roulette and has_roulette
+    bool has_roulette = false;
 };
 
 /// Ray and result buffers of one wave, reused from step to step.
@@ -142,7 +155,10 @@ struct WaveBuffers {
     std::vector<std::uint32_t> reversed_samples;
     TileSeeds seeds;  ///< of the tile whose samples the wave traces
     WaveDraws draws;
-    std::vector<BounceStep> steps;  ///< per active path, for the step at hand
+    /// Per active path, for the step at hand; the steps scatter shades, and the lanes'.
+    std::vector<BounceStep> steps;
+    std::vector<ScalarStep> scalar_steps;
+    std::vector<LaneStep> lane_steps;
     DiffuseLanes lanes;
 };
 
@@ -315,29 +331,35 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const Shading
     return play_roulette(numbers, path);
 }
 
-/// Makes `step` a lane of `lanes` when its hit is diffuse and the light tree chooses a
-/// triangle of constant radiance (or no emitter); otherwise leaves it to scatter.
-void add_diffuse_lane(const SceneGeometry& geometry, const Path& path, BounceStep& step,
-                      DiffuseLanes& lanes) {
-    const SurfaceHit& hit = step.hit;
-    if (step.point.material->type != mesh::MaterialType::diffuse) return;
+/// Makes the bounce at `hit` a diffuse lane, and returns true, when its material is diffuse
+/// and the light tree chooses a triangle of constant radiance (or no emitter); otherwise
+/// scatter takes it on.
+bool add_diffuse_lane(const SceneGeometry& geometry, const Path& path, const SurfaceHit& hit,
+                      const ShadingPoint& point, const BounceNumbers& numbers,
+                      WaveBuffers& buffers) {
+    if (point.material->type != mesh::MaterialType::diffuse) return false;
     const Vec3 n_wo = hit.front ? hit.normal : Vec3(-hit.normal);
     const std::optional<mesh::LightChoice> choice =
-        geometry.lights().choose(hit.position, n_wo, step.numbers.light.x());
+        geometry.lights().choose(hit.position, n_wo, numbers.light.x());
     const Emitter* emitter = choice ? &geometry.emitters()[choice->emitter] : nullptr;
-    if (emitter && (emitter->shape != Emitter::Shape::triangle || emitter->emission_map)) return;
+    if (emitter && (emitter->shape != Emitter::Shape::triangle || emitter->emission_map)) {
+        return false;
+    }
 
+    DiffuseLanes& lanes = buffers.lanes;
     const std::size_t j = lanes.count++;
-    step.lane = static_cast<std::int32_t>(j);
-    step.reflectance = geometry.reflectance(hit, step.point.footprint);
+    LaneStep& step = buffers.lane_steps[j];
+    step.reflectance = geometry.reflectance(hit, point.footprint);
+    step.roulette = numbers.roulette;
+    step.has_roulette = numbers.has_roulette;
     set_lane(lanes.p, j, hit.position);
     set_lane(lanes.n, j, n_wo);
     set_lane(lanes.wo, j, -path.ray.direction);
-    lanes.u_bsdf[0][j] = step.numbers.bsdf.x();
-    lanes.u_bsdf[1][j] = step.numbers.bsdf.y();
+    lanes.u_bsdf[0][j] = numbers.bsdf.x();
+    lanes.u_bsdf[1][j] = numbers.bsdf.y();
     lanes.lit[j] = emitter ? 1.0f : 0.0f;
-    if (!emitter) return;  // the lane's light values are computed and never read
-    step.emitter = choice->emitter;
+    if (!emitter) return true;  // the lane's light values are computed and never read
+    step.radiance = &emitter->radiance;
     set_lane(lanes.e0, j, emitter->p0);
     set_lane(lanes.e1, j, emitter->p1);
     set_lane(lanes.e2, j, emitter->p2);
@@ -345,25 +367,24 @@ void add_diffuse_lane(const SceneGeometry& geometry, const Path& path, BounceSte
     lanes.e_area[j] = emitter->area;
     lanes.select[j] = choice->probability;
     lanes.u_light[0][j] = choice->u;
-    lanes.u_light[1][j] = step.numbers.light.y();
+    lanes.u_light[1][j] = numbers.light.y();
+    return true;
 }
 
-/// scatter's bookkeeping for a lane that shade_diffuse_lanes has computed: the shadow ray, the
-/// next ray and Russian roulette. Returns false when the path ends here.
-bool finish_diffuse_lane(const SceneGeometry& geometry, const BounceStep& step, Path& path,
-                         std::uint32_t index, WaveBuffers& buffers) {
+/// scatter's bookkeeping for lane j, which shade_diffuse_lanes has computed: the shadow ray,
+/// the next ray and Russian roulette. Returns false when the path ends here.
+bool finish_diffuse_lane(std::size_t j, Path& path, std::uint32_t index, WaveBuffers& buffers) {
     const DiffuseLanes& lanes = buffers.lanes;
-    const auto j = static_cast<std::size_t>(step.lane);
+    const LaneStep& step = buffers.lane_steps[j];
     if (lanes.shadow[j] != 0.0f) {
         radiosity::Ray shadow;
         shadow.origin = lane_vec(lanes.origin, j);
         shadow.direction = lane_vec(lanes.shadow_dir, j);
         shadow.t_far = 1.0f;
         const Rgb f = step.reflectance * lanes.f_scale[j];
-        const Rgb& radiance = geometry.emitters()[step.emitter].radiance;
         buffers.shadow_rays.push_back(shadow);
         buffers.shadow_queries.push_back(
-            {index, path.throughput * f * radiance * lanes.light_weight[j]});
+            {index, path.throughput * f * *step.radiance * lanes.light_weight[j]});
     }
     if (lanes.scattered[j] == 0.0f) return false;
     path.differential.valid = false;
@@ -371,14 +392,17 @@ bool finish_diffuse_lane(const SceneGeometry& geometry, const BounceStep& step, 
     if (!(path.throughput.maxCoeff() > 0.0f)) return false;
     path.specular_bounce = false;
     path.previous_pdf = lanes.bsdf_pdf[j];
-    path.previous_point = step.hit.position;
+    path.previous_point = lane_vec(lanes.p, j);
     path.previous_normal = lane_vec(lanes.n, j);
     path.ray.origin = lane_vec(lanes.next_origin, j);
     path.ray.direction = lane_vec(lanes.wi, j);
     path.ray.t_near = 0.0f;
     path.ray.t_far = radiosity::k_infinity;
     path.depth += 1;
-    return play_roulette(step.numbers, path);
+    BounceNumbers numbers;
+    numbers.roulette = step.roulette;
+    numbers.has_roulette = step.has_roulette;
+    return play_roulette(numbers, path);
 }
 
 /// A path whose ray left the scene ends with the sky's radiance, weighted by MIS against the
@@ -402,13 +426,21 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
     for (std::size_t i = 0; i < paths.size(); ++i) active[i] = static_cast<std::uint32_t>(i);
     // Camera rays come first and are coherent: neighbouring pixels, same origin.
     bool coherent = true;
+    // Sized for the whole wave once, so that no step constructs elements anew.
+    buffers.rays.resize(paths.size());
+    buffers.hits.resize(paths.size());
+    buffers.steps.resize(paths.size());
+    buffers.scalar_steps.resize(paths.size());
+    buffers.lane_steps.resize(paths.size());
+    buffers.lanes.reset(paths.size());
     while (!active.empty()) {
-        buffers.rays.resize(active.size());
-        buffers.hits.resize(active.size());
-        for (std::size_t i = 0; i < active.size(); ++i) buffers.rays[i] = paths[active[i]].ray;
-        geometry.rays().intersect(buffers.rays, buffers.hits, coherent);
+        const std::size_t live = active.size();
+        const std::span<radiosity::Ray> rays(buffers.rays.data(), live);
+        const std::span<radiosity::Hit> hits(buffers.hits.data(), live);
+        for (std::size_t i = 0; i < live; ++i) rays[i] = paths[active[i]].ray;
+        geometry.rays().intersect(rays, hits, coherent);
         coherent = false;
-        counters.closest += active.size();
+        counters.closest += live;
 
         const bool sky = geometry.sky().can_sample();
         draw_wave(paths, active, sky, buffers);
@@ -416,38 +448,42 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         buffers.shadow_rays.clear();
         buffers.shadow_queries.clear();
         // First pass: the hits, their emission, and the diffuse bounces' inputs as lanes.
-        std::vector<BounceStep>& steps = buffers.steps;
-        steps.resize(active.size());
-        DiffuseLanes& lanes = buffers.lanes;
-        lanes.reset(active.size());
-        for (std::size_t i = 0; i < active.size(); ++i) {
-            BounceStep& step = steps[i];
-            step.lane = BounceStep::k_ended;
+        buffers.lanes.count = 0;
+        std::uint32_t scalar_count = 0;
+        for (std::size_t i = 0; i < live; ++i) {
+            BounceStep& step = buffers.steps[i];
+            step.kind = BounceStep::Kind::ended;
             Path& path = paths[active[i]];
-            const std::optional<SurfaceHit> hit =
-                geometry.surface_hit(buffers.rays[i], buffers.hits[i]);
+            const std::optional<SurfaceHit> hit = geometry.surface_hit(rays[i], hits[i]);
             if (!hit) {
                 add_sky(geometry.sky(), path);
                 continue;
             }
-            step.hit = *hit;
-            step.numbers = bounce_numbers(path, active[i], buffers.draws, sky);
-            step.point.footprint = {};
-            if (!add_emission(geometry, step.hit, max_depth, path, step.point)) continue;
-            step.lane = BounceStep::k_scalar;
-            if (!sky) add_diffuse_lane(geometry, path, step, lanes);
+            const BounceNumbers numbers = bounce_numbers(path, active[i], buffers.draws, sky);
+            ShadingPoint point{nullptr, {}};
+            if (!add_emission(geometry, *hit, max_depth, path, point)) continue;
+            if (!sky && add_diffuse_lane(geometry, path, *hit, point, numbers, buffers)) {
+                step.kind = BounceStep::Kind::lane;
+                step.index = static_cast<std::uint32_t>(buffers.lanes.count - 1);
+            } else {
+                step.kind = BounceStep::Kind::scalar;
+                step.index = scalar_count++;
+                buffers.scalar_steps[step.index] = ScalarStep{*hit, point, numbers};
+            }
         }
-        shade_diffuse_lanes(lanes);
+        shade_diffuse_lanes(buffers.lanes);
         // Second pass, in the paths' order: the rays each event queues.
-        for (std::size_t i = 0; i < active.size(); ++i) {
-            const BounceStep& step = steps[i];
-            if (step.lane == BounceStep::k_ended) continue;
+        for (std::size_t i = 0; i < live; ++i) {
+            const BounceStep& step = buffers.steps[i];
+            if (step.kind == BounceStep::Kind::ended) continue;
             Path& path = paths[active[i]];
-            const bool goes_on =
-                step.lane == BounceStep::k_scalar
-                    ? scatter(geometry, step.hit, step.point, step.numbers, path, active[i],
-                              buffers)
-                    : finish_diffuse_lane(geometry, step, path, active[i], buffers);
+            bool goes_on;
+            if (step.kind == BounceStep::Kind::lane) {
+                goes_on = finish_diffuse_lane(step.index, path, active[i], buffers);
+            } else {
+                const ScalarStep& s = buffers.scalar_steps[step.index];
+                goes_on = scatter(geometry, s.hit, s.point, s.numbers, path, active[i], buffers);
+            }
             if (goes_on) buffers.next.push_back(active[i]);
         }
 
