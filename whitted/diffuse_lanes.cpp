@@ -7,10 +7,10 @@
 
 namespace radbake::whitted {
 
-// Without branches: each value is computed for every lane, so the loop vectorises (`ivdep`: the
-// arrays never overlap, which GCC cannot prove for some 40 of them). Compiled for three
-// instruction sets and chosen at start-up, as scrambled_sobol_2d_grid is; with no fused
-// multiply-adds (CMakeLists.txt) every copy computes the same bits as the scalar path.
+// Without branches: each value is computed for every lane, so the loop vectorises (`ivdep`, and
+// clang's `assume_safety`: the arrays never overlap, which GCC cannot prove for some 40 of them).
+// Compiled for three instruction sets and chosen at start-up, as scrambled_sobol_2d_grid is; with
+// no fused multiply-adds (CMakeLists.txt) every copy computes the same bits as the scalar path.
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
@@ -37,7 +37,11 @@ void shade_diffuse_lanes(DiffuseLanes& lanes) {
           *light_weight = lanes.light_weight.data(), *bsdf_pdf = lanes.bsdf_pdf.data(),
           *scattered = lanes.scattered.data();
     const std::size_t count = lanes.count;
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#elif defined(__GNUC__)
 #pragma GCC ivdep
+#endif
     for (std::size_t j = 0; j < count; ++j) {
         const Point3 p(px[j], py[j], pz[j]);
         const Vec3 n(nx[j], ny[j], nz[j]);
