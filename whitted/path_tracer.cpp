@@ -167,12 +167,12 @@ struct WaveBuffers {
 /// live paths of a wave have drawn the same number of pairs (each bounce draws the same ones),
 /// so they share draws.pair; bounce_numbers checks it path by path. Dead paths' lanes are
 /// computed and never read, which costs less than gathering the live ones.
-void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, bool sky,
+void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, bool sky, bool batch,
                WaveBuffers& buffers) {
     WaveDraws& draws = buffers.draws;
     draws.pairs = sky ? 3 : 2;
     const PixelSampler& first = paths[active.front()].sampler;
-    draws.drawn = 4 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
+    draws.drawn = batch && 4 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
     if (!draws.drawn) return;
     draws.pair = first.pair_index();
     for (std::uint32_t j = 0; j <= draws.pairs; ++j) {
@@ -419,7 +419,7 @@ void add_sky(const SkyLight& sky, Path& path) {
 /// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
 /// where one path's chain of dependent operations would stall it. Each path draws the same
 /// numbers and makes the same choices as it would alone, so the order of paths changes nothing.
-void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth,
+void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth, bool batch,
                 WaveBuffers& buffers, RayCounters& counters) {
     std::vector<std::uint32_t>& active = buffers.active;
     active.resize(paths.size());
@@ -443,7 +443,7 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         counters.closest += live;
 
         const bool sky = geometry.sky().can_sample();
-        draw_wave(paths, active, sky, buffers);
+        draw_wave(paths, active, sky, batch, buffers);
         buffers.next.clear();
         buffers.shadow_rays.clear();
         buffers.shadow_queries.clear();
@@ -462,7 +462,7 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
             const BounceNumbers numbers = bounce_numbers(path, active[i], buffers.draws, sky);
             ShadingPoint point{nullptr, {}};
             if (!add_emission(geometry, *hit, max_depth, path, point)) continue;
-            if (!sky && add_diffuse_lane(geometry, path, *hit, point, numbers, buffers)) {
+            if (batch && !sky && add_diffuse_lane(geometry, path, *hit, point, numbers, buffers)) {
                 step.kind = BounceStep::Kind::lane;
                 step.index = static_cast<std::uint32_t>(buffers.lanes.count - 1);
             } else {
@@ -580,7 +580,8 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                         path.previous_point = path.ray.origin;
                     }
                 }
-                trace_wave(geometry, paths, options.max_depth, scratch.buffers, counters);
+                trace_wave(geometry, paths, options.max_depth, options.batch_waves, scratch.buffers,
+                           counters);
                 for (int p = 0; p < tile_pixels; ++p) {
                     const int x = r.x0 + p % tile_width, y = r.y0 + p / tile_width;
                     for (int s = s0; s < s1; ++s) {

@@ -35,6 +35,11 @@ struct RenderOptions {
     /// Replaces every texture map's filter (--texture-filter). path_trace builds its geometry
     /// with it; path_trace_with_stats uses the geometry's (SceneGeometry's constructor).
     std::optional<mesh::TextureFilter> texture_filter;
+    /// The path tracer draws each bounce's numbers for a whole wave at once and shades its
+    /// diffuse bounces as vector lanes (docs/path-tracer.md, "Parallelism and cost"). False
+    /// draws and shades one path at a time: the same image bytes, slower. For the tests that
+    /// check that, and for measurements; `radbake render` always batches.
+    bool batch_waves = true;
 };
 
 }  // namespace radbake::whitted

@@ -187,6 +187,48 @@ TEST(PathTracer, OneAndTwoThreadsGiveIdenticalExrBytes) {
     }
 }
 
+// The wave's batch draws (scrambled_sobol_2d_grid) and its diffuse lanes must change no bit:
+// the same image as each path drawing its own numbers and shading in scatter. A mirror and a
+// glass sphere add bounces that scatter takes on beside the lanes, and a sky makes every
+// bounce a scalar one with a third pair to draw.
+TEST(PathTracer, BatchedWavesGiveTheSameBytesAsOnePathAtATime) {
+    mesh::Scene scene = test::cornell_box(40, 24);
+    mesh::Material mirror, glass;
+    mirror.type = mesh::MaterialType::mirror;
+    mirror.reflectance = Rgb(0.9f, 0.9f, 0.9f);
+    glass.type = mesh::MaterialType::dielectric;
+    glass.reflectance = Rgb(1.0f, 1.0f, 1.0f);
+    glass.ior = 1.5f;
+    scene.materials.push_back(mirror);
+    scene.materials.push_back(glass);
+    const auto material_count = static_cast<std::uint32_t>(scene.materials.size());
+    scene.spheres.push_back({"mirror", Point3(150, 100, 200), 80, material_count - 2});
+    scene.spheres.push_back({"glass", Point3(400, 100, 150), 80, material_count - 1});
+    for (const bool with_sky : {false, true}) {
+        if (with_sky) {
+            scene.sky.kind = mesh::Sky::Kind::constant;
+            scene.sky.radiance = Rgb(0.5f, 0.6f, 0.8f);
+        }
+        const SceneGeometry geometry(scene);
+        for (SamplerKind kind : {SamplerKind::sobol, SamplerKind::independent}) {
+            RenderOptions options;
+            options.samples_per_pixel = 24;  // waves of 4 samples; roulette ends paths early
+            options.seed = 5;
+            options.sampler = kind;
+            const Image batched = path_trace_with_stats(geometry, options).image;
+            options.batch_waves = false;
+            const Image alone = path_trace_with_stats(geometry, options).image;
+            ASSERT_EQ(batched.pixels.size(), alone.pixels.size());
+            EXPECT_EQ(0, std::memcmp(batched.pixels.data(), alone.pixels.data(),
+                                     batched.pixels.size() * sizeof(Rgb)))
+                << "sky " << with_sky << ", sampler " << int(kind);
+            double sum = 0.0;
+            for (const Rgb& p : batched.pixels) sum += p.sum();
+            EXPECT_GT(sum, 0.0);
+        }
+    }
+}
+
 TEST(PathTracer, EveryPixelFilterAndCameraGivesTheSameBytesForAnyThreadCount) {
     // Filters splat across tile edges; the tiles must still add up in one order.
     mesh::Scene scene = test::cornell_box(40, 24);
