@@ -358,8 +358,8 @@ bool add_diffuse_lane(const SceneGeometry& geometry, const Path& path, const Sur
     lanes.u_bsdf[0][j] = numbers.bsdf.x();
     lanes.u_bsdf[1][j] = numbers.bsdf.y();
     lanes.lit[j] = emitter ? 1.0f : 0.0f;
+    step.radiance = emitter ? &emitter->radiance : nullptr;
     if (!emitter) return true;  // the lane's light values are computed and never read
-    step.radiance = &emitter->radiance;
     set_lane(lanes.e0, j, emitter->p0);
     set_lane(lanes.e1, j, emitter->p1);
     set_lane(lanes.e2, j, emitter->p2);
@@ -417,8 +417,11 @@ void add_sky(const SkyLight& sky, Path& path) {
 
 /// Traces every path of a wave to its end, one bounce of all live paths at a time: their rays
 /// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
-/// where one path's chain of dependent operations would stall it. Each path draws the same
-/// numbers and makes the same choices as it would alone, so the order of paths changes nothing.
+/// where one path's chain of dependent operations would stall it. Each step has three passes:
+/// the hits and their emission (and the inputs of the diffuse lanes), shade_diffuse_lanes, then
+/// in the paths' order the rays each bounce queues. Each path draws the same numbers and makes
+/// the same choices as it would alone, so the order of paths changes nothing; with `batch`
+/// false every path draws its own numbers and every bounce goes through scatter.
 void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth, bool batch,
                 WaveBuffers& buffers, RayCounters& counters) {
     std::vector<std::uint32_t>& active = buffers.active;
