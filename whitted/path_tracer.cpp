@@ -419,9 +419,10 @@ void add_sky(const SkyLight& sky, Path& path) {
 /// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
 /// where one path's chain of dependent operations would stall it. Each step has three passes:
 /// the hits and their emission (and the inputs of the diffuse lanes), shade_diffuse_lanes, then
-/// in the paths' order the rays each bounce queues. Each path draws the same numbers and makes
-/// the same choices as it would alone, so the order of paths changes nothing; with `batch`
-/// false every path draws its own numbers and every bounce goes through scatter.
+/// in the paths' order the rays each bounce queues; a step without lanes scatters in the first.
+/// Each path draws the same numbers and makes the same choices as it would alone, so the order of
+/// paths changes nothing; with `batch` false every path draws its own numbers and every bounce goes
+/// through scatter.
 void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth, bool batch,
                 WaveBuffers& buffers, RayCounters& counters) {
     std::vector<std::uint32_t>& active = buffers.active;
@@ -447,6 +448,9 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
 
         const bool sky = geometry.sky().can_sample();
         draw_wave(paths, active, sky, batch, buffers);
+        // The lanes take no sky sample: with a sky to sample, every bounce goes through
+        // scatter, in the first pass (the two-pass records cost 2.4% more instructions there).
+        const bool lanes = batch && !sky;
         buffers.next.clear();
         buffers.shadow_rays.clear();
         buffers.shadow_queries.clear();
@@ -465,7 +469,13 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
             const BounceNumbers numbers = bounce_numbers(path, active[i], buffers.draws, sky);
             ShadingPoint point{nullptr, {}};
             if (!add_emission(geometry, *hit, max_depth, path, point)) continue;
-            if (batch && !sky && add_diffuse_lane(geometry, path, *hit, point, numbers, buffers)) {
+            if (!lanes) {  // scatter at once: the paths' order all the same, and no records
+                if (scatter(geometry, *hit, point, numbers, path, active[i], buffers)) {
+                    buffers.next.push_back(active[i]);
+                }
+                continue;
+            }
+            if (add_diffuse_lane(geometry, path, *hit, point, numbers, buffers)) {
                 step.kind = BounceStep::Kind::lane;
                 step.index = static_cast<std::uint32_t>(buffers.lanes.count - 1);
             } else {
