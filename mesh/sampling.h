@@ -4,7 +4,6 @@
 // test in tests/mesh/sampling_test.cpp. (The renderers' pixel samples are whitted/sampler.h's.)
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <numeric>

@@ -162,6 +162,12 @@ struct WaveBuffers {
     DiffuseLanes lanes;
 };
 
+/// Makes `v` at least `n` long; it never shrinks.
+template <class T>
+void grow_to(std::vector<T>& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);
+}
+
 /// Draws the numbers of the next bounce for the whole wave at once when that pays: with the
 /// Sobol' sampler, at least a quarter of the wave alive, and the pairs still Sobol' pairs. All
 /// live paths of a wave have drawn the same number of pairs (each bounce draws the same ones),
@@ -176,8 +182,8 @@ void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, boo
     if (!draws.drawn) return;
     draws.pair = first.pair_index();
     for (std::uint32_t j = 0; j <= draws.pairs; ++j) {
-        draws.x[j].resize(paths.size());
-        draws.y[j].resize(paths.size());
+        grow_to(draws.x[j], paths.size());
+        grow_to(draws.y[j], paths.size());
         scrambled_sobol_2d_grid(buffers.seeds.pair(draws.pair + j), buffers.reversed_samples,
                                 draws.x[j], draws.y[j]);
     }
@@ -228,12 +234,13 @@ bool add_emission(const SceneGeometry& geometry, const SurfaceHit& hit, int max_
     return !((max_depth != k_unlimited_depth && depth >= max_depth) || depth >= k_depth_cap);
 }
 
-/// Russian roulette after a bounce has set the path's new throughput and depth. Returns false
+/// Russian roulette after a bounce has set the path's new throughput and depth, with the value
+/// bounce_numbers drew ahead (`drawn`, when `has_drawn`) or the sampler's next. Returns false
 /// when the path ends.
-bool play_roulette(const BounceNumbers& numbers, Path& path) {
+bool play_roulette(float drawn, bool has_drawn, Path& path) {
     if (path.depth < k_roulette_start) return true;
-    float u_roulette = numbers.roulette;
-    if (numbers.has_roulette) {
+    float u_roulette = drawn;
+    if (has_drawn) {
         path.sampler.skip(1);
     } else {
         u_roulette = path.sampler.next_1d();
@@ -245,6 +252,39 @@ bool play_roulette(const BounceNumbers& numbers, Path& path) {
     return true;
 }
 
+/// Queues a shadow ray from `origin` along `direction` up to `t_far`, which adds `contribution`
+/// to path `index` when nothing blocks it.
+void queue_shadow_ray(WaveBuffers& buffers, std::uint32_t index, const Point3& origin,
+                      const Vec3& direction, float t_far, const Rgb& contribution) {
+    radiosity::Ray shadow;
+    shadow.origin = origin;
+    shadow.direction = direction;
+    shadow.t_far = t_far;
+    buffers.shadow_rays.push_back(shadow);
+    buffers.shadow_queries.push_back({index, contribution});
+}
+
+/// The end of every scattering event that goes on: the sampled direction `wi` (BSDF weight
+/// `weight`, density `pdf`) from `point`, whose normal on the arriving side is `n_wo`, as the
+/// path's next ray from `origin`, then Russian roulette. The caller has updated the ray
+/// differential. Returns false when the path ends here.
+bool follow_bounce(Path& path, const Rgb& weight, float pdf, bool specular, const Point3& point,
+                   const Vec3& n_wo, const Point3& origin, const Vec3& wi, float u_roulette,
+                   bool has_roulette) {
+    path.throughput *= weight;
+    if (!(path.throughput.maxCoeff() > 0.0f)) return false;
+    path.specular_bounce = specular;
+    path.previous_pdf = pdf;
+    path.previous_point = point;
+    path.previous_normal = n_wo;
+    path.ray.origin = origin;
+    path.ray.direction = wi;
+    path.ray.t_near = 0.0f;
+    path.ray.t_far = radiosity::k_infinity;
+    path.depth += 1;
+    return play_roulette(u_roulette, has_roulette, path);
+}
+
 /// The rest of a scattering event of `path` at `hit`, after add_emission: queues a light
 /// sample's shadow ray (its contribution is added once the ray is traced), samples the BSDF and
 /// plays Russian roulette. Returns false when the path ends here; otherwise path.ray is the next
@@ -254,7 +294,6 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const Shading
     const radiosity::Ray& ray = path.ray;
     const mesh::Material& material = *point.material;
     const mesh::UvFootprint& footprint = point.footprint;
-    const int depth = path.depth;
 
     // Dimension pairs are always drawn in the same order so that each keeps its meaning
     // across the samples of a pixel: light (choice and point), BSDF, the sky's (only when the
@@ -275,30 +314,20 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const Shading
         const std::optional<LightSample> light = geometry.sample_light(hit.position, n_wo, u_light);
         if (light && light->direction.dot(n_wo) > 0.0f) {
             const Rgb f = eval_bsdf_cos(material, reflectance, wo, light->direction, n);
-            radiosity::Ray shadow;
-            shadow.origin = origin_wo;
             const Point3 target = radiosity::offset_ray_origin(light->position, light->normal);
-            shadow.direction = target - shadow.origin;
-            shadow.t_far = 1.0f;
             const float weight =
                 power_heuristic(light->pdf, bsdf_pdf(material, wo, light->direction, n));
-            buffers.shadow_rays.push_back(shadow);
-            buffers.shadow_queries.push_back(
-                {index, path.throughput * f * light->radiance * (weight / light->pdf)});
+            queue_shadow_ray(buffers, index, origin_wo, target - origin_wo, 1.0f,
+                             path.throughput * f * light->radiance * (weight / light->pdf));
         }
         if (const std::optional<SkySample> from_sky =
                 sky.can_sample() ? sky.sample(u_sky) : std::nullopt;
             from_sky && from_sky->direction.dot(n_wo) > 0.0f) {
             const Rgb f = eval_bsdf_cos(material, wo, from_sky->direction, n);
-            radiosity::Ray shadow;
-            shadow.origin = origin_wo;
-            shadow.direction = from_sky->direction;
-            shadow.t_far = radiosity::k_infinity;
             const float weight =
                 power_heuristic(from_sky->pdf, bsdf_pdf(material, wo, from_sky->direction, n));
-            buffers.shadow_rays.push_back(shadow);
-            buffers.shadow_queries.push_back(
-                {index, path.throughput * f * from_sky->radiance * (weight / from_sky->pdf)});
+            queue_shadow_ray(buffers, index, origin_wo, from_sky->direction, radiosity::k_infinity,
+                             path.throughput * f * from_sky->radiance * (weight / from_sky->pdf));
         }
     }
 
@@ -315,20 +344,11 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const Shading
                                 ? reflect_differential(path.differential, hit.position, n)
                                 : refract_differential(path.differential, hit.position, n, eta);
     }
-    path.throughput *= scattered->weight;
-    if (!(path.throughput.maxCoeff() > 0.0f)) return false;
-    path.specular_bounce = scattered->specular;
-    path.previous_pdf = scattered->pdf;
-    path.previous_point = hit.position;
-    path.previous_normal = n_wo;
-    path.ray.origin = scattered->wi.dot(n_wo) > 0.0f
-                          ? origin_wo
-                          : radiosity::offset_ray_origin(hit.position, Vec3(-n_wo));
-    path.ray.direction = scattered->wi;
-    path.ray.t_near = 0.0f;
-    path.ray.t_far = radiosity::k_infinity;
-    path.depth = depth + 1;
-    return play_roulette(numbers, path);
+    const Point3 origin = scattered->wi.dot(n_wo) > 0.0f
+                              ? origin_wo
+                              : radiosity::offset_ray_origin(hit.position, Vec3(-n_wo));
+    return follow_bounce(path, scattered->weight, scattered->pdf, scattered->specular, hit.position,
+                         n_wo, origin, scattered->wi, numbers.roulette, numbers.has_roulette);
 }
 
 /// Makes the bounce at `hit` a diffuse lane, and returns true, when its material is diffuse
@@ -377,32 +397,15 @@ bool finish_diffuse_lane(std::size_t j, Path& path, std::uint32_t index, WaveBuf
     const DiffuseLanes& lanes = buffers.lanes;
     const LaneStep& step = buffers.lane_steps[j];
     if (lanes.shadow[j] != 0.0f) {
-        radiosity::Ray shadow;
-        shadow.origin = lane_vec(lanes.origin, j);
-        shadow.direction = lane_vec(lanes.shadow_dir, j);
-        shadow.t_far = 1.0f;
         const Rgb f = step.reflectance * lanes.f_scale[j];
-        buffers.shadow_rays.push_back(shadow);
-        buffers.shadow_queries.push_back(
-            {index, path.throughput * f * *step.radiance * lanes.light_weight[j]});
+        queue_shadow_ray(buffers, index, lane_vec(lanes.origin, j), lane_vec(lanes.shadow_dir, j),
+                         1.0f, path.throughput * f * *step.radiance * lanes.light_weight[j]);
     }
     if (lanes.scattered[j] == 0.0f) return false;
     path.differential.valid = false;
-    path.throughput *= step.reflectance;
-    if (!(path.throughput.maxCoeff() > 0.0f)) return false;
-    path.specular_bounce = false;
-    path.previous_pdf = lanes.bsdf_pdf[j];
-    path.previous_point = lane_vec(lanes.p, j);
-    path.previous_normal = lane_vec(lanes.n, j);
-    path.ray.origin = lane_vec(lanes.next_origin, j);
-    path.ray.direction = lane_vec(lanes.wi, j);
-    path.ray.t_near = 0.0f;
-    path.ray.t_far = radiosity::k_infinity;
-    path.depth += 1;
-    BounceNumbers numbers;
-    numbers.roulette = step.roulette;
-    numbers.has_roulette = step.has_roulette;
-    return play_roulette(numbers, path);
+    return follow_bounce(path, step.reflectance, lanes.bsdf_pdf[j], false, lane_vec(lanes.p, j),
+                         lane_vec(lanes.n, j), lane_vec(lanes.next_origin, j),
+                         lane_vec(lanes.wi, j), step.roulette, step.has_roulette);
 }
 
 /// A path whose ray left the scene ends with the sky's radiance, weighted by MIS against the
@@ -430,12 +433,13 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
     for (std::size_t i = 0; i < paths.size(); ++i) active[i] = static_cast<std::uint32_t>(i);
     // Camera rays come first and are coherent: neighbouring pixels, same origin.
     bool coherent = true;
-    // Sized for the whole wave once, so that no step constructs elements anew.
-    buffers.rays.resize(paths.size());
-    buffers.hits.resize(paths.size());
-    buffers.steps.resize(paths.size());
-    buffers.scalar_steps.resize(paths.size());
-    buffers.lane_steps.resize(paths.size());
+    // Room for the whole wave, grown and never shrunk (a partial tile's smaller wave would
+    // make the next full one construct its elements anew), so that no step constructs any.
+    grow_to(buffers.rays, paths.size());
+    grow_to(buffers.hits, paths.size());
+    grow_to(buffers.steps, paths.size());
+    grow_to(buffers.scalar_steps, paths.size());
+    grow_to(buffers.lane_steps, paths.size());
     buffers.lanes.reset(paths.size());
     while (!active.empty()) {
         const std::size_t live = active.size();
