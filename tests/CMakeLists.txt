@@ -1,8 +1,8 @@
 # One GoogleTest program per layer, tests/<layer>/*_test.cpp, and one for the layer's slow tests
 # (*_slow_test.cpp, more than a few seconds each) labelled <layer>_slow instead of <layer>. One
 # program per layer rather than per file: linking 77 programs against VTK, CGAL and Embree took
-# a fifth of the test build, and a third in the sanitized build. The viewer's tests need an X server: the README's test command runs
-# ctest under xvfb-run.
+# a fifth of the test build, and a third in the sanitized build. The viewer's tests need an X
+# server: the README's test command runs ctest under xvfb-run.
 include(GoogleTest)
 file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # The sanitized suite (scripts/test.sh --sanitize) runs without the slow tests: not built there.
