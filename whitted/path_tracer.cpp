@@ -153,7 +153,8 @@ struct WaveBuffers {
     /// The wave's sample indices, bit-reversed. Its paths are its tile's pixels at these
     /// samples, sample-major: path i is pixel i % P of the tile (P pixels) at sample i / P.
     std::vector<std::uint32_t> reversed_samples;
-    TileSeeds seeds;  ///< of the tile whose samples the wave traces
+    TileSeeds seeds;                    ///< of the tile whose samples the wave traces
+    std::vector<float> film_x, film_y;  ///< the camera samples' film offsets (draw_film_offsets)
     WaveDraws draws;
     /// Per active path, for the step at hand; the steps scatter shades, and the lanes'.
     std::vector<BounceStep> steps;
@@ -187,6 +188,21 @@ void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, boo
         scrambled_sobol_2d_grid(buffers.seeds.pair(draws.pair + j), buffers.reversed_samples,
                                 draws.x[j], draws.y[j]);
     }
+}
+
+/// The film offsets of a whole wave's camera samples by one vector loop, when camera_sample
+/// would draw them as the first Sobol' pair with no lens point: the wave's paths are its tile's
+/// pixels (`tile_pixels` of them) at buffers.reversed_samples, sample-major. Returns false
+/// when each path must draw its own camera sample.
+bool draw_film_offsets(WaveBuffers& buffers, SamplerKind sampler, bool lens, int tile_pixels) {
+    if (sampler != SamplerKind::sobol || lens) return false;
+    const std::size_t n = buffers.reversed_samples.size() * static_cast<std::size_t>(tile_pixels);
+    grow_to(buffers.film_x, n);
+    grow_to(buffers.film_y, n);
+    scrambled_sobol_2d_grid(buffers.seeds.pair(0), buffers.reversed_samples,
+                            std::span<float>(buffers.film_x.data(), n),
+                            std::span<float>(buffers.film_y.data(), n));
+    return true;
 }
 
 /// The numbers of path `index`'s next scattering event, as scatter would draw them itself:
@@ -580,11 +596,23 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
                 reversed_samples.clear();
                 for (int s = s0; s < s1; ++s) {
                     reversed_samples.push_back(detail::reverse_bits(static_cast<std::uint32_t>(s)));
+                }
+                const bool film_drawn = options.batch_waves &&
+                                        draw_film_offsets(scratch.buffers, options.sampler,
+                                                          camera.needs_lens_sample(), tile_pixels);
+                for (int s = s0; s < s1; ++s) {
                     for (int p = 0; p < tile_pixels; ++p) {
+                        const std::size_t i = paths.size();
                         Path& path = paths.emplace_back(streams[static_cast<std::size_t>(p)],
                                                         static_cast<std::uint32_t>(s));
-                        const CameraSample cs =
-                            camera_sample(path.sampler, camera.needs_lens_sample());
+                        CameraSample cs;
+                        if (film_drawn) {
+                            cs = {Vec2(scratch.buffers.film_x[i], scratch.buffers.film_y[i]),
+                                  lens_centre()};
+                            path.sampler.skip(1);
+                        } else {
+                            cs = camera_sample(path.sampler, camera.needs_lens_sample());
+                        }
                         const Vec2& u = cs.film;
                         const Vec2& u_lens = cs.lens;
                         path.film_offset = u;

@@ -219,11 +219,14 @@ struct CameraSample {
     Vec2 lens;
 };
 
+/// The lens point of a camera sample without a lens draw.
+inline Vec2 lens_centre() { return Vec2(0.5f, 0.5f); }
+
 /// The first draw of every pixel sample in both renderers. With a lens, one 4D point
 /// (next_4d); without, the film offset alone and the lens centre, so pinhole and orthographic
 /// renders keep their streams.
 inline CameraSample camera_sample(PixelSampler& sampler, bool lens) {
-    if (!lens) return {sampler.next_2d(), Vec2(0.5f, 0.5f)};
+    if (!lens) return {sampler.next_2d(), lens_centre()};
     const std::array<Vec2, 2> u = sampler.next_4d();
     return {u[0], u[1]};
 }
