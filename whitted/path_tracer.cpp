@@ -53,6 +53,8 @@ struct Path {
     /// diffuse bounce, where textures are looked up with no footprint (docs/textures.md).
     RayDifferential differential;
     int depth = 0;  ///< scattering events so far
+    /// The pair of the last bounce's BSDF sample when the next bounce's joins it (joins_bsdf).
+    std::uint32_t bsdf_partner = 0;
     PixelSampler sampler;
 };
 
@@ -106,8 +108,10 @@ struct BounceNumbers {
 struct WaveDraws {
     static constexpr std::uint32_t k_max_pairs = 4;  // light, BSDF, sky, roulette
     bool drawn = false;
-    std::uint32_t pair = 0;   ///< the first pair drawn: each path's next one
-    std::uint32_t pairs = 0;  ///< pairs a bounce uses up before roulette's: 2, or 3 with a sky
+    std::uint32_t pair = 0;     ///< the first pair drawn: each path's next one
+    std::uint32_t pairs = 0;    ///< pairs a bounce uses up before roulette's: 2, or 3 with a sky
+    bool joined = false;        ///< whether the BSDF pair is joined to an earlier one (joins_bsdf)
+    std::uint32_t partner = 0;  ///< that earlier pair
     std::array<std::vector<float>, k_max_pairs> x, y;  ///< per pair, indexed by path
 };
 
@@ -169,6 +173,13 @@ void grow_to(std::vector<T>& v, std::size_t n) {
     if (v.size() < n) v.resize(n);
 }
 
+/// Whether the BSDF sample of path's next bounce is joined to the last bounce's as one 4D
+/// Sobol' point (PixelSampler::next_2d_joined): the second, fourth, ... bounces' are, so that
+/// the first two bounces' directions are stratified together, as are the third and fourth's. On
+/// the Cornell box most of the error is in paths of three or more bounces, and the joined draws
+/// lower relMSE by a tenth at the same cost (docs/benchmarks.md, "Where the error is").
+bool joins_bsdf(const Path& path) { return path.depth % 2 == 1; }
+
 /// Draws the numbers of the next bounce for the whole wave at once when that pays: with the
 /// Sobol' sampler, at least a quarter of the wave alive, and the pairs still Sobol' pairs. All
 /// live paths of a wave have drawn the same number of pairs (each bounce draws the same ones),
@@ -182,11 +193,18 @@ void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, boo
     draws.drawn = batch && 4 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
     if (!draws.drawn) return;
     draws.pair = first.pair_index();
+    draws.joined = joins_bsdf(paths[active.front()]);
+    draws.partner = paths[active.front()].bsdf_partner;
     for (std::uint32_t j = 0; j <= draws.pairs; ++j) {
         grow_to(draws.x[j], paths.size());
         grow_to(draws.y[j], paths.size());
-        scrambled_sobol_2d_grid(buffers.seeds.pair(draws.pair + j), buffers.reversed_samples,
-                                draws.x[j], draws.y[j]);
+        const SobolSeedArrays& seeds = buffers.seeds.pair(draws.pair + j);
+        if (j == 1 && draws.joined) {  // the BSDF pair
+            scrambled_sobol_upper_grid(buffers.seeds.pair(draws.partner), seeds,
+                                       buffers.reversed_samples, draws.x[j], draws.y[j]);
+        } else {
+            scrambled_sobol_2d_grid(seeds, buffers.reversed_samples, draws.x[j], draws.y[j]);
+        }
     }
 }
 
@@ -211,7 +229,10 @@ bool draw_film_offsets(WaveBuffers& buffers, SamplerKind sampler, bool lens, int
 BounceNumbers bounce_numbers(Path& path, std::uint32_t index, const WaveDraws& draws, bool sky) {
     BounceNumbers u;
     PixelSampler& sampler = path.sampler;
-    if (draws.drawn && sampler.pair_index() == draws.pair) {
+    const bool joined = joins_bsdf(path);
+    if (draws.drawn && sampler.pair_index() == draws.pair && joined == draws.joined &&
+        (!joined || path.bsdf_partner == draws.partner)) {
+        if (!joined) path.bsdf_partner = draws.pair + 1;
         u.light = Vec2(draws.x[0][index], draws.y[0][index]);
         u.bsdf = Vec2(draws.x[1][index], draws.y[1][index]);
         u.sky = sky ? Vec2(draws.x[2][index], draws.y[2][index]) : Vec2(0.5f, 0.5f);
@@ -221,7 +242,12 @@ BounceNumbers bounce_numbers(Path& path, std::uint32_t index, const WaveDraws& d
         return u;
     }
     u.light = sampler.next_2d();
-    u.bsdf = sampler.next_2d();
+    if (joined) {
+        u.bsdf = sampler.next_2d_joined(path.bsdf_partner);
+    } else {
+        path.bsdf_partner = sampler.pair_index();
+        u.bsdf = sampler.next_2d();
+    }
     u.sky = sky ? sampler.next_2d() : Vec2(0.5f, 0.5f);
     return u;
 }

@@ -64,6 +64,31 @@ constexpr ByteTables make_sobol_tables(const std::array<std::uint32_t, 32>& v) {
 constexpr ByteTables k_sobol2 = make_sobol_tables(sobol_directions(2, 1, {1, 3, 0}));
 constexpr ByteTables k_sobol3 = make_sobol_tables(sobol_directions(3, 1, {1, 3, 1}));
 
+// The same maps between bit-reversed index and bit-reversed value, for the joined pairs:
+// x -> reverse_bits(sobol(reverse_bits(x))), also linear over GF(2). A pair's shuffle hash and
+// Owen scramble both work on reversed values (scrambled_x), so with these tables the joined
+// draw needs no bit reversal but the last.
+constexpr ByteTables make_reversed_tables(const ByteTables& t) {
+    ByteTables r{};
+    for (std::uint32_t b = 0; b < 4; ++b) {
+        for (std::uint32_t e = 0; e < 256; ++e) {
+            const std::uint32_t x = reverse_bits(e << (8 * b));
+            const std::uint32_t value =
+                t[0][x & 0xffu] ^ t[1][(x >> 8) & 0xffu] ^ t[2][(x >> 16) & 0xffu] ^ t[3][x >> 24];
+            r[b][e] = reverse_bits(value);
+        }
+    }
+    return r;
+}
+constexpr ByteTables k_reversed_sobol2 = make_reversed_tables(k_sobol2);
+constexpr ByteTables k_reversed_sobol3 = make_reversed_tables(k_sobol3);
+
+/// scrambled_sobol_upper_reversed's coordinate: owen_scramble(sobol(shuffled), seed), from the
+/// pre-reversal shuffle hash z = reverse_bits(shuffled).
+inline float upper_coordinate(const ByteTables& reversed, std::uint32_t z, std::uint32_t seed) {
+    return to_unit_float(reverse_bits(laine_karras_permutation(apply(reversed, z), seed)));
+}
+
 }  // namespace
 
 std::uint32_t sobol_dimension2(std::uint32_t index) { return apply(k_sobol2, index); }
@@ -78,6 +103,36 @@ SobolSeeds sobol_seeds(std::uint64_t seed) {
     const std::uint64_t b = mix64(seed ^ 0x9e3779b97f4a7c15ull);
     return SobolSeeds{static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(a >> 32),
                       static_cast<std::uint32_t>(b >> 32)};
+}
+
+Vec2 scrambled_sobol_upper_reversed(std::uint32_t reversed_index, std::uint32_t partner_shuffle,
+                                    const SobolSeeds& seeds) {
+    const std::uint32_t z = laine_karras_permutation(reversed_index, partner_shuffle);
+    return Vec2(upper_coordinate(k_reversed_sobol2, z, seeds.x),
+                upper_coordinate(k_reversed_sobol3, z, seeds.y));
+}
+
+// Compiled as scrambled_sobol_2d_grid is (below); the table lookups become gathers.
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void scrambled_sobol_upper_grid(const SobolSeedArrays& partner, const SobolSeedArrays& seeds,
+                                std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                                std::span<float> y) {
+    const std::size_t pixels = seeds.x.size();
+    const std::uint32_t* __restrict shuffle = partner.shuffle.data();
+    const std::uint32_t* __restrict seed_x = seeds.x.data();
+    const std::uint32_t* __restrict seed_y = seeds.y.data();
+    for (std::size_t s = 0; s < reversed_index.size(); ++s) {
+        const std::uint32_t reversed = reversed_index[s];
+        float* __restrict out_x = x.data() + s * pixels;
+        float* __restrict out_y = y.data() + s * pixels;
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const std::uint32_t z = laine_karras_permutation(reversed, shuffle[p]);
+            out_x[p] = upper_coordinate(k_reversed_sobol2, z, seed_x[p]);
+            out_y[p] = upper_coordinate(k_reversed_sobol3, z, seed_y[p]);
+        }
+    }
 }
 
 Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
@@ -143,16 +198,17 @@ std::array<Vec2, 2> PixelSampler::next_4d() {
         const Vec2 first = next_2d();
         return {first, next_2d()};
     }
-    const SobolSeeds& a = m_stream->pair_seeds(m_pair);
-    const SobolSeeds& b = m_stream->pair_seeds(m_pair + 1);
-    m_pair += 2;
-    // Dimensions 0 and 1 exactly as next_2d draws them; 2 and 3 at the same shuffled index
-    // with the second pair's scrambles (its shuffle is not used).
-    const Vec2 first = scrambled_sobol_2d_reversed(m_reversed_sample, a);
-    const std::uint32_t shuffled = detail::shuffled_index(m_reversed_sample, a.shuffle);
-    const std::uint32_t z = owen_scramble(sobol_dimension2(shuffled), b.x);
-    const std::uint32_t w = owen_scramble(sobol_dimension3(shuffled), b.y);
-    return {first, Vec2(to_unit_float(z), to_unit_float(w))};
+    // Dimensions 0 and 1 exactly as next_2d draws them, then 2 and 3 joined to them.
+    const std::uint32_t partner = m_pair;
+    const Vec2 first = next_2d();
+    return {first, next_2d_joined(partner)};
+}
+
+Vec2 PixelSampler::next_2d_joined(std::uint32_t partner) {
+    if (!sobol_ahead(1) || partner >= m_pair) return next_2d();
+    const std::uint32_t shuffle = m_stream->pair_seeds(partner).shuffle;
+    return scrambled_sobol_upper_reversed(m_reversed_sample, shuffle,
+                                          m_stream->pair_seeds(m_pair++));
 }
 
 }  // namespace radbake::whitted

@@ -110,6 +110,13 @@ inline Vec2 scrambled_sobol_2d_reversed(std::uint32_t reversed_index, const Sobo
                 to_unit_float(scrambled_y(shuffled, seeds.y)));
 }
 
+/// Dimensions 2 and 3 of the 4D Owen-scrambled Sobol' point whose dimensions 0 and 1 are the
+/// pair at the same bit-reversed index with shuffle seed `partner_shuffle`: Sobol's dimensions 2
+/// and 3 at that shuffled index, scrambled by `seeds`' x and y (its shuffle is not used).
+/// With that pair they are one 4D point, stratified in all four dimensions together.
+Vec2 scrambled_sobol_upper_reversed(std::uint32_t reversed_index, std::uint32_t partner_shuffle,
+                                    const SobolSeeds& seeds);
+
 /// The seeds of one dimension pair for many pixels, as arrays (one entry per pixel).
 struct SobolSeedArrays {
     std::vector<std::uint32_t> shuffle, x, y;
@@ -127,6 +134,12 @@ struct SobolSeedArrays {
 void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
                              std::span<const std::uint32_t> reversed_index, std::span<float> x,
                              std::span<float> y);
+
+/// scrambled_sobol_upper_reversed for the same layout as scrambled_sobol_2d_grid: each pixel's
+/// point with the shuffle seed of its `partner` pair and the scrambles of its `seeds`.
+void scrambled_sobol_upper_grid(const SobolSeedArrays& partner, const SobolSeedArrays& seeds,
+                                std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                                std::span<float> y);
 
 /// The sample-independent part of one pixel's random numbers: its key and, for the Sobol'
 /// sampler, the scramble seeds of its Sobol' dimension pairs, hashed on first use. All samples
@@ -185,6 +198,11 @@ public:
     /// sample's film offset and lens point: a defocused pixel integrates over both). Uses up two
     /// dimension pairs; past the Sobol' pairs, or with the independent sampler, two plain pairs.
     std::array<Vec2, 2> next_4d();
+    /// The next pair joined to the earlier pair `partner` as one 4D point: dimensions 2 and 3
+    /// at `partner`'s shuffled index (scrambled_sobol_upper_reversed), so that the two pairs
+    /// are stratified together, as next_4d's are. Past the Sobol' pairs, or with the independent
+    /// sampler, next_2d(). Uses up one pair.
+    Vec2 next_2d_joined(std::uint32_t partner);
 
     /// For callers that draw many samples' numbers at once (scrambled_sobol_2d_grid): whether
     /// the next `pairs` pairs are all Sobol' pairs, whose values depend only on their seeds and

@@ -90,6 +90,43 @@ TEST(Sobol, AGridOfPointsEqualsThePointsOneAtATime) {
     }
 }
 
+TEST(Sobol, AGridOfJoinedPointsEqualsTheDefinition) {
+    // The joined pairs' batch draw (byte tables of the bit-reversed maps) against the plain
+    // composition: Sobol' dimensions 2 and 3 at the partner's shuffled index, Owen-scrambled by
+    // the pair's own seeds. 250 pixels cover the vector loop and its remainder.
+    constexpr std::size_t pixels = 250;
+    const std::vector<std::uint32_t> reversed = {0u, detail::reverse_bits(1u),
+                                                 detail::reverse_bits(77u), 0xdeadbeefu};
+    SobolSeedArrays partner, seeds;
+    partner.resize(pixels);
+    seeds.resize(pixels);
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const SobolSeeds a = sobol_seeds(mix64(p)), b = sobol_seeds(mix64(p + 1000));
+        partner.shuffle[p] = a.shuffle;
+        seeds.shuffle[p] = b.shuffle;
+        seeds.x[p] = b.x;
+        seeds.y[p] = b.y;
+    }
+    std::vector<float> x(pixels * reversed.size()), y(x.size());
+    scrambled_sobol_upper_grid(partner, seeds, reversed, x, y);
+    for (std::size_t s = 0; s < reversed.size(); ++s) {
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const std::size_t i = s * pixels + p;
+            const std::uint32_t shuffled = detail::shuffled_index(reversed[s], partner.shuffle[p]);
+            const float z =
+                detail::to_unit_float(owen_scramble(sobol_dimension2(shuffled), seeds.x[p]));
+            const float w =
+                detail::to_unit_float(owen_scramble(sobol_dimension3(shuffled), seeds.y[p]));
+            EXPECT_EQ(x[i], z) << i;
+            EXPECT_EQ(y[i], w) << i;
+            const Vec2 one = scrambled_sobol_upper_reversed(
+                reversed[s], partner.shuffle[p], {seeds.shuffle[p], seeds.x[p], seeds.y[p]});
+            EXPECT_EQ(one.x(), z) << i;
+            EXPECT_EQ(one.y(), w) << i;
+        }
+    }
+}
+
 TEST(Sobol, ScrambledPrefixesAreZeroNets) {
     for (std::uint64_t seed : {0ull, 1ull, 12345ull}) {
         for (int k : {2, 5, 8, 10}) {
@@ -219,6 +256,49 @@ TEST(PixelSampler, CameraSamplesAreStratifiedAcrossFilmAndLens) {
     after_plain.next_2d();
     after_plain.next_2d();
     EXPECT_EQ(after_joint.next_2d(), after_plain.next_2d());
+}
+
+TEST(PixelSampler, AJoinedPairIsStratifiedWithItsPartner) {
+    // The path tracer joins the second bounce's BSDF pair to the first's across the light pair
+    // between them: the 256 4D points (partner, joined) put 16 in each cell of a 4 x 4 grid in
+    // every 2D projection, as one Sobol' point's dimensions 0 to 3 do. A plain pair does not.
+    PixelStream stream(SamplerKind::sobol, 5, 4242);
+    std::vector<std::array<float, 4>> points;
+    std::array<int, 16> plain_cells{};
+    for (std::uint32_t s = 0; s < 256; ++s) {
+        PixelSampler joined(stream, s);
+        joined.next_2d();  // pair 0
+        const std::uint32_t partner = joined.pair_index();
+        const Vec2 a = joined.next_2d();  // pair 1
+        joined.next_2d();                 // pair 2, between them
+        const Vec2 b = joined.next_2d_joined(partner);
+        points.push_back({a.x(), a.y(), b.x(), b.y()});
+        EXPECT_EQ(joined.pair_index(), 4u);  // one pair used up
+        PixelSampler plain(stream, s);
+        plain.next_2d();
+        EXPECT_EQ(plain.next_2d(), a);  // the partner is an ordinary pair
+        plain.next_2d();
+        const Vec2 c = plain.next_2d();
+        ++plain_cells[static_cast<std::size_t>(int(a.x() * 4) + 4 * int(c.x() * 4))];
+    }
+    EXPECT_GT(*std::max_element(plain_cells.begin(), plain_cells.end()), 16);
+    for (int i = 0; i < 4; ++i) {
+        for (int j = i + 1; j < 4; ++j) {
+            std::array<int, 16> cells{};
+            for (const auto& p : points) {
+                const int u = static_cast<int>(p[static_cast<std::size_t>(i)] * 4);
+                const int v = static_cast<int>(p[static_cast<std::size_t>(j)] * 4);
+                ++cells[static_cast<std::size_t>(u + 4 * v)];
+            }
+            for (int c : cells) EXPECT_EQ(c, 16) << "dimensions " << i << " and " << j;
+        }
+    }
+    // With the independent sampler, or a partner that is not earlier, an ordinary pair.
+    PixelStream independent(SamplerKind::independent, 5, 4242);
+    PixelSampler i1(independent, 3), i2(independent, 3);
+    EXPECT_EQ(i1.next_2d_joined(0), i2.next_2d());
+    PixelSampler late(stream, 3), plain(stream, 3);
+    EXPECT_EQ(late.next_2d_joined(0), plain.next_2d());
 }
 
 }  // namespace
