@@ -177,7 +177,7 @@ void grow_to(std::vector<T>& v, std::size_t n) {
 /// Sobol' point (PixelSampler::next_2d_joined): the second, fourth, ... bounces' are, so that
 /// the first two bounces' directions are stratified together, as are the third and fourth's. On
 /// the Cornell box most of the error is in paths of three or more bounces, and the joined draws
-/// lower relMSE by a tenth at the same cost (docs/benchmarks.md, "Where the error is").
+/// lower relMSE by a tenth for 2% more time (docs/benchmarks.md, "Where the error is").
 bool joins_bsdf(const Path& path) { return path.depth % 2 == 1; }
 
 /// Draws the numbers of the next bounce for the whole wave at once when that pays: with the
