@@ -8,9 +8,10 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <regex>
+#include <initializer_list>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
@@ -70,11 +71,34 @@ void finish_commit(const fs::path& dir, const Journal& j, const BakeEventFn& eve
     fs::remove(dir / k_commit_journal_name, ignored);
 }
 
-/// Temporaries write_atomically leaves when a bake of an older radbake was killed in a write.
-bool is_old_temporary(const std::string& name) {
-    static const std::regex pattern(
-        R"(\.(bake|radiosity|baked)\.tmp[0-9]+-[0-9]+\.(bin|json|vtp|ply|glb))");
-    return std::regex_match(name, pattern);
+/// Takes `word` off the front of `rest` when it starts with it.
+bool take(std::string_view& rest, std::string_view word) {
+    if (rest.substr(0, word.size()) != word) return false;
+    rest.remove_prefix(word.size());
+    return true;
+}
+
+/// Takes one or more decimal digits off the front of `rest`.
+bool take_digits(std::string_view& rest) {
+    std::size_t n = 0;
+    while (n < rest.size() && rest[n] >= '0' && rest[n] <= '9') ++n;
+    rest.remove_prefix(n);
+    return n > 0;
+}
+
+/// Temporaries write_atomically leaves when a bake of an older radbake was killed in a write:
+/// the whole name is .STEM.tmpPID-N.EXT, STEM one of bake, radiosity and baked, PID and N
+/// decimal, EXT one of bin, json, vtp, ply and glb.
+bool is_old_temporary(std::string_view name) {
+    const auto take_one_of = [&](std::initializer_list<std::string_view> words) {
+        for (const std::string_view w : words) {
+            if (take(name, w)) return true;
+        }
+        return false;
+    };
+    return take(name, ".") && take_one_of({"bake.", "radiosity.", "baked."}) && take(name, "tmp") &&
+           take_digits(name) && take(name, "-") && take_digits(name) && take(name, ".") &&
+           take_one_of({"bin", "json", "vtp", "ply", "glb"}) && name.empty();
 }
 
 }  // namespace

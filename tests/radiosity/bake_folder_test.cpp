@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -161,10 +162,27 @@ TEST(BakeFolder, RecoveryRemovesTemporariesOfOlderVersions) {
     const fs::path dir = radbake_test::scratch_dir() / "bake";
     fs::remove_all(dir);
     fs::create_directories(dir);
-    write_text(dir / ".bake.tmp1234-0.bin", "half");
-    write_text(dir / ".notes", "the user's");
+    for (const char* name : {".bake.tmp1234-0.bin", ".radiosity.tmp7-12.vtp", ".baked.tmp1-2.glb",
+                             ".bake.tmp3-4.json", ".baked.tmp5-6.ply"}) {
+        write_text(dir / name, "half");
+    }
+    // The user's files, some of them nearly such names: all stay.
+    std::vector<std::string> kept = {".notes",
+                                     ".bake.tmp-1.bin",
+                                     ".bake.tmp1-.bin",
+                                     ".bake.tmp1-2.bin~",
+                                     ".bake.tmp1a-2.bin",
+                                     ".other.tmp1-2.bin",
+                                     ".bake.tmp1-2.exr",
+                                     ".bakes.tmp1-2.bin"};
+    for (const std::string& name : kept) write_text(dir / name, "the user's");
+    write_text(dir / "x.bake.tmp1-2.bin", "the user's");
     recover_bake_folder(dir);
-    EXPECT_EQ(hidden_entries(dir), std::vector<std::string>{".notes"});
+    std::vector<std::string> left = hidden_entries(dir);
+    std::sort(left.begin(), left.end());
+    std::sort(kept.begin(), kept.end());
+    EXPECT_EQ(left, kept);
+    EXPECT_TRUE(fs::exists(dir / "x.bake.tmp1-2.bin"));
 }
 
 }  // namespace
