@@ -112,15 +112,21 @@ Vec2 scrambled_sobol_upper_reversed(std::uint32_t reversed_index, std::uint32_t 
                 upper_coordinate(k_reversed_sobol3, z, seeds.y));
 }
 
-// Compiled as scrambled_sobol_2d_grid is (below); the table lookups become gathers.
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-void scrambled_sobol_upper_grid(const SobolSeedArrays& partner, const SobolSeedArrays& seeds,
-                                std::span<const std::uint32_t> reversed_index, std::span<float> x,
-                                std::span<float> y) {
+Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
+    return scrambled_sobol_2d_reversed(reverse_bits(index), sobol_seeds(seed));
+}
+
+namespace {
+
+/// The loop of both grids: point(reversed_index[s], shuffle[p], seeds.x[p], seeds.y[p], x, y)
+/// writes the point of sample s and pixel p into x[s * pixels + p] and y[s * pixels + p].
+/// Inlined into each, so that it vectorises with the point's arithmetic.
+template <class Point>
+inline void fill_grid(const std::vector<std::uint32_t>& shuffle_seeds, const SobolSeedArrays& seeds,
+                      std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                      std::span<float> y, const Point& point) {
     const std::size_t pixels = seeds.x.size();
-    const std::uint32_t* __restrict shuffle = partner.shuffle.data();
+    const std::uint32_t* __restrict shuffle = shuffle_seeds.data();
     const std::uint32_t* __restrict seed_x = seeds.x.data();
     const std::uint32_t* __restrict seed_y = seeds.y.data();
     for (std::size_t s = 0; s < reversed_index.size(); ++s) {
@@ -128,41 +134,46 @@ void scrambled_sobol_upper_grid(const SobolSeedArrays& partner, const SobolSeedA
         float* __restrict out_x = x.data() + s * pixels;
         float* __restrict out_y = y.data() + s * pixels;
         for (std::size_t p = 0; p < pixels; ++p) {
-            const std::uint32_t z = laine_karras_permutation(reversed, shuffle[p]);
-            out_x[p] = upper_coordinate(k_reversed_sobol2, z, seed_x[p]);
-            out_y[p] = upper_coordinate(k_reversed_sobol3, z, seed_y[p]);
+            point(reversed, shuffle[p], seed_x[p], seed_y[p], out_x[p], out_y[p]);
         }
     }
 }
 
-Vec2 scrambled_sobol_2d(std::uint32_t index, std::uint64_t seed) {
-    return scrambled_sobol_2d_reversed(reverse_bits(index), sobol_seeds(seed));
-}
+}  // namespace
 
-// Compiled for three instruction sets and chosen when the program starts, as Embree chooses its
-// kernels: x86-64's baseline (SSE2) has no 32-bit vector multiply, so only the AVX2 and AVX-512
-// copies run as vector loops (GCC 12 gives both 8 lanes: it prefers 256-bit vectors). Integer
-// arithmetic, so every copy gives the same bits.
+// Both grids are compiled for three instruction sets and chosen when the program starts, as
+// Embree chooses its kernels: x86-64's baseline (SSE2) has no 32-bit vector multiply, so only the
+// AVX2 and AVX-512 copies run as vector loops (GCC 12 gives both 8 lanes: it prefers 256-bit
+// vectors). Integer arithmetic, so every copy gives the same bits. The joined pairs' table
+// lookups become gathers.
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
                              std::span<const std::uint32_t> reversed_index, std::span<float> x,
                              std::span<float> y) {
-    const std::size_t pixels = seeds.x.size();
-    const std::uint32_t* __restrict shuffle = seeds.shuffle.data();
-    const std::uint32_t* __restrict seed_x = seeds.x.data();
-    const std::uint32_t* __restrict seed_y = seeds.y.data();
-    for (std::size_t s = 0; s < reversed_index.size(); ++s) {
-        const std::uint32_t reversed = reversed_index[s];
-        float* __restrict out_x = x.data() + s * pixels;
-        float* __restrict out_y = y.data() + s * pixels;
-        for (std::size_t p = 0; p < pixels; ++p) {
-            const std::uint32_t shuffled = detail::shuffled_index(reversed, shuffle[p]);
-            out_x[p] = to_unit_float(detail::scrambled_x(shuffled, seed_x[p]));
-            out_y[p] = to_unit_float(detail::scrambled_y(shuffled, seed_y[p]));
-        }
-    }
+    fill_grid(seeds.shuffle, seeds, reversed_index, x, y,
+              [](std::uint32_t r, std::uint32_t shuffle, std::uint32_t sx, std::uint32_t sy,
+                 float& out_x, float& out_y) {
+                  const std::uint32_t shuffled = detail::shuffled_index(r, shuffle);
+                  out_x = to_unit_float(detail::scrambled_x(shuffled, sx));
+                  out_y = to_unit_float(detail::scrambled_y(shuffled, sy));
+              });
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void scrambled_sobol_upper_grid(const SobolSeedArrays& partner, const SobolSeedArrays& seeds,
+                                std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                                std::span<float> y) {
+    fill_grid(partner.shuffle, seeds, reversed_index, x, y,
+              [](std::uint32_t r, std::uint32_t shuffle, std::uint32_t sx, std::uint32_t sy,
+                 float& out_x, float& out_y) {
+                  const std::uint32_t z = laine_karras_permutation(r, shuffle);
+                  out_x = upper_coordinate(k_reversed_sobol2, z, sx);
+                  out_y = upper_coordinate(k_reversed_sobol3, z, sy);
+              });
 }
 
 PixelStream::PixelStream(SamplerKind kind, std::uint64_t seed, std::uint32_t pixel)

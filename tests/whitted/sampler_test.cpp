@@ -25,6 +25,21 @@ bool is_zero_net(const std::vector<Vec2>& points, int k) {
     return true;
 }
 
+/// 256 points in [0, 1)^4 put 16 in each cell of a 4 x 4 grid in every 2D projection.
+void expect_every_projection_stratified(const std::vector<std::array<float, 4>>& points) {
+    ASSERT_EQ(points.size(), 256u);
+    for (std::size_t i = 0; i < 4; ++i) {
+        for (std::size_t j = i + 1; j < 4; ++j) {
+            std::array<int, 16> cells{};
+            for (const auto& p : points) {
+                const int a = static_cast<int>(p[i] * 4), b = static_cast<int>(p[j] * 4);
+                ++cells[static_cast<std::size_t>(a + 4 * b)];
+            }
+            for (int c : cells) EXPECT_EQ(c, 16) << "dimensions " << i << " and " << j;
+        }
+    }
+}
+
 TEST(Sobol, FirstDimensionsAreKnownValues) {
     // Van der Corput and Sobol' dimension 2: 0, 1/2, 1/4, 3/4 and 0, 1/2, 3/4, 1/4.
     const double x[] = {0, 0.5, 0.25, 0.75}, y[] = {0, 0.5, 0.75, 0.25};
@@ -239,17 +254,7 @@ TEST(PixelSampler, CameraSamplesAreStratifiedAcrossFilmAndLens) {
     }
     for (int c : unpaired) unpaired_max = std::max(unpaired_max, c);
     EXPECT_GT(unpaired_max, 16);  // the test can tell stratified from not
-    for (int i = 0; i < 4; ++i) {
-        for (int j = i + 1; j < 4; ++j) {
-            std::array<int, 16> cells{};
-            for (const auto& p : points) {
-                const int a = static_cast<int>(p[static_cast<std::size_t>(i)] * 4);
-                const int b = static_cast<int>(p[static_cast<std::size_t>(j)] * 4);
-                ++cells[static_cast<std::size_t>(a + 4 * b)];
-            }
-            for (int c : cells) EXPECT_EQ(c, 16) << "dimensions " << i << " and " << j;
-        }
-    }
+    expect_every_projection_stratified(points);
     // The next pair after a camera sample is the third of the pixel's pairs either way.
     PixelSampler after_joint(stream, 9), after_plain(stream, 9);
     camera_sample(after_joint, true);
@@ -282,17 +287,7 @@ TEST(PixelSampler, AJoinedPairIsStratifiedWithItsPartner) {
         ++plain_cells[static_cast<std::size_t>(int(a.x() * 4) + 4 * int(c.x() * 4))];
     }
     EXPECT_GT(*std::max_element(plain_cells.begin(), plain_cells.end()), 16);
-    for (int i = 0; i < 4; ++i) {
-        for (int j = i + 1; j < 4; ++j) {
-            std::array<int, 16> cells{};
-            for (const auto& p : points) {
-                const int u = static_cast<int>(p[static_cast<std::size_t>(i)] * 4);
-                const int v = static_cast<int>(p[static_cast<std::size_t>(j)] * 4);
-                ++cells[static_cast<std::size_t>(u + 4 * v)];
-            }
-            for (int c : cells) EXPECT_EQ(c, 16) << "dimensions " << i << " and " << j;
-        }
-    }
+    expect_every_projection_stratified(points);
     // With the independent sampler, or a partner that is not earlier, an ordinary pair.
     PixelStream independent(SamplerKind::independent, 5, 4242);
     PixelSampler i1(independent, 3), i2(independent, 3);
