@@ -43,7 +43,7 @@ constexpr std::array<std::uint32_t, 32> sobol_directions(int s, std::uint32_t a,
 
 /// A linear map over GF(2)^32 as XOR tables over the four bytes of its input.
 using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
-std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
+constexpr std::uint32_t apply(const ByteTables& t, std::uint32_t s) {
     return t[0][s & 0xffu] ^ t[1][(s >> 8) & 0xffu] ^ t[2][(s >> 16) & 0xffu] ^ t[3][s >> 24];
 }
 
@@ -72,10 +72,7 @@ constexpr ByteTables make_reversed_tables(const ByteTables& t) {
     ByteTables r{};
     for (std::uint32_t b = 0; b < 4; ++b) {
         for (std::uint32_t e = 0; e < 256; ++e) {
-            const std::uint32_t x = reverse_bits(e << (8 * b));
-            const std::uint32_t value =
-                t[0][x & 0xffu] ^ t[1][(x >> 8) & 0xffu] ^ t[2][(x >> 16) & 0xffu] ^ t[3][x >> 24];
-            r[b][e] = reverse_bits(value);
+            r[b][e] = reverse_bits(apply(t, reverse_bits(e << (8 * b))));
         }
     }
     return r;
