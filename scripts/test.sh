@@ -28,7 +28,11 @@ if [ $sanitized = 1 ]; then
   # Every report fails: UBSan is built with -fno-sanitize-recover=all, ASan halts on its first
   # error, LeakSanitizer runs at every exit; scripts/lsan.supp lists third-party leaks only.
   # These hold while building too (gtest_discover_tests runs the test programs).
-  export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1
+  # intercept_tls_get_addr=0: GCC 12's runtime takes a dynamic TLS block that happens to start
+  # 16 bytes into a page for a pre-2.25 glibc block with a header, reads a bogus range from the
+  # two words before it, and LeakSanitizer's tracer then dies at exit ("Tracer caught signal
+  # 11"; google/sanitizers#1322, docs/fuzzing.md).
+  export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:intercept_tls_get_addr=0
   export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
   export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
   BUILD_DIR=$build "$root/scripts/build.sh" -DRADBAKE_SANITIZE=ON -DRADBAKE_BENCHMARKS=OFF
