@@ -140,6 +140,7 @@ struct RayScene::Impl {
     RTCScene scene = nullptr;
     SphereData sphere_data;
     std::uint32_t sphere_geom_id = k_no_hit;
+    PacketWidth native_width = PacketWidth::eight;
 
     ~Impl() {
         if (scene) rtcReleaseScene(scene);
@@ -163,6 +164,9 @@ RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereSh
                                  ")");
     }
     rtcSetDeviceErrorFunction(im.device, on_embree_error, &im.errors);
+    if (rtcGetDeviceProperty(im.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) != 0) {
+        im.native_width = PacketWidth::sixteen;
+    }
     im.scene = rtcNewScene(im.device);
     rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
 
@@ -212,6 +216,8 @@ RayScene::RayScene(RayScene&&) noexcept = default;
 RayScene& RayScene::operator=(RayScene&&) noexcept = default;
 
 std::uint32_t RayScene::sphere_geom_id() const { return m_impl->sphere_geom_id; }
+
+RayScene::PacketWidth RayScene::native_packet_width() const { return m_impl->native_width; }
 
 Hit RayScene::intersect(const Ray& ray) const {
     RTCIntersectContext context;
@@ -345,6 +351,7 @@ void occluded_packets(RTCScene scene, std::span<const Ray> rays, std::span<std::
 
 void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent,
                          PacketWidth width) const {
+    if (width == PacketWidth::native) width = m_impl->native_width;
     if (width == PacketWidth::eight) {
         intersect_packets<8>(m_impl->scene, rays, hits, coherent);
     } else {
@@ -354,6 +361,7 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool co
 
 void RayScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded, bool coherent,
                         PacketWidth width) const {
+    if (width == PacketWidth::native) width = m_impl->native_width;
     if (width == PacketWidth::eight) {
         occluded_packets<8>(m_impl->scene, rays, occluded, coherent);
     } else {

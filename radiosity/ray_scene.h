@@ -66,16 +66,21 @@ public:
     /// True when something lies on the ray with t in [t_near, t_far].
     bool occluded(const Ray& ray) const;
 
-    /// Width of the Embree packets that batched queries use.
-    enum class PacketWidth { eight = 8, sixteen = 16 };
+    /// Width of the Embree packets that batched queries use. `native` is the widest that
+    /// Embree traverses natively on this CPU: 16 with AVX-512, else 8. Wider packets than that
+    /// go through Embree's stream filter, which splits them (3.9% more instructions in a path
+    /// traced Cornell box with 16-wide packets on AVX2; docs/benchmarks.md).
+    enum class PacketWidth { native = 0, eight = 8, sixteen = 16 };
+    /// The width `native` stands for here.
+    PacketWidth native_packet_width() const;
 
     /// Batched queries through Embree's packet interface (`coherent` hints primary rays); the
     /// answers equal the single-ray queries' up to rounding. hits.size() and occluded.size()
     /// must equal rays.size().
     void intersect(std::span<const Ray> rays, std::span<Hit> hits, bool coherent = false,
-                   PacketWidth width = PacketWidth::sixteen) const;
+                   PacketWidth width = PacketWidth::native) const;
     void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded,
-                  bool coherent = false, PacketWidth width = PacketWidth::sixteen) const;
+                  bool coherent = false, PacketWidth width = PacketWidth::native) const;
 
 private:
     struct Impl;

@@ -18,7 +18,7 @@
 namespace radbake::whitted {
 namespace {
 
-/// Paths traced together in one wave (trace_wave): enough to fill Embree's 16-wide packets
+/// Paths traced together in one wave (trace_wave): enough to fill Embree's packets
 /// while most paths live. 256, 2048 and 4096 were slower (docs/path-tracer.md).
 constexpr int k_wave_paths = 1024;
 /// Bounces always taken before Russian roulette may end a path.
@@ -461,13 +461,13 @@ void add_sky(const SkyLight& sky, Path& path) {
 }
 
 /// Traces every path of a wave to its end, one bounce of all live paths at a time: their rays
-/// go to Embree in 16-wide packets, and the shading of independent paths overlaps in the CPU
-/// where one path's chain of dependent operations would stall it. Each step has three passes:
-/// the hits and their emission (and the inputs of the diffuse lanes), shade_diffuse_lanes, then
-/// in the paths' order the rays each bounce queues; a step without lanes scatters in the first.
-/// Each path draws the same numbers and makes the same choices as it would alone, so the order of
-/// paths changes nothing; with `batch` false every path draws its own numbers and every bounce goes
-/// through scatter.
+/// go to Embree in packets of its native width, and the shading of independent paths overlaps in
+/// the CPU where one path's chain of dependent operations would stall it. Each step has three
+/// passes: the hits and their emission (and the inputs of the diffuse lanes), shade_diffuse_lanes,
+/// then in the paths' order the rays each bounce queues; a step without lanes scatters in the
+/// first. Each path draws the same numbers and makes the same choices as it would alone, so the
+/// order of paths changes nothing; with `batch` false every path draws its own numbers and every
+/// bounce goes through scatter.
 void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_depth, bool batch,
                 WaveBuffers& buffers, RayCounters& counters) {
     std::vector<std::uint32_t>& active = buffers.active;

@@ -72,7 +72,8 @@ TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
         rays.push_back(Ray{Point3(x, 0.3f, 10), Vec3(0.01f * static_cast<float>(i), 0, -1)});
     }
     // 37 rays: two full 16-wide packets and a partial one, four full 8-wide and a partial one.
-    for (const auto width : {RayScene::PacketWidth::eight, RayScene::PacketWidth::sixteen}) {
+    for (const auto width : {RayScene::PacketWidth::eight, RayScene::PacketWidth::sixteen,
+                             RayScene::PacketWidth::native}) {
         std::vector<Hit> hits(rays.size());
         std::vector<std::uint8_t> blocked(rays.size());
         f.scene.intersect(rays, hits, false, width);
@@ -88,6 +89,14 @@ TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
             }
         }
     }
+}
+
+TEST(RayScene, NativePacketWidthIsSixteenOnlyWithAvx512) {
+    Fixture f;
+    const RayScene::PacketWidth native = f.scene.native_packet_width();
+    ASSERT_TRUE(native == RayScene::PacketWidth::eight || native == RayScene::PacketWidth::sixteen);
+    // Embree's 16-wide kernels need AVX-512 (its AVX512 target: F, CD, DQ, BW and VL).
+    if (!__builtin_cpu_supports("avx512f")) EXPECT_EQ(native, RayScene::PacketWidth::eight);
 }
 
 TEST(RayScene, OffsetOriginLeavesTheSurface) {
