@@ -113,8 +113,10 @@ inline CdfPick pick_in_cdf(std::span<const float> cdf, std::span<const float> pd
         below = static_cast<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
     }
     const std::size_t i = std::min<std::size_t>(below, cdf.size() - 1);
-    // A load that is always valid, then a select: no branch on i either.
-    const float low = select_branch_free(i > 0, cdf[i > 0 ? i - 1 : 0], 0.0f);
+    // A load that is always valid, then a select: no branch on i either (written as a
+    // conditional index, GCC branched on it, and that branch goes by u too).
+    const std::size_t previous = i - static_cast<std::size_t>(i != 0);
+    const float low = select_branch_free(i != 0, cdf[previous], 0.0f);
     return {i, std::clamp((u - low) / pdf[i], 0.0f, 0x1.fffffep-1f)};
 }
 
