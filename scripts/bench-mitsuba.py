@@ -22,9 +22,10 @@ emission, and a sky (docs/sky.md: a texture sky becomes an envmap emitter turned
 rotate_y, a radiance sky a constant emitter). --width/--height override the camera's image size
 for both renderers.
 
---repeat N times each renderer N times in a row (Mitsuba after its one warm-up) and reports the
-fastest, with the slowest beside it: the host's speed can drift by a third within minutes, and a
-single render's time with it.
+--repeat N renders in N rounds, each renderer once per round (Mitsuba's scenes loaded and warmed
+up before the first), and reports each renderer's fastest time with its slowest beside it, and
+radbake's ratios to multijitter round by round: the host's speed can drift by a third within
+minutes, and a single render's time with it.
 
 --relmse-only skips the timing: each sampler (and radbake, unless --no-radbake) renders once per
 seed of --seeds without a warm-up, and the script prints each relMSE and their mean per renderer.
@@ -35,6 +36,7 @@ import contextlib
 import json
 import os
 import re
+import statistics
 import subprocess
 import sys
 import time
@@ -223,25 +225,40 @@ def write_exr(mi, dr, img, out_exr):
         mi.Bitmap(img, mi.Bitmap.PixelFormat.RGB).write(str(out_exr))
 
 
-def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, height=None,
-                   warm_up=True, repeat=1):
-    """Return (fastest time, slowest time, spp) of `repeat` timed renders."""
-    scene = load_scene(mi, dr, mitsuba_scene_dict(mi, scene_path, sampler, spp, width, height))
-    actual_spp = scene.sensors()[0].sampler().sample_count()
-    if warm_up:
-        # Warm-up: the first render of these settings traces and compiles the kernels.
-        img = mi.render(scene, spp=actual_spp, seed=seed)
-        dr.eval(img)
-        dr.sync_thread()
-    times = []
-    for _ in range(repeat):
+class MitsubaRender:
+    """One Mitsuba scene and sampler, loaded (and warmed up) once, then timed render by render."""
+
+    def __init__(self, mi, dr, scene_path, sampler, spp, seed, width=None, height=None,
+                 warm_up=True):
+        self.mi, self.dr, self.seed = mi, dr, seed
+        self.scene = load_scene(mi, dr, mitsuba_scene_dict(mi, scene_path, sampler, spp, width,
+                                                           height))
+        self.spp = self.scene.sensors()[0].sampler().sample_count()
+        self.img = None
+        if warm_up:
+            # The first render of these settings traces and compiles the kernels.
+            self.time()
+
+    def time(self):
+        """Render once; return the seconds until the pixels are there."""
         t0 = time.perf_counter()
-        img = mi.render(scene, spp=actual_spp, seed=seed)
-        dr.eval(img)
-        dr.sync_thread()  # waits for the result
-        times.append(time.perf_counter() - t0)
-    write_exr(mi, dr, img, out_exr)
-    return min(times), max(times), actual_spp
+        self.img = self.mi.render(self.scene, spp=self.spp, seed=self.seed)
+        self.dr.eval(self.img)
+        self.dr.sync_thread()  # waits for the result
+        return time.perf_counter() - t0
+
+    def write(self, out_exr):
+        write_exr(self.mi, self.dr, self.img, out_exr)
+
+
+def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, height=None,
+                   warm_up=True):
+    """One render (after a warm-up unless told not to), written to out_exr; returns its spp."""
+    render = MitsubaRender(mi, dr, scene_path, sampler, spp, seed, width, height, warm_up)
+    if render.img is None:
+        render.time()
+    render.write(out_exr)
+    return render.spp
 
 
 def render_mitsuba_reference(mi, dr, scene_path, spp, pass_spp, out_exr, width=None, height=None):
@@ -305,8 +322,8 @@ def relmse_only(args, mi, dr, samplers, ref, width, height):
         for seed in seeds:
             exr = args.out / f"mitsuba-{s}-seed{seed}.exr"
             print(f"Mitsuba {s}, {args.spp} spp, seed {seed} ...", file=sys.stderr)
-            _, _, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, seed, exr, args.width,
-                                       args.height, warm_up=False)
+            spp = render_mitsuba(mi, dr, args.scene, s, args.spp, seed, exr, args.width,
+                                 args.height, warm_up=False)
             values.append(compare(args.radbake, exr, ref))
         rows.append((f"Mitsuba {mi.__version__}, {s}", spp, values))
     if not args.no_radbake:
@@ -368,23 +385,30 @@ def main():
         relmse_only(args, mi, dr, samplers, ref, width, height)
         return
 
-    rows = []  # (name, spp, seconds, metrics)
+    # Every renderer once per round, so that the host's drift reaches all of them alike.
+    mitsuba = []
     for s in samplers:
+        print(f"Mitsuba {s}, {args.spp} spp: loading and a warm-up render ...", file=sys.stderr)
+        mitsuba.append((s, MitsubaRender(mi, dr, args.scene, s, args.spp, args.seed, args.width,
+                                         args.height)))
+    times = {s: [] for s in samplers}
+    times["radbake"] = []
+    radbake_exr = args.out / "radbake-sobol.exr"
+    for r in range(args.repeat):
+        print(f"round {r + 1} of {args.repeat} ...", file=sys.stderr)
+        for s, render in mitsuba:
+            times[s].append(render.time())
+        seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp,
+                                       args.seed, radbake_exr, args.width, args.height)
+        times["radbake"].append(seconds)
+    rows = []  # (name, spp, fastest, slowest, metrics, times)
+    for s, render in mitsuba:
         exr = args.out / f"mitsuba-{s}.exr"
-        print(f"Mitsuba {s}, {args.spp} spp (after a warm-up render) ...", file=sys.stderr)
-        seconds, slowest, spp = render_mitsuba(mi, dr, args.scene, s, args.spp, args.seed, exr,
-                                               args.width, args.height, repeat=args.repeat)
-        rows.append((f"Mitsuba {mi.__version__}, {s}", spp, seconds, slowest,
-                     compare(args.radbake, exr, ref)))
-    exr = args.out / "radbake-sobol.exr"
-    print(f"radbake Sobol', {args.spp} spp ...", file=sys.stderr)
-    times = []
-    for _ in range(args.repeat):
-        seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp, args.seed,
-                                       exr, args.width, args.height)
-        times.append(seconds)
-    rows.append(("radbake, Sobol' (default)", args.spp, min(times), max(times),
-                 compare(args.radbake, exr, ref)))
+        render.write(exr)
+        rows.append((f"Mitsuba {mi.__version__}, {s}", render.spp, min(times[s]), max(times[s]),
+                     compare(args.radbake, exr, ref), times[s]))
+    rows.append(("radbake, Sobol' (default)", args.spp, min(times["radbake"]),
+                 max(times["radbake"]), compare(args.radbake, radbake_exr, ref), times["radbake"]))
 
     print(f"Cornell box {width}x{height}, {args.spp} spp requested, seed {args.seed}, "
           f"threads {args.threads or 'all'}; reference {ref}")
@@ -392,14 +416,14 @@ def main():
           f"(its default); radbake: roulette from bounce 3. Time: Mitsuba mi.render + the wait for "
           f"the pixels, after one warm-up render; radbake the render time it prints (process wall "
           f"time {wall:.2f} s, with scene load)."
-          + (f" Each time is the fastest of {args.repeat} renders in a row; the slowest is in "
-             f"brackets." if args.repeat > 1 else ""))
+          + (f" Each time is the fastest of {args.repeat} rounds, in each of which every renderer "
+             f"rendered once; the slowest is in brackets." if args.repeat > 1 else ""))
     print()
     print("| renderer | spp | time (s) | relMSE | efficiency (s^-1) | samples/s | mean R G B |")
     print("|---|---|---|---|---|---|---|")
     eff = {}
     sps = {}
-    for name, spp, seconds, slowest, m in rows:
+    for name, spp, seconds, slowest, m, _ in rows:
         e = 1.0 / (m["relmse"] * seconds) if m["relmse"] > 0 else float("inf")
         eff[name] = e
         sps[name] = pixels * spp / seconds
@@ -419,6 +443,15 @@ def main():
         if mj:
             print(f"radbake efficiency / Mitsuba multijitter: {eff[rb] / eff[mj]:.2f}")
             print(f"radbake samples/s / Mitsuba multijitter samples/s: {sps[rb] / sps[mj]:.2f}")
+            if args.repeat > 1:
+                # Round by round: the two renders of a round met the same host.
+                rb_row, mj_row = rows[-1], next(r for r in rows if r[0] == mj)
+                speed = sorted(t_mj / t_rb for t_mj, t_rb in zip(mj_row[5], rb_row[5]))
+                ratio = mj_row[4]["relmse"] / rb_row[4]["relmse"]
+                median = statistics.median(speed)
+                print(f"per round, radbake / multijitter: samples/s "
+                      f"{' '.join(f'{x:.2f}' for x in speed)} (median {median:.2f}); "
+                      f"efficiency median {median * ratio:.2f}")
     odd = [(r[0], r[1]) for r in rows if r[1] != args.spp]
     for name, spp in odd:
         print(f"note: {name} rounds {args.spp} spp to {spp} (its sample count must be a prime squared)")
