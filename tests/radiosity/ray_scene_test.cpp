@@ -93,10 +93,13 @@ TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
 
 TEST(RayScene, NativePacketWidthIsSixteenOnlyWithAvx512) {
     Fixture f;
-    const RayScene::PacketWidth native = f.scene.native_packet_width();
-    ASSERT_TRUE(native == RayScene::PacketWidth::eight || native == RayScene::PacketWidth::sixteen);
-    // Embree's 16-wide kernels need AVX-512 (its AVX512 target: F, CD, DQ, BW and VL).
-    if (!__builtin_cpu_supports("avx512f")) EXPECT_EQ(native, RayScene::PacketWidth::eight);
+    // Embree's 16-wide kernels need its AVX512 target (F, CD, DQ, BW and VL), which Debian 12's
+    // Embree 3.13 is built with; on any other CPU its widest native packet is 8.
+    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+                        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+                        __builtin_cpu_supports("avx512vl");
+    EXPECT_EQ(f.scene.native_packet_width(),
+              avx512 ? RayScene::PacketWidth::sixteen : RayScene::PacketWidth::eight);
 }
 
 TEST(RayScene, OffsetOriginLeavesTheSurface) {
