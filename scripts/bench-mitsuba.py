@@ -251,12 +251,10 @@ class MitsubaRender:
         write_exr(self.mi, self.dr, self.img, out_exr)
 
 
-def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, height=None,
-                   warm_up=True):
-    """One render (after a warm-up unless told not to), written to out_exr; returns its spp."""
-    render = MitsubaRender(mi, dr, scene_path, sampler, spp, seed, width, height, warm_up)
-    if render.img is None:
-        render.time()
+def render_mitsuba(mi, dr, scene_path, sampler, spp, seed, out_exr, width=None, height=None):
+    """One render without a warm-up, written to out_exr; returns its spp."""
+    render = MitsubaRender(mi, dr, scene_path, sampler, spp, seed, width, height, warm_up=False)
+    render.time()
     render.write(out_exr)
     return render.spp
 
@@ -323,7 +321,7 @@ def relmse_only(args, mi, dr, samplers, ref, width, height):
             exr = args.out / f"mitsuba-{s}-seed{seed}.exr"
             print(f"Mitsuba {s}, {args.spp} spp, seed {seed} ...", file=sys.stderr)
             spp = render_mitsuba(mi, dr, args.scene, s, args.spp, seed, exr, args.width,
-                                 args.height, warm_up=False)
+                                 args.height)
             values.append(compare(args.radbake, exr, ref))
         rows.append((f"Mitsuba {mi.__version__}, {s}", spp, values))
     if not args.no_radbake:
@@ -401,14 +399,14 @@ def main():
         seconds, wall = radbake_render(args.radbake, args.threads, args.scene, args.spp,
                                        args.seed, radbake_exr, args.width, args.height)
         times["radbake"].append(seconds)
-    rows = []  # (name, spp, fastest, slowest, metrics, times)
+    rows = []  # (name, spp, metrics, times of the rounds)
     for s, render in mitsuba:
         exr = args.out / f"mitsuba-{s}.exr"
         render.write(exr)
-        rows.append((f"Mitsuba {mi.__version__}, {s}", render.spp, min(times[s]), max(times[s]),
+        rows.append((f"Mitsuba {mi.__version__}, {s}", render.spp,
                      compare(args.radbake, exr, ref), times[s]))
-    rows.append(("radbake, Sobol' (default)", args.spp, min(times["radbake"]),
-                 max(times["radbake"]), compare(args.radbake, radbake_exr, ref), times["radbake"]))
+    rows.append(("radbake, Sobol' (default)", args.spp, compare(args.radbake, radbake_exr, ref),
+                 times["radbake"]))
 
     print(f"Cornell box {width}x{height}, {args.spp} spp requested, seed {args.seed}, "
           f"threads {args.threads or 'all'}; reference {ref}")
@@ -423,7 +421,8 @@ def main():
     print("|---|---|---|---|---|---|---|")
     eff = {}
     sps = {}
-    for name, spp, seconds, slowest, m, _ in rows:
+    for name, spp, m, round_times in rows:
+        seconds, slowest = min(round_times), max(round_times)
         e = 1.0 / (m["relmse"] * seconds) if m["relmse"] > 0 else float("inf")
         eff[name] = e
         sps[name] = pixels * spp / seconds
@@ -431,7 +430,7 @@ def main():
         time_text = f"{seconds:.2f}" + (f" ({slowest:.2f})" if args.repeat > 1 else "")
         print(f"| {name} | {spp} | {time_text} | {m['relmse']:.3e} | {fmt(e)} | "
               f"{sps[name] / 1e6:.2f} M | {means} |")
-    ref_means = " ".join(f"{c:.4f}" for c in rows[0][4]["reference_mean"])
+    ref_means = " ".join(f"{c:.4f}" for c in rows[0][2]["reference_mean"])
     print(f"| reference | | | | | | {ref_means} |")
     print()
     rb = rows[-1][0]
@@ -445,9 +444,11 @@ def main():
             print(f"radbake samples/s / Mitsuba multijitter samples/s: {sps[rb] / sps[mj]:.2f}")
             if args.repeat > 1:
                 # Round by round: the two renders of a round met the same host.
-                rb_row, mj_row = rows[-1], next(r for r in rows if r[0] == mj)
-                speed = sorted(t_mj / t_rb for t_mj, t_rb in zip(mj_row[5], rb_row[5]))
-                ratio = mj_row[4]["relmse"] / rb_row[4]["relmse"]
+                _, rb_spp, rb_m, rb_times = rows[-1]
+                _, mj_spp, mj_m, mj_times = next(r for r in rows if r[0] == mj)
+                speed = sorted((rb_spp / t_rb) / (mj_spp / t_mj)
+                               for t_mj, t_rb in zip(mj_times, rb_times))
+                ratio = mj_m["relmse"] / rb_m["relmse"]
                 median = statistics.median(speed)
                 print(f"per round, radbake / multijitter: samples/s "
                       f"{' '.join(f'{x:.2f}' for x in speed)} (median {median:.2f}); "
