@@ -4,11 +4,14 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace radbake::radiosity {
@@ -282,14 +285,46 @@ RTCIntersectContext packet_context(bool coherent) {
     return context;
 }
 
-// Lanes past `count` repeat ray `base` and are switched off in `valid`.
+// Rays are handed to Embree in chunks, each in an order chosen for its packet traversal.
+constexpr std::size_t k_chunk = 1024;
+
+/// The positions in a chunk of `count` rays, in the order their packets are filled. Embree's
+/// hybrid traversal takes a packet's rays one direction octant at a time and traces an octant
+/// of few rays ray by ray; so incoherent rays are grouped by octant (a stable counting sort),
+/// and packets hold rays of one octant but at the groups' seams. Coherent rays keep their order.
+struct ChunkOrder {
+    std::array<std::uint16_t, k_chunk> index;
+
+    void arrange(std::span<const Ray> rays, bool coherent) {
+        const std::size_t n = rays.size();
+        if (coherent) {
+            for (std::size_t i = 0; i < n; ++i) index[i] = static_cast<std::uint16_t>(i);
+            return;
+        }
+        std::array<std::uint8_t, k_chunk> octant;
+        std::array<std::uint16_t, 8> start{};
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3& d = rays[i].direction;
+            octant[i] = static_cast<std::uint8_t>((d.x() < 0.0f ? 1 : 0) | (d.y() < 0.0f ? 2 : 0) |
+                                                  (d.z() < 0.0f ? 4 : 0));
+            ++start[octant[i]];
+        }
+        std::uint16_t sum = 0;
+        for (std::uint16_t& s : start)
+            sum = static_cast<std::uint16_t>(sum + std::exchange(s, sum));
+        for (std::size_t i = 0; i < n; ++i)
+            index[start[octant[i]]++] = static_cast<std::uint16_t>(i);
+    }
+};
+
+// Lanes past `count` repeat the packet's first ray and are switched off in `valid`.
 template <int K, class Rays>
-void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, std::size_t base,
+void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, const std::uint16_t* order,
                  std::size_t count) {
     for (int i = 0; i < K; ++i) {
         const bool on = static_cast<std::size_t>(i) < count;
         valid[i] = on ? -1 : 0;
-        const Ray& r = rays[base + (on ? i : 0)];
+        const Ray& r = rays[order[on ? i : 0]];
         p.org_x[i] = r.origin.x();
         p.org_y[i] = r.origin.y();
         p.org_z[i] = r.origin.z();
@@ -306,44 +341,60 @@ void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, std::size_
 }
 
 template <int K>
-void intersect_packets(RTCScene scene, std::span<const Ray> rays, std::span<Hit> hits,
+void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<Hit> all_hits,
                        bool coherent) {
     RTCIntersectContext context = packet_context(coherent);
-    for (std::size_t base = 0; base < rays.size(); base += K) {
-        const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
-        alignas(64) typename Packet<K>::RayHits rh;
-        alignas(64) int valid[K];
-        fill_packet<K>(rh.ray, valid, rays, base, count);
-        for (int i = 0; i < K; ++i) {
-            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-        }
-        Packet<K>::intersect(valid, scene, &context, &rh);
-        for (std::size_t i = 0; i < count; ++i) {
-            Hit& h = hits[base + i];
-            h = Hit{};
-            if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-            h.t = rh.ray.tfar[i];
-            h.u = rh.hit.u[i];
-            h.v = rh.hit.v[i];
-            h.normal = unit_vector(Vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
-            h.geom_id = rh.hit.geomID[i];
-            h.prim_id = rh.hit.primID[i];
+    ChunkOrder order;
+    for (std::size_t chunk = 0; chunk < all_rays.size(); chunk += k_chunk) {
+        const std::span<const Ray> rays =
+            all_rays.subspan(chunk).first(std::min(k_chunk, all_rays.size() - chunk));
+        const std::span<Hit> hits = all_hits.subspan(chunk, rays.size());
+        order.arrange(rays, coherent);
+        for (std::size_t base = 0; base < rays.size(); base += K) {
+            const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
+            const std::uint16_t* lanes = order.index.data() + base;
+            alignas(64) typename Packet<K>::RayHits rh;
+            alignas(64) int valid[K];
+            fill_packet<K>(rh.ray, valid, rays, lanes, count);
+            for (int i = 0; i < K; ++i) {
+                rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+            }
+            Packet<K>::intersect(valid, scene, &context, &rh);
+            for (std::size_t i = 0; i < count; ++i) {
+                Hit& h = hits[lanes[i]];
+                h = Hit{};
+                if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+                h.t = rh.ray.tfar[i];
+                h.u = rh.hit.u[i];
+                h.v = rh.hit.v[i];
+                h.normal = unit_vector(Vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
+                h.geom_id = rh.hit.geomID[i];
+                h.prim_id = rh.hit.primID[i];
+            }
         }
     }
 }
 
 template <int K>
-void occluded_packets(RTCScene scene, std::span<const Ray> rays, std::span<std::uint8_t> occluded,
-                      bool coherent) {
+void occluded_packets(RTCScene scene, std::span<const Ray> all_rays,
+                      std::span<std::uint8_t> all_occluded, bool coherent) {
     RTCIntersectContext context = packet_context(coherent);
-    for (std::size_t base = 0; base < rays.size(); base += K) {
-        const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
-        alignas(64) typename Packet<K>::Rays r;
-        alignas(64) int valid[K];
-        fill_packet<K>(r, valid, rays, base, count);
-        Packet<K>::occluded(valid, scene, &context, &r);
-        for (std::size_t i = 0; i < count; ++i) occluded[base + i] = r.tfar[i] < 0.0f ? 1 : 0;
+    ChunkOrder order;
+    for (std::size_t chunk = 0; chunk < all_rays.size(); chunk += k_chunk) {
+        const std::span<const Ray> rays =
+            all_rays.subspan(chunk).first(std::min(k_chunk, all_rays.size() - chunk));
+        const std::span<std::uint8_t> occluded = all_occluded.subspan(chunk, rays.size());
+        order.arrange(rays, coherent);
+        for (std::size_t base = 0; base < rays.size(); base += K) {
+            const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
+            const std::uint16_t* lanes = order.index.data() + base;
+            alignas(64) typename Packet<K>::Rays r;
+            alignas(64) int valid[K];
+            fill_packet<K>(r, valid, rays, lanes, count);
+            Packet<K>::occluded(valid, scene, &context, &r);
+            for (std::size_t i = 0; i < count; ++i) occluded[lanes[i]] = r.tfar[i] < 0.0f ? 1 : 0;
+        }
     }
 }
 

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <vector>
+
+#include "mesh/random.h"
 
 namespace radbake::radiosity {
 namespace {
@@ -88,6 +91,45 @@ TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
                 EXPECT_NEAR((one.normal - hits[i].normal).norm(), 0.0f, 1e-6f) << i;
             }
         }
+    }
+}
+
+TEST(RayScene, BatchesOfMixedDirectionsAgreeWithSingleRays) {
+    // Batched incoherent queries go to Embree grouped by direction octant in chunks (1024 rays);
+    // each answer must still land on its own ray. 2500 rays from all around the quad and sphere,
+    // in all eight octants, cross two chunk seams.
+    Fixture f;
+    Rng rng(5);
+    std::vector<Ray> rays;
+    for (int i = 0; i < 2500; ++i) {
+        const Point3 o(4.0f * rng.uniform() - 2.0f, 4.0f * rng.uniform() - 2.0f,
+                       8.0f * rng.uniform() - 2.0f);
+        const Point3 target(2.0f * rng.uniform() - 1.0f, 2.0f * rng.uniform() - 1.0f,
+                            6.0f * rng.uniform() - 0.5f);
+        rays.push_back(Ray{o, (target - o).normalized(), 0.0f, i % 3 == 0 ? 2.0f : k_infinity});
+    }
+    std::array<int, 8> octants{};
+    for (const Ray& r : rays) {
+        ++octants[(r.direction.x() < 0 ? 1 : 0) | (r.direction.y() < 0 ? 2 : 0) |
+                  (r.direction.z() < 0 ? 4 : 0)];
+    }
+    for (const int n : octants) ASSERT_GT(n, 50);
+    for (const auto width : {RayScene::PacketWidth::eight, RayScene::PacketWidth::sixteen}) {
+        std::vector<Hit> hits(rays.size());
+        std::vector<std::uint8_t> blocked(rays.size());
+        f.scene.intersect(rays, hits, false, width);
+        f.scene.occluded(rays, blocked, false, width);
+        int valid = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const Hit one = f.scene.intersect(rays[i]);
+            valid += one.valid() ? 1 : 0;
+            ASSERT_EQ(one.geom_id, hits[i].geom_id) << i;
+            ASSERT_EQ(one.prim_id, hits[i].prim_id) << i;
+            ASSERT_EQ(f.scene.occluded(rays[i]), blocked[i] != 0) << i;
+            if (one.valid()) ASSERT_NEAR(one.t, hits[i].t, 1e-4f) << i;
+        }
+        EXPECT_GT(valid, 500);
+        EXPECT_LT(valid, 2000);
     }
 }
 
