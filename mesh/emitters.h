@@ -147,6 +147,8 @@ public:
                                       float u_select) const {
         return m_tree.choose(reference, normal, u_select);
     }
+    /// The light tree choose() asks.
+    const LightTree& tree() const { return m_tree; }
     /// Solid-angle density with which sample(reference, normal, .) returns the point `position`
     /// of emitter `emitter` (selection included).
     float pdf(const Point3& reference, const Vec3& normal, std::uint32_t emitter,

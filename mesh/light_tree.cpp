@@ -264,4 +264,68 @@ float LightTree::probability(const Point3& p, const Vec3& n, std::uint32_t emitt
     return probability * m_member_pdf[m_member_of[emitter]];
 }
 
+// Compiled for AVX-512, AVX2 and the baseline, chosen at start-up as the path tracer's other
+// vector loops are (whitted/diffuse_lanes.cpp): the same bits on each, with no fused multiply-add.
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void LightTree::choose_in_single_lamp(
+    std::span<const float> u, std::span<std::uint32_t> emitter, std::span<float> probability,
+    std::span<float> stretched) const {
+    const Lamp& lamp = m_lamps[m_nodes.front().index];
+    const std::span<const float> cdf =
+        std::span<const float>(m_member_cdf).subspan(lamp.first, lamp.count);
+    const std::span<const float> pdf =
+        std::span<const float>(m_member_pdf).subspan(lamp.first, lamp.count);
+    const std::span<const std::uint32_t> members =
+        std::span<const std::uint32_t>(m_members).subspan(lamp.first, lamp.count);
+    // pick_in_cdf counts the entries <= u for a lamp of up to 8 triangles; these loops count the
+    // same way, one entry at a time over a block of values, and then select each value's entry.
+    if (lamp.count > 8) {
+        for (std::size_t j = 0; j < u.size(); ++j) {
+            const CdfPick pick = pick_in_cdf(cdf, pdf, u[j]);
+            emitter[j] = members[pick.index];
+            probability[j] = pdf[pick.index];
+            stretched[j] = pick.u;
+        }
+        return;
+    }
+    // Every intermediate lives in the block's own arrays, which alias nothing, so that GCC makes
+    // each selection a blend rather than a branch on u.
+    constexpr std::size_t k_block = 256;
+    std::array<std::uint32_t, k_block> index, member;
+    std::array<float, k_block> low, density;
+    const auto last = static_cast<std::uint32_t>(lamp.count - 1);
+    for (std::size_t b = 0; b < u.size(); b += k_block) {
+        const std::size_t n = std::min(k_block, u.size() - b);
+        const float* x = u.data() + b;
+        for (std::size_t j = 0; j < n; ++j) index[j] = 0;
+        for (const float c : cdf) {
+            for (std::size_t j = 0; j < n; ++j) index[j] += c <= x[j] ? 1u : 0u;
+        }
+        for (std::size_t j = 0; j < n; ++j) {
+            index[j] = std::min(index[j], last);
+            low[j] = 0.0f;
+            density[j] = pdf[0];
+            member[j] = members[0];
+        }
+        for (std::uint32_t k = 1; k < lamp.count; ++k) {
+            const float low_k = cdf[k - 1], density_k = pdf[k];
+            const std::uint32_t member_k = members[k];
+            for (std::size_t j = 0; j < n; ++j) {
+                const bool at = index[j] == k;
+                low[j] = at ? low_k : low[j];
+                density[j] = at ? density_k : density[j];
+                member[j] = at ? member_k : member[j];
+            }
+        }
+        for (std::size_t j = 0; j < n; ++j) {
+            emitter[b + j] = member[j];
+            // choose's probability is 1 at the root times the member's: the member's exactly.
+            probability[b + j] = density[j];
+            stretched[b + j] = std::clamp((x[j] - low[j]) / density[j], 0.0f, 0x1.fffffep-1f);
+        }
+    }
+}
+
 }  // namespace radbake::mesh

@@ -99,6 +99,13 @@ public:
     std::optional<LightChoice> choose(const Point3& p, const Vec3& n, float u) const;
     /// The probability that choose(p, n, .) returns `emitter`.
     float probability(const Point3& p, const Vec3& n, std::uint32_t emitter) const;
+    /// Whether choose() goes by u alone: one lamp, so there are no bounds to weigh.
+    bool single_lamp() const { return m_nodes.size() == 1; }
+    /// choose(., ., u[i]) for every i, when single_lamp(): the same emitters, probabilities and
+    /// stretched values, bit for bit, by loops that the compiler vectorises (for a lamp of few
+    /// triangles), for callers that choose for many points at once. The spans are as long as u.
+    void choose_in_single_lamp(std::span<const float> u, std::span<std::uint32_t> emitter,
+                               std::span<float> probability, std::span<float> stretched) const;
 
 private:
     struct Node {

@@ -101,6 +101,8 @@ struct BounceNumbers {
     Vec2 light, bsdf, sky;
     float roulette = 0.0f;
     bool has_roulette = false;
+    /// Whether the light tree's choice for `light` is in WaveDraws (chosen there).
+    bool has_choice = false;
 };
 
 /// The numbers of one bounce for every path of a wave, drawn together by vector loops
@@ -113,6 +115,11 @@ struct WaveDraws {
     bool joined = false;        ///< whether the BSDF pair is joined to an earlier one (joins_bsdf)
     std::uint32_t partner = 0;  ///< that earlier pair
     std::array<std::vector<float>, k_max_pairs> x, y;  ///< per pair, indexed by path
+    /// With a single lamp the light tree's choice goes by the light pair's x alone, and is made
+    /// for the whole wave at once (LightTree::choose_in_single_lamp); indexed by path.
+    bool chosen = false;
+    std::vector<std::uint32_t> emitter;
+    std::vector<float> probability, stretched;
 };
 
 /// What scatter needs of a hit beyond the hit itself: its material and texture footprint.
@@ -186,11 +193,12 @@ bool joins_bsdf(const Path& path) { return path.depth % 2 == 1; }
 /// so they share draws.pair; bounce_numbers checks it path by path. Dead paths' lanes are
 /// computed and never read, which costs less than gathering the live ones.
 void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, bool sky, bool batch,
-               WaveBuffers& buffers) {
+               const mesh::LightTree& lights, WaveBuffers& buffers) {
     WaveDraws& draws = buffers.draws;
     draws.pairs = sky ? 3 : 2;
     const PixelSampler& first = paths[active.front()].sampler;
     draws.drawn = batch && 4 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
+    draws.chosen = false;
     if (!draws.drawn) return;
     draws.pair = first.pair_index();
     draws.joined = joins_bsdf(paths[active.front()]);
@@ -206,6 +214,15 @@ void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, boo
             scrambled_sobol_2d_grid(seeds, buffers.reversed_samples, draws.x[j], draws.y[j]);
         }
     }
+    draws.chosen = lights.single_lamp();
+    if (!draws.chosen) return;
+    grow_to(draws.emitter, paths.size());
+    grow_to(draws.probability, paths.size());
+    grow_to(draws.stretched, paths.size());
+    const std::size_t n = paths.size();
+    lights.choose_in_single_lamp(
+        std::span<const float>(draws.x[0].data(), n), std::span(draws.emitter.data(), n),
+        std::span(draws.probability.data(), n), std::span(draws.stretched.data(), n));
 }
 
 /// The film offsets of a whole wave's camera samples by one vector loop, when camera_sample
@@ -238,6 +255,7 @@ BounceNumbers bounce_numbers(Path& path, std::uint32_t index, const WaveDraws& d
         u.sky = sky ? Vec2(draws.x[2][index], draws.y[2][index]) : Vec2(0.5f, 0.5f);
         u.roulette = draws.x[draws.pairs][index];
         u.has_roulette = true;
+        u.has_choice = draws.chosen;
         sampler.skip(draws.pairs);
         return u;
     }
@@ -396,13 +414,17 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const Shading
 /// Makes the bounce at `hit` a diffuse lane, and returns true, when its material is diffuse
 /// and the light tree chooses a triangle of constant radiance (or no emitter); otherwise
 /// scatter takes it on.
-bool add_diffuse_lane(const SceneGeometry& geometry, const Path& path, const SurfaceHit& hit,
-                      const ShadingPoint& point, const BounceNumbers& numbers,
-                      WaveBuffers& buffers) {
+bool add_diffuse_lane(const SceneGeometry& geometry, const Path& path, std::uint32_t index,
+                      const SurfaceHit& hit, const ShadingPoint& point,
+                      const BounceNumbers& numbers, WaveBuffers& buffers) {
     if (point.material->type != mesh::MaterialType::diffuse) return false;
     const Vec3 n_wo = hit.front ? hit.normal : Vec3(-hit.normal);
+    const WaveDraws& draws = buffers.draws;
     const std::optional<mesh::LightChoice> choice =
-        geometry.lights().choose(hit.position, n_wo, numbers.light.x());
+        numbers.has_choice
+            ? std::optional(mesh::LightChoice{draws.emitter[index], draws.probability[index],
+                                              draws.stretched[index]})
+            : geometry.lights().choose(hit.position, n_wo, numbers.light.x());
     const Emitter* emitter = choice ? &geometry.emitters()[choice->emitter] : nullptr;
     if (emitter && (emitter->shape != Emitter::Shape::triangle || emitter->emission_map)) {
         return false;
@@ -493,7 +515,7 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         counters.closest += live;
 
         const bool sky = geometry.sky().can_sample();
-        draw_wave(paths, active, sky, batch, buffers);
+        draw_wave(paths, active, sky, batch, geometry.lights().tree(), buffers);
         // The lanes take no sky sample: with a sky to sample, every bounce goes through
         // scatter, in the first pass (the two-pass records cost 2.4% more instructions there).
         const bool lanes = batch && !sky;
@@ -521,7 +543,7 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
                 }
                 continue;
             }
-            if (add_diffuse_lane(geometry, path, *hit, point, numbers, buffers)) {
+            if (add_diffuse_lane(geometry, path, active[i], *hit, point, numbers, buffers)) {
                 step.kind = BounceStep::Kind::lane;
                 step.index = static_cast<std::uint32_t>(buffers.lanes.count - 1);
             } else {

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "mesh/emitters.h"
@@ -217,6 +219,57 @@ TEST(LightTree, TrianglesThatShareCornersAreOneLampChosenByPower) {
                         std::span<const double>(power).first(1));
     EXPECT_EQ(one.lamp_count(), 1u);
     EXPECT_EQ(one.probability(Point3(0, 5, 0), Vec3::UnitY(), 0), 1.0f);
+}
+
+TEST(LightTree, ChoosesForManyValuesAsChooseDoesForEach) {
+    // A fan of triangles around one corner is one lamp. For fans of 1 to 12 triangles of random
+    // powers (more than 8 takes the bisection), the batch gives choose()'s emitter, probability
+    // and stretched value bit for bit, at random values, at the CDF's own entries and at the
+    // ends of [0, 1).
+    Rng rng(21);
+    for (const int count : {1, 2, 3, 5, 8, 9, 12}) {
+        std::vector<Emitter> emitters;
+        std::vector<double> power;
+        const Point3 centre(0, 2, 0);
+        for (int k = 0; k < count; ++k) {
+            const float a0 = 2.0f * k_pi * static_cast<float>(k) / static_cast<float>(count + 1);
+            const float a1 =
+                2.0f * k_pi * static_cast<float>(k + 1) / static_cast<float>(count + 1);
+            emitters.push_back(triangle(centre, centre + Vec3(std::cos(a1), 0, std::sin(a1)),
+                                        centre + Vec3(std::cos(a0), 0, std::sin(a0))));
+            power.push_back(0.1 + 9.9 * rng.uniform_double());
+        }
+        const LightTree tree(emitters, power);
+        ASSERT_TRUE(tree.single_lamp()) << count;
+        std::vector<float> u = {0.0f, 0x1.fffffep-1f, 0.5f};
+        float c = 0.0f;  // near each entry of the CDF, and the floats on either side
+        for (int k = 0; k + 1 < count; ++k) {
+            c += tree.probability(Point3::Zero(), Vec3::UnitY(), static_cast<std::uint32_t>(k));
+            for (const float x : {std::nextafter(c, 0.0f), c, std::nextafter(c, 1.0f)}) {
+                u.push_back(x);
+            }
+        }
+        for (int i = 0; i < 600; ++i) u.push_back(rng.uniform());
+        std::vector<std::uint32_t> emitter(u.size());
+        std::vector<float> probability(u.size()), stretched(u.size());
+        tree.choose_in_single_lamp(u, emitter, probability, stretched);
+        for (std::size_t i = 0; i < u.size(); ++i) {
+            const std::optional<LightChoice> one =
+                tree.choose(Point3(0, 0, 0), Vec3::UnitY(), u[i]);
+            ASSERT_TRUE(one.has_value());
+            EXPECT_EQ(emitter[i], one->emitter) << count << " " << u[i];
+            EXPECT_EQ(std::bit_cast<std::uint32_t>(probability[i]),
+                      std::bit_cast<std::uint32_t>(one->probability));
+            EXPECT_EQ(std::bit_cast<std::uint32_t>(stretched[i]),
+                      std::bit_cast<std::uint32_t>(one->u))
+                << count << " " << u[i];
+        }
+    }
+    // Two lamps: the choice depends on the point, and the batch is not offered.
+    const std::vector<Emitter> two = {triangle(Point3(0, 2, 0), Point3(1, 2, 0), Point3(1, 2, 1)),
+                                      triangle(Point3(5, 2, 0), Point3(6, 2, 0), Point3(6, 2, 1))};
+    const std::vector<double> equal = {1.0, 1.0};
+    EXPECT_FALSE(LightTree(two, equal).single_lamp());
 }
 
 // Irradiance at p (normal n) from a triangle of radiance 1 wholly above p's horizon and facing
