@@ -160,6 +160,9 @@ struct WaveBuffers {
     std::vector<radiosity::Ray> rays, shadow_rays;
     std::vector<radiosity::Hit> hits;
     std::vector<ShadowQuery> shadow_queries;
+    /// Shadow rays queued this step: the first entries of shadow_rays and shadow_queries, which
+    /// have room for two per path (a light sample's and a sky sample's).
+    std::size_t shadow_count = 0;
     std::vector<std::uint8_t> occluded;
     /// The wave's sample indices, bit-reversed. Its paths are its tile's pixels at these
     /// samples, sample-major: path i is pixel i % P of the tile (P pixels) at sample i / P.
@@ -316,12 +319,13 @@ bool play_roulette(float drawn, bool has_drawn, Path& path) {
 /// to path `index` when nothing blocks it.
 void queue_shadow_ray(WaveBuffers& buffers, std::uint32_t index, const Point3& origin,
                       const Vec3& direction, float t_far, const Rgb& contribution) {
-    radiosity::Ray shadow;
+    const std::size_t q = buffers.shadow_count++;
+    radiosity::Ray& shadow = buffers.shadow_rays[q];
     shadow.origin = origin;
     shadow.direction = direction;
+    shadow.t_near = 0.0f;
     shadow.t_far = t_far;
-    buffers.shadow_rays.push_back(shadow);
-    buffers.shadow_queries.push_back({index, contribution});
+    buffers.shadow_queries[q] = {index, contribution};
 }
 
 /// The end of every scattering event that goes on: the sampled direction `wi` (BSDF weight
@@ -500,6 +504,8 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
     // Room for the whole wave, grown and never shrunk (a partial tile's smaller wave would
     // make the next full one construct its elements anew), so that no step constructs any.
     grow_to(buffers.rays, paths.size());
+    grow_to(buffers.shadow_rays, 2 * paths.size());
+    grow_to(buffers.shadow_queries, 2 * paths.size());
     grow_to(buffers.hits, paths.size());
     grow_to(buffers.steps, paths.size());
     grow_to(buffers.scalar_steps, paths.size());
@@ -520,8 +526,7 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
         // scatter, in the first pass (the two-pass records cost 2.4% more instructions there).
         const bool lanes = batch && !sky;
         buffers.next.clear();
-        buffers.shadow_rays.clear();
-        buffers.shadow_queries.clear();
+        buffers.shadow_count = 0;
         // First pass: the hits, their emission, and the diffuse bounces' inputs as lanes.
         buffers.lanes.count = 0;
         std::uint32_t scalar_count = 0;
@@ -568,10 +573,12 @@ void trace_wave(const SceneGeometry& geometry, std::span<Path> paths, int max_de
             if (goes_on) buffers.next.push_back(active[i]);
         }
 
-        buffers.occluded.resize(buffers.shadow_rays.size());
-        geometry.rays().occluded(buffers.shadow_rays, buffers.occluded);
-        counters.shadow += buffers.shadow_rays.size();
-        for (std::size_t q = 0; q < buffers.shadow_queries.size(); ++q) {
+        const std::size_t shadows = buffers.shadow_count;
+        grow_to(buffers.occluded, shadows);
+        geometry.rays().occluded(std::span(buffers.shadow_rays.data(), shadows),
+                                 std::span(buffers.occluded.data(), shadows));
+        counters.shadow += shadows;
+        for (std::size_t q = 0; q < shadows; ++q) {
             if (!buffers.occluded[q]) {
                 const ShadowQuery& query = buffers.shadow_queries[q];
                 paths[query.path].radiance += query.contribution;
