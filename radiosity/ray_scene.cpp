@@ -340,19 +340,31 @@ void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, const std:
     }
 }
 
-template <int K>
-void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<Hit> all_hits,
-                       bool coherent) {
-    RTCIntersectContext context = packet_context(coherent);
+/// Calls packet(rays, lanes, count, chunk) for every packet of up to K rays of `all_rays`, each
+/// chunk in the order ChunkOrder gives it: lanes[0, count) index `rays`, the chunk that starts at
+/// all_rays[chunk].
+template <int K, class PerPacket>
+void for_each_packet(std::span<const Ray> all_rays, bool coherent, const PerPacket& packet) {
     ChunkOrder order;
     for (std::size_t chunk = 0; chunk < all_rays.size(); chunk += k_chunk) {
         const std::span<const Ray> rays =
             all_rays.subspan(chunk).first(std::min(k_chunk, all_rays.size() - chunk));
-        const std::span<Hit> hits = all_hits.subspan(chunk, rays.size());
         order.arrange(rays, coherent);
         for (std::size_t base = 0; base < rays.size(); base += K) {
-            const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
-            const std::uint16_t* lanes = order.index.data() + base;
+            packet(rays, order.index.data() + base, std::min<std::size_t>(K, rays.size() - base),
+                   chunk);
+        }
+    }
+}
+
+template <int K>
+void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<Hit> hits,
+                       bool coherent) {
+    RTCIntersectContext context = packet_context(coherent);
+    for_each_packet<K>(
+        all_rays, coherent,
+        [&](std::span<const Ray> rays, const std::uint16_t* lanes, std::size_t count,
+            std::size_t chunk) {
             alignas(64) typename Packet<K>::RayHits rh;
             alignas(64) int valid[K];
             fill_packet<K>(rh.ray, valid, rays, lanes, count);
@@ -362,7 +374,7 @@ void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<
             }
             Packet<K>::intersect(valid, scene, &context, &rh);
             for (std::size_t i = 0; i < count; ++i) {
-                Hit& h = hits[lanes[i]];
+                Hit& h = hits[chunk + lanes[i]];
                 h = Hit{};
                 if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
                 h.t = rh.ray.tfar[i];
@@ -372,30 +384,24 @@ void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<
                 h.geom_id = rh.hit.geomID[i];
                 h.prim_id = rh.hit.primID[i];
             }
-        }
-    }
+        });
 }
 
 template <int K>
 void occluded_packets(RTCScene scene, std::span<const Ray> all_rays,
-                      std::span<std::uint8_t> all_occluded, bool coherent) {
+                      std::span<std::uint8_t> occluded, bool coherent) {
     RTCIntersectContext context = packet_context(coherent);
-    ChunkOrder order;
-    for (std::size_t chunk = 0; chunk < all_rays.size(); chunk += k_chunk) {
-        const std::span<const Ray> rays =
-            all_rays.subspan(chunk).first(std::min(k_chunk, all_rays.size() - chunk));
-        const std::span<std::uint8_t> occluded = all_occluded.subspan(chunk, rays.size());
-        order.arrange(rays, coherent);
-        for (std::size_t base = 0; base < rays.size(); base += K) {
-            const std::size_t count = std::min<std::size_t>(K, rays.size() - base);
-            const std::uint16_t* lanes = order.index.data() + base;
-            alignas(64) typename Packet<K>::Rays r;
-            alignas(64) int valid[K];
-            fill_packet<K>(r, valid, rays, lanes, count);
-            Packet<K>::occluded(valid, scene, &context, &r);
-            for (std::size_t i = 0; i < count; ++i) occluded[lanes[i]] = r.tfar[i] < 0.0f ? 1 : 0;
-        }
-    }
+    for_each_packet<K>(all_rays, coherent,
+                       [&](std::span<const Ray> rays, const std::uint16_t* lanes, std::size_t count,
+                           std::size_t chunk) {
+                           alignas(64) typename Packet<K>::Rays r;
+                           alignas(64) int valid[K];
+                           fill_packet<K>(r, valid, rays, lanes, count);
+                           Packet<K>::occluded(valid, scene, &context, &r);
+                           for (std::size_t i = 0; i < count; ++i) {
+                               occluded[chunk + lanes[i]] = r.tfar[i] < 0.0f ? 1 : 0;
+                           }
+                       });
 }
 
 }  // namespace
