@@ -126,7 +126,9 @@ TEST(RayScene, BatchesOfMixedDirectionsAgreeWithSingleRays) {
             ASSERT_EQ(one.geom_id, hits[i].geom_id) << i;
             ASSERT_EQ(one.prim_id, hits[i].prim_id) << i;
             ASSERT_EQ(f.scene.occluded(rays[i]), blocked[i] != 0) << i;
-            if (one.valid()) ASSERT_NEAR(one.t, hits[i].t, 1e-4f) << i;
+            if (one.valid()) {
+                ASSERT_NEAR(one.t, hits[i].t, 1e-4f) << i;
+            }
         }
         EXPECT_GT(valid, 500);
         EXPECT_LT(valid, 2000);
