@@ -417,7 +417,8 @@ bool scatter(const SceneGeometry& geometry, const SurfaceHit& hit, const Shading
 
 /// Makes the bounce at `hit` a diffuse lane, and returns true, when its material is diffuse
 /// and the light tree chooses a triangle of constant radiance (or no emitter); otherwise
-/// scatter takes it on.
+/// scatter takes it on. `index` is the path's place in the wave, where WaveDraws keeps its
+/// light choice when `numbers` has one.
 bool add_diffuse_lane(const SceneGeometry& geometry, const Path& path, std::uint32_t index,
                       const SurfaceHit& hit, const ShadingPoint& point,
                       const BounceNumbers& numbers, WaveBuffers& buffers) {
