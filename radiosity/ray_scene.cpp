@@ -288,10 +288,11 @@ RTCIntersectContext packet_context(bool coherent) {
 // Rays are handed to Embree in chunks, each in an order chosen for its packet traversal.
 constexpr std::size_t k_chunk = 1024;
 
-/// The positions in a chunk of `count` rays, in the order their packets are filled. Embree's
-/// hybrid traversal takes a packet's rays one direction octant at a time and traces an octant
-/// of few rays ray by ray; so incoherent rays are grouped by octant (a stable counting sort),
-/// and packets hold rays of one octant but at the groups' seams. Coherent rays keep their order.
+/// The order in which a chunk's rays fill their packets: `index` lists the rays' places in the
+/// chunk. Embree's hybrid traversal takes a packet's rays one direction octant at a time and
+/// traces an octant of few rays ray by ray; so incoherent rays are grouped by octant (a stable
+/// counting sort), and each packet holds rays of one octant except at the seams between groups.
+/// Coherent rays keep their order.
 struct ChunkOrder {
     std::array<std::uint16_t, k_chunk> index;
 
