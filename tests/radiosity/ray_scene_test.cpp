@@ -67,6 +67,31 @@ TEST(RayScene, OccludedMatchesIntersectAndRespectsTFar) {
     EXPECT_FALSE(f.scene.occluded(Ray{Point3(3, 0, 10), Vec3(0, 0, -1)}));
 }
 
+/// The batched answers for `rays` at packet width `width` against the single-ray queries, ray by
+/// ray: the same triangle, the same occlusion (single occluded, and a closest hit, alike), the
+/// same distance and normal up to rounding. Returns how many rays hit something.
+int expect_batches_match_single_rays(const RayScene& scene, const std::vector<Ray>& rays,
+                                     RayScene::PacketWidth width) {
+    std::vector<Hit> hits(rays.size());
+    std::vector<std::uint8_t> blocked(rays.size());
+    scene.intersect(rays, hits, false, width);
+    scene.occluded(rays, blocked, false, width);
+    int valid = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const Hit one = scene.intersect(rays[i]);
+        valid += one.valid() ? 1 : 0;
+        EXPECT_EQ(one.geom_id, hits[i].geom_id) << i;
+        EXPECT_EQ(one.prim_id, hits[i].prim_id) << i;
+        EXPECT_EQ(one.valid(), blocked[i] != 0) << i;
+        EXPECT_EQ(scene.occluded(rays[i]), blocked[i] != 0) << i;
+        if (one.valid()) {
+            EXPECT_NEAR(one.t, hits[i].t, 1e-4f) << i;
+            EXPECT_NEAR((one.normal - hits[i].normal).norm(), 0.0f, 1e-6f) << i;
+        }
+    }
+    return valid;
+}
+
 TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
     Fixture f;
     std::vector<Ray> rays;
@@ -77,20 +102,7 @@ TEST(RayScene, PacketQueriesAgreeWithSingleRays) {
     // 37 rays: two full 16-wide packets and a partial one, four full 8-wide and a partial one.
     for (const auto width : {RayScene::PacketWidth::eight, RayScene::PacketWidth::sixteen,
                              RayScene::PacketWidth::native}) {
-        std::vector<Hit> hits(rays.size());
-        std::vector<std::uint8_t> blocked(rays.size());
-        f.scene.intersect(rays, hits, false, width);
-        f.scene.occluded(rays, blocked, false, width);
-        for (std::size_t i = 0; i < rays.size(); ++i) {
-            const Hit one = f.scene.intersect(rays[i]);
-            EXPECT_EQ(one.geom_id, hits[i].geom_id) << i;
-            EXPECT_EQ(one.prim_id, hits[i].prim_id) << i;
-            EXPECT_EQ(one.valid(), blocked[i] != 0) << i;
-            if (one.valid()) {
-                EXPECT_NEAR(one.t, hits[i].t, 1e-4f) << i;
-                EXPECT_NEAR((one.normal - hits[i].normal).norm(), 0.0f, 1e-6f) << i;
-            }
-        }
+        expect_batches_match_single_rays(f.scene, rays, width);
     }
 }
 
@@ -115,21 +127,7 @@ TEST(RayScene, BatchesOfMixedDirectionsAgreeWithSingleRays) {
     }
     for (const int n : octants) ASSERT_GT(n, 50);
     for (const auto width : {RayScene::PacketWidth::eight, RayScene::PacketWidth::sixteen}) {
-        std::vector<Hit> hits(rays.size());
-        std::vector<std::uint8_t> blocked(rays.size());
-        f.scene.intersect(rays, hits, false, width);
-        f.scene.occluded(rays, blocked, false, width);
-        int valid = 0;
-        for (std::size_t i = 0; i < rays.size(); ++i) {
-            const Hit one = f.scene.intersect(rays[i]);
-            valid += one.valid() ? 1 : 0;
-            ASSERT_EQ(one.geom_id, hits[i].geom_id) << i;
-            ASSERT_EQ(one.prim_id, hits[i].prim_id) << i;
-            ASSERT_EQ(f.scene.occluded(rays[i]), blocked[i] != 0) << i;
-            if (one.valid()) {
-                ASSERT_NEAR(one.t, hits[i].t, 1e-4f) << i;
-            }
-        }
+        const int valid = expect_batches_match_single_rays(f.scene, rays, width);
         EXPECT_GT(valid, 500);
         EXPECT_LT(valid, 2000);
     }
