@@ -318,7 +318,20 @@ struct ChunkOrder {
     }
 };
 
-// Lanes past `count` repeat the packet's first ray and are switched off in `valid`.
+/// Sets the fields of a packet's rays that no query changes (Embree writes only tfar and the
+/// hit): time, mask, id and flags, once per batch rather than once per packet.
+template <int K, class Rays>
+void set_constant_fields(Rays& p) {
+    for (int i = 0; i < K; ++i) {
+        p.time[i] = 0.0f;
+        p.mask[i] = 0xFFFFFFFFu;
+        p.id[i] = static_cast<unsigned>(i);
+        p.flags[i] = 0;
+    }
+}
+
+// Lanes past `count` repeat the packet's first ray and are switched off in `valid`. The other
+// fields are set_constant_fields'.
 template <int K, class Rays>
 void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, const std::uint16_t* order,
                  std::size_t count) {
@@ -334,10 +347,6 @@ void fill_packet(Rays& p, int (&valid)[K], std::span<const Ray> rays, const std:
         p.dir_z[i] = r.direction.z();
         p.tnear[i] = r.t_near;
         p.tfar[i] = r.t_far;
-        p.time[i] = 0.0f;
-        p.mask[i] = 0xFFFFFFFFu;
-        p.id[i] = static_cast<unsigned>(i);
-        p.flags[i] = 0;
     }
 }
 
@@ -362,11 +371,12 @@ template <int K>
 void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<Hit> hits,
                        bool coherent) {
     RTCIntersectContext context = packet_context(coherent);
+    alignas(64) typename Packet<K>::RayHits rh;
+    set_constant_fields<K>(rh.ray);
     for_each_packet<K>(
         all_rays, coherent,
         [&](std::span<const Ray> rays, const std::uint16_t* lanes, std::size_t count,
             std::size_t chunk) {
-            alignas(64) typename Packet<K>::RayHits rh;
             alignas(64) int valid[K];
             fill_packet<K>(rh.ray, valid, rays, lanes, count);
             for (int i = 0; i < K; ++i) {
@@ -392,10 +402,11 @@ template <int K>
 void occluded_packets(RTCScene scene, std::span<const Ray> all_rays,
                       std::span<std::uint8_t> occluded, bool coherent) {
     RTCIntersectContext context = packet_context(coherent);
+    alignas(64) typename Packet<K>::Rays r;
+    set_constant_fields<K>(r);
     for_each_packet<K>(all_rays, coherent,
                        [&](std::span<const Ray> rays, const std::uint16_t* lanes, std::size_t count,
                            std::size_t chunk) {
-                           alignas(64) typename Packet<K>::Rays r;
                            alignas(64) int valid[K];
                            fill_packet<K>(r, valid, rays, lanes, count);
                            Packet<K>::occluded(valid, scene, &context, &r);
