@@ -138,17 +138,12 @@ inline void fill_grid(const std::vector<std::uint32_t>& shuffle_seeds, const Sob
 
 }  // namespace
 
-// Both grids are compiled for three instruction sets and chosen when the program starts, as
-// Embree chooses its kernels: x86-64's baseline (SSE2) has no 32-bit vector multiply, so only the
-// AVX2 and AVX-512 copies run as vector loops (GCC 12 gives both 8 lanes: it prefers 256-bit
-// vectors). Integer arithmetic, so every copy gives the same bits. The joined pairs' table
-// lookups become gathers.
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
-                             std::span<const std::uint32_t> reversed_index, std::span<float> x,
-                             std::span<float> y) {
+namespace {
+
+/// scrambled_sobol_2d_grid's loop, inlined into each of its copies below.
+inline void sobol_2d_grid_loop(const SobolSeedArrays& seeds,
+                               std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                               std::span<float> y) {
     fill_grid(seeds.shuffle, seeds, reversed_index, x, y,
               [](std::uint32_t r, std::uint32_t shuffle, std::uint32_t sx, std::uint32_t sy,
                  float& out_x, float& out_y) {
@@ -156,6 +151,56 @@ void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
                   out_x = to_unit_float(detail::scrambled_x(shuffled, sx));
                   out_y = to_unit_float(detail::scrambled_y(shuffled, sy));
               });
+}
+
+// Both grids are compiled for three instruction sets and chosen when the program runs, as Embree
+// chooses its kernels: x86-64's baseline (SSE2) has no 32-bit vector multiply, so only the AVX2
+// and AVX-512 copies run as vector loops. Integer arithmetic, so every copy gives the same bits.
+// GCC 12's AVX-512 clone keeps 256-bit vectors (its tuning prefers them); the plain grid's
+// multiplies and byte shuffles take half the time with 512-bit ones (perf of a 128-spp Cornell
+// render: 4.2% of the samples -> 2.1%), so with GCC its AVX-512 copy has a target of its own.
+// The joined pairs' grid is gathers, and no faster so (1.4% either way).
+#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__clang__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+__attribute__((target_clones("avx2", "default")))
+#endif
+void sobol_2d_grid_cloned(const SobolSeedArrays& seeds,
+                          std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                          std::span<float> y) {
+    sobol_2d_grid_loop(seeds, reversed_index, x, y);
+}
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq,prefer-vector-width=512"))) void
+sobol_2d_grid_avx512(const SobolSeedArrays& seeds, std::span<const std::uint32_t> reversed_index,
+                     std::span<float> x, std::span<float> y) {
+    sobol_2d_grid_loop(seeds, reversed_index, x, y);
+}
+
+bool has_avx512() {
+    static const bool has =
+        __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+    return has;
+}
+#endif
+
+}  // namespace
+
+void scrambled_sobol_2d_grid(const SobolSeedArrays& seeds,
+                             std::span<const std::uint32_t> reversed_index, std::span<float> x,
+                             std::span<float> y) {
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+    if (has_avx512()) return sobol_2d_grid_avx512(seeds, reversed_index, x, y);
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+    sobol_2d_grid_cloned(seeds, reversed_index, x, y);
+#else
+    sobol_2d_grid_loop(seeds, reversed_index, x, y);
+#endif
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
