@@ -191,7 +191,7 @@ void grow_to(std::vector<T>& v, std::size_t n) {
 bool joins_bsdf(const Path& path) { return path.depth % 2 == 1; }
 
 /// Draws the numbers of the next bounce for the whole wave at once when that pays: with the
-/// Sobol' sampler, at least a quarter of the wave alive, and the pairs still Sobol' pairs. All
+/// Sobol' sampler, at least an eighth of the wave alive, and the pairs still Sobol' pairs. All
 /// live paths of a wave have drawn the same number of pairs (each bounce draws the same ones),
 /// so they share draws.pair; bounce_numbers checks it path by path. Dead paths' lanes are
 /// computed and never read, which costs less than gathering the live ones.
@@ -200,7 +200,7 @@ void draw_wave(std::span<Path> paths, std::span<const std::uint32_t> active, boo
     WaveDraws& draws = buffers.draws;
     draws.pairs = sky ? 3 : 2;
     const PixelSampler& first = paths[active.front()].sampler;
-    draws.drawn = batch && 4 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
+    draws.drawn = batch && 8 * active.size() >= paths.size() && first.sobol_ahead(draws.pairs + 1);
     draws.chosen = false;
     if (!draws.drawn) return;
     draws.pair = first.pair_index();
