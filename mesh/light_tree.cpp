@@ -279,9 +279,10 @@ void LightTree::choose_in_single_lamp(
         std::span<const float>(m_member_pdf).subspan(lamp.first, lamp.count);
     const std::span<const std::uint32_t> members =
         std::span<const std::uint32_t>(m_members).subspan(lamp.first, lamp.count);
-    // pick_in_cdf counts the entries <= u for a lamp of up to 8 triangles; these loops count the
-    // same way, one entry at a time over a block of values, and then select each value's entry.
-    if (lamp.count > 8) {
+    // pick_in_cdf counts the entries <= u for a lamp of up to k_counted_cdf_entries triangles;
+    // these loops count the same way, one entry at a time over a block of values, and then select
+    // each value's entry. A larger lamp takes pick_in_cdf's bisection value by value.
+    if (lamp.count > k_counted_cdf_entries) {
         for (std::size_t j = 0; j < u.size(); ++j) {
             const CdfPick pick = pick_in_cdf(cdf, pdf, u[j]);
             emitter[j] = members[pick.index];
@@ -323,7 +324,7 @@ void LightTree::choose_in_single_lamp(
             emitter[b + j] = member[j];
             // choose's probability is 1 at the root times the member's: the member's exactly.
             probability[b + j] = density[j];
-            stretched[b + j] = std::clamp((x[j] - low[j]) / density[j], 0.0f, 0x1.fffffep-1f);
+            stretched[b + j] = stretch_in_cdf_entry(x[j], low[j], density[j]);
         }
     }
 }

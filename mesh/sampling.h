@@ -103,11 +103,17 @@ struct CdfPick {
     std::size_t index;
     float u;
 };
+/// Up to this many entries pick_in_cdf counts the entries <= u rather than bisecting.
+inline constexpr std::size_t k_counted_cdf_entries = 8;
+/// u stretched back to [0, 1) within an entry that starts at `low` and has share `share`.
+inline float stretch_in_cdf_entry(float u, float low, float share) {
+    return std::clamp((u - low) / share, 0.0f, 0x1.fffffep-1f);
+}
 inline CdfPick pick_in_cdf(std::span<const float> cdf, std::span<const float> pdf, float u) {
     // The entries <= u, which upper_bound finds by bisection. For a few entries (a lamp of two
     // triangles) a branch-free count: bisection's branches go by u, which no processor predicts.
     std::size_t below = 0;
-    if (cdf.size() <= 8) {
+    if (cdf.size() <= k_counted_cdf_entries) {
         for (const float c : cdf) below += c <= u ? 1 : 0;
     } else {
         below = static_cast<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
@@ -117,7 +123,7 @@ inline CdfPick pick_in_cdf(std::span<const float> cdf, std::span<const float> pd
     // conditional index, GCC branched on it, and that branch goes by u too).
     const std::size_t previous = i - static_cast<std::size_t>(i != 0);
     const float low = select_branch_free(i != 0, cdf[previous], 0.0f);
-    return {i, std::clamp((u - low) / pdf[i], 0.0f, 0x1.fffffep-1f)};
+    return {i, stretch_in_cdf_entry(u, low, pdf[i])};
 }
 
 /// Side m of the largest grid of m x m strata that n samples fill (m * m <= n); 0 when n < 1.
