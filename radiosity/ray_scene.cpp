@@ -132,6 +132,98 @@ RTCRay to_embree(const Ray& r) {
     return e;
 }
 
+/// Where a quad of Embree's geometry comes from. Embree takes a quad (v0, v1, v2, v3) as the
+/// two triangles (v0, v1, v3) and (v2, v3, v1); `triangle` holds the mesh's triangles they are
+/// (the second only when `paired`; else v3 = v2 and the quad is one triangle). The mesh
+/// triangle's vertices 1 and 2, whose barycentrics Hit keeps as u and v, are the quad triangle's
+/// corners u_corner and v_corner.
+struct QuadSource {
+    std::array<std::uint32_t, 2> triangle = {k_no_hit, k_no_hit};
+    std::array<std::uint8_t, 2> u_corner = {1, 1}, v_corner = {2, 2};
+    bool paired = false;
+};
+
+/// The rotation r of triangle b = (b0, b1, b2) and the vertex that makes the quad when b shares
+/// the edge of a = (p, x, y) from y to x, with its third corner q, as (q, y, x) rotated by r:
+/// b_r = q, b_{r+1} = y, b_{r+2} = x. Returns -1 when it shares no such edge.
+int shared_edge_rotation(const std::array<std::uint32_t, 3>& b, std::uint32_t p, std::uint32_t x,
+                         std::uint32_t y) {
+    for (int r = 0; r < 3; ++r) {
+        if (b[(r + 1) % 3] == y && b[(r + 2) % 3] == x && b[r] != p) return r;
+    }
+    return -1;
+}
+
+/// A mesh as Embree quads: each triangle is paired with the next one when the two share an edge
+/// in opposite directions (as a polygon fan's neighbours do), else it makes a quad alone. The
+/// quads' vertex indices go to `indices` (4 per quad).
+std::vector<QuadSource> pair_triangles(std::span<const std::array<std::uint32_t, 3>> triangles,
+                                       std::vector<std::uint32_t>& indices) {
+    std::vector<QuadSource> quads;
+    indices.clear();
+    // A quad triangle rotated by r from the mesh triangle: the mesh's vertex k is its corner
+    // (k - r) mod 3.
+    const auto set_corners = [](QuadSource& q, int t, int r) {
+        q.u_corner[t] = static_cast<std::uint8_t>((4 - r) % 3);
+        q.v_corner[t] = static_cast<std::uint8_t>((5 - r) % 3);
+    };
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+        const auto& a = triangles[i];
+        QuadSource q;
+        q.triangle = {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i)};
+        std::array<std::uint32_t, 4> v = {a[0], a[1], a[2], a[2]};
+        if (i + 1 < triangles.size()) {
+            for (int ra = 0; ra < 3; ++ra) {
+                const std::uint32_t p = a[ra], x = a[(ra + 1) % 3], y = a[(ra + 2) % 3];
+                const int rb = shared_edge_rotation(triangles[i + 1], p, x, y);
+                if (rb < 0) continue;
+                q.paired = true;
+                q.triangle[1] = static_cast<std::uint32_t>(i + 1);
+                set_corners(q, 0, ra);
+                set_corners(q, 1, rb);
+                v = {p, x, triangles[i + 1][rb], y};
+                ++i;
+                break;
+            }
+        }
+        indices.insert(indices.end(), v.begin(), v.end());
+        quads.push_back(q);
+    }
+    return quads;
+}
+
+/// Fills h.prim_id, h.u and h.v from the quad Embree hit at quad coordinates (u, v): the mesh
+/// triangle's own index and barycentrics (Hit's convention). Without branches: which of the two
+/// triangles a ray hits is a choice no processor predicts.
+void set_triangle_hit(const QuadSource& q, float u, float v, Hit& h) {
+    const bool second = q.paired && u + v > 1.0f;
+    const unsigned t = second ? 1 : 0;
+    // The barycentrics of the quad triangle's corners: (v0, v1, v3) or (v2, v3, v1).
+    const std::array<float, 3> w = {select_branch_free(second, u + v - 1.0f, 1.0f - u - v),
+                                    select_branch_free(second, 1.0f - u, u),
+                                    select_branch_free(second, 1.0f - v, v)};
+    h.prim_id = q.triangle[t];
+    h.u = w[q.u_corner[t]];
+    h.v = w[q.v_corner[t]];
+}
+
+/// From Embree's primitives to the Hit's: the meshes' quads (pair_triangles) and the spheres.
+struct PrimitiveMap {
+    std::vector<std::vector<QuadSource>> quads;  ///< per mesh
+    std::uint32_t sphere_geom_id = k_no_hit;
+
+    /// Hit's prim_id, u and v from Embree's primID and (u, v) of geometry hit.geom_id.
+    void set(unsigned prim, float u, float v, Hit& hit) const {
+        if (hit.geom_id == sphere_geom_id) {
+            hit.prim_id = prim;
+            hit.u = u;
+            hit.v = v;
+        } else {
+            set_triangle_hit(quads[hit.geom_id][prim], u, v, hit);
+        }
+    }
+};
+
 }  // namespace
 
 // Ownership: the device owns all Embree memory; the scene holds references to its committed
@@ -142,7 +234,7 @@ struct RayScene::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     SphereData sphere_data;
-    std::uint32_t sphere_geom_id = k_no_hit;
+    PrimitiveMap primitives;
     PacketWidth native_width = PacketWidth::eight;
 
     ~Impl() {
@@ -173,31 +265,34 @@ RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereSh
     im.scene = rtcNewScene(im.device);
     rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
 
+    im.primitives.quads.resize(meshes.size());
+    std::vector<std::uint32_t> indices;
     for (std::size_t id = 0; id < meshes.size(); ++id) {
         const TriangleSet& m = meshes[id];
-        RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        // Quads: Embree tests a quad's two triangles together, and on the scenes measured
+        // (docs/benchmarks.md) rays were mostly traced faster than through triangles.
+        im.primitives.quads[id] = pair_triangles(m.triangles, indices);
+        RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_QUAD);
         // An empty mesh still takes its id, so ids stay equal to mesh indices.
         const std::size_t nv = m.positions.size();
-        const std::size_t nt = m.triangles.size();
+        const std::size_t nq = im.primitives.quads[id].size();
         auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
             g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
         auto* t = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nt));
+            g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(std::uint32_t), nq));
         im.check();
         for (std::size_t i = 0; i < nv; ++i) {
             v[3 * i + 0] = m.positions[i].x();
             v[3 * i + 1] = m.positions[i].y();
             v[3 * i + 2] = m.positions[i].z();
         }
-        for (std::size_t i = 0; i < nt; ++i) {
-            for (int k = 0; k < 3; ++k) t[3 * i + k] = m.triangles[i][k];
-        }
+        std::copy(indices.begin(), indices.end(), t);
         rtcCommitGeometry(g);
         rtcAttachGeometryByID(im.scene, g, static_cast<unsigned>(id));
         rtcReleaseGeometry(g);
     }
 
-    im.sphere_geom_id = static_cast<std::uint32_t>(meshes.size());
+    im.primitives.sphere_geom_id = static_cast<std::uint32_t>(meshes.size());
     if (!spheres.empty()) {
         im.sphere_data.spheres.assign(spheres.begin(), spheres.end());
         RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_USER);
@@ -207,7 +302,7 @@ RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereSh
         rtcSetGeometryIntersectFunction(g, sphere_intersect);
         rtcSetGeometryOccludedFunction(g, sphere_occluded);
         rtcCommitGeometry(g);
-        rtcAttachGeometryByID(im.scene, g, im.sphere_geom_id);
+        rtcAttachGeometryByID(im.scene, g, im.primitives.sphere_geom_id);
         rtcReleaseGeometry(g);
     }
     rtcCommitScene(im.scene);
@@ -218,7 +313,7 @@ RayScene::~RayScene() = default;
 RayScene::RayScene(RayScene&&) noexcept = default;
 RayScene& RayScene::operator=(RayScene&&) noexcept = default;
 
-std::uint32_t RayScene::sphere_geom_id() const { return m_impl->sphere_geom_id; }
+std::uint32_t RayScene::sphere_geom_id() const { return m_impl->primitives.sphere_geom_id; }
 
 RayScene::PacketWidth RayScene::native_packet_width() const { return m_impl->native_width; }
 
@@ -233,11 +328,9 @@ Hit RayScene::intersect(const Ray& ray) const {
     Hit hit;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
     hit.t = rh.ray.tfar;
-    hit.u = rh.hit.u;
-    hit.v = rh.hit.v;
     hit.normal = unit_vector(Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
     hit.geom_id = rh.hit.geomID;
-    hit.prim_id = rh.hit.primID;
+    m_impl->primitives.set(rh.hit.primID, rh.hit.u, rh.hit.v, hit);
     return hit;
 }
 
@@ -368,8 +461,8 @@ void for_each_packet(std::span<const Ray> all_rays, bool coherent, const PerPack
 }
 
 template <int K>
-void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<Hit> hits,
-                       bool coherent) {
+void intersect_packets(RTCScene scene, const PrimitiveMap& primitives,
+                       std::span<const Ray> all_rays, std::span<Hit> hits, bool coherent) {
     RTCIntersectContext context = packet_context(coherent);
     alignas(64) typename Packet<K>::RayHits rh;
     set_constant_fields<K>(rh.ray);
@@ -389,11 +482,9 @@ void intersect_packets(RTCScene scene, std::span<const Ray> all_rays, std::span<
                 h = Hit{};
                 if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
                 h.t = rh.ray.tfar[i];
-                h.u = rh.hit.u[i];
-                h.v = rh.hit.v[i];
                 h.normal = unit_vector(Vec3(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]));
                 h.geom_id = rh.hit.geomID[i];
-                h.prim_id = rh.hit.primID[i];
+                primitives.set(rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], h);
             }
         });
 }
@@ -422,9 +513,9 @@ void RayScene::intersect(std::span<const Ray> rays, std::span<Hit> hits, bool co
                          PacketWidth width) const {
     if (width == PacketWidth::native) width = m_impl->native_width;
     if (width == PacketWidth::eight) {
-        intersect_packets<8>(m_impl->scene, rays, hits, coherent);
+        intersect_packets<8>(m_impl->scene, m_impl->primitives, rays, hits, coherent);
     } else {
-        intersect_packets<16>(m_impl->scene, rays, hits, coherent);
+        intersect_packets<16>(m_impl->scene, m_impl->primitives, rays, hits, coherent);
     }
 }
 

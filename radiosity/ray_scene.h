@@ -49,7 +49,8 @@ struct SphereShape {
 
 /// Embree device and BVH over frozen geometry, built once in the constructor. All queries are
 /// const and thread-safe. Geometry ids: mesh i has id i; all spheres share id meshes.size() and
-/// are told apart by prim_id.
+/// are told apart by prim_id. A mesh goes to Embree as quads, each of two neighbouring triangles
+/// where they pair up (faster to trace; docs/path-tracer.md), but hits name the mesh's triangles.
 class RayScene {
 public:
     RayScene(std::span<const TriangleSet> meshes, std::span<const SphereShape> spheres);

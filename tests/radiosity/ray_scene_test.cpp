@@ -133,6 +133,82 @@ TEST(RayScene, BatchesOfMixedDirectionsAgreeWithSingleRays) {
     }
 }
 
+TEST(RayScene, EveryTriangleOfPairedQuadsReportsItsOwnIndexBarycentricsAndNormal) {
+    // RayScene hands Embree neighbouring triangles as quads; a hit must still name the mesh's
+    // triangle, its barycentrics in that triangle's own vertex order and its own normal. Side by
+    // side in x, each shape in its own unit cell: a quad split along either diagonal with its
+    // triangles' vertices listed from every corner, a bent (non-planar) pair, a pair facing -z,
+    // two neighbours whose shared edge runs the same way in both (not a quad), and a lone
+    // triangle at the end.
+    std::vector<Point3> positions;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    const auto cell = [&](float x0, std::array<float, 4> z) {
+        const auto first = static_cast<std::uint32_t>(positions.size());
+        positions.insert(positions.end(), {Point3(x0, 0, z[0]), Point3(x0 + 1, 0, z[1]),
+                                           Point3(x0 + 1, 1, z[2]), Point3(x0, 1, z[3])});
+        return first;
+    };
+    const auto add = [&](std::uint32_t base, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        triangles.push_back({base + a, base + b, base + c});
+    };
+    std::uint32_t b = cell(0, {0, 0, 0, 0});
+    add(b, 0, 1, 2), add(b, 0, 2, 3);  // a fan
+    b = cell(2, {0, 0, 0, 0});
+    add(b, 1, 2, 0), add(b, 3, 0, 2);  // the same diagonal, other first vertices
+    b = cell(4, {0, 0, 0, 0});
+    add(b, 3, 1, 2), add(b, 1, 3, 0);  // the other diagonal
+    b = cell(6, {0, 0, 0, 0});
+    add(b, 2, 3, 1), add(b, 0, 1, 3);
+    b = cell(8, {0, 0.4f, 0, 0.1f});
+    add(b, 0, 1, 2), add(b, 2, 3, 0);  // bent along its diagonal
+    b = cell(10, {0, 0, 0, 0});
+    add(b, 0, 2, 1), add(b, 0, 3, 2);  // facing -z
+    b = cell(12, {0, 0, 0, 0});
+    add(b, 0, 1, 2), add(b, 2, 0, 3);  // edge 0-2 the same way in both: they cannot pair
+    b = cell(14, {0, 0, 0, 0});
+    add(b, 0, 1, 2);  // alone
+    RayScene scene(std::vector<TriangleSet>{{positions, triangles}}, {});
+
+    Rng rng(11);
+    std::vector<Ray> rays;
+    struct Expected {
+        std::uint32_t triangle;
+        float u, v;
+    };
+    std::vector<Expected> expected;
+    for (std::uint32_t t = 0; t < triangles.size(); ++t) {
+        for (int k = 0; k < 40; ++k) {
+            // A point well inside triangle t, then a ray straight down onto it.
+            float u, v;
+            do {
+                u = 0.05f + 0.9f * rng.uniform();
+                v = 0.05f + 0.9f * rng.uniform();
+            } while (u + v > 0.95f);
+            const auto& tri = triangles[t];
+            const Point3 p =
+                (1 - u - v) * positions[tri[0]] + u * positions[tri[1]] + v * positions[tri[2]];
+            rays.push_back(Ray{p + Vec3(0, 0, 3), Vec3(0, 0, -1)});
+            expected.push_back({t, u, v});
+        }
+    }
+    std::vector<Hit> hits(rays.size());
+    scene.intersect(rays, hits);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const Expected& e = expected[i];
+        const auto& tri = triangles[e.triangle];
+        const Vec3 normal = (positions[tri[1]] - positions[tri[0]])
+                                .cross(positions[tri[2]] - positions[tri[0]])
+                                .normalized();
+        for (const Hit& hit : {scene.intersect(rays[i]), hits[i]}) {
+            ASSERT_TRUE(hit.valid()) << i;
+            EXPECT_EQ(hit.prim_id, e.triangle) << i;
+            EXPECT_NEAR(hit.u, e.u, 1e-5f) << i;
+            EXPECT_NEAR(hit.v, e.v, 1e-5f) << i;
+            EXPECT_NEAR((hit.normal - normal).norm(), 0.0f, 1e-5f) << i;
+        }
+    }
+}
+
 TEST(RayScene, NativePacketWidthIsSixteenOnlyWithAvx512) {
     Fixture f;
     // Embree's 16-wide kernels need its AVX512 target (F, CD, DQ, BW and VL), which Debian 12's
