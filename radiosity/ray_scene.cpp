@@ -196,15 +196,18 @@ std::vector<QuadSource> pair_triangles(std::span<const std::array<std::uint32_t,
 /// triangle's own index and barycentrics (Hit's convention). Without branches: which of the two
 /// triangles a ray hits is a choice no processor predicts.
 void set_triangle_hit(const QuadSource& q, float u, float v, Hit& h) {
-    const bool second = q.paired && u + v > 1.0f;
-    const unsigned t = second ? 1 : 0;
+    const unsigned t = static_cast<unsigned>(q.paired) & static_cast<unsigned>(u + v > 1.0f);
+    const bool second = t != 0;
     // The barycentrics of the quad triangle's corners: (v0, v1, v3) or (v2, v3, v1).
-    const std::array<float, 3> w = {select_branch_free(second, u + v - 1.0f, 1.0f - u - v),
-                                    select_branch_free(second, 1.0f - u, u),
-                                    select_branch_free(second, 1.0f - v, v)};
+    const float w0 = select_branch_free(second, u + v - 1.0f, 1.0f - u - v);
+    const float w1 = select_branch_free(second, 1.0f - u, u);
+    const float w2 = select_branch_free(second, 1.0f - v, v);
+    const auto corner = [&](std::uint8_t c) {
+        return select_branch_free(c == 0, w0, select_branch_free(c == 1, w1, w2));
+    };
     h.prim_id = q.triangle[t];
-    h.u = w[q.u_corner[t]];
-    h.v = w[q.v_corner[t]];
+    h.u = corner(q.u_corner[t]);
+    h.v = corner(q.v_corner[t]);
 }
 
 /// From Embree's primitives to the Hit's: the meshes' quads (pair_triangles) and the spheres.
