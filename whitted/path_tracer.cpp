@@ -615,11 +615,11 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
 
     const TileGrid grid(width, height);
     const int spp = options.samples_per_pixel;
-    // Samples are taken in passes so that progress can be reported between them; a pass has at
-    // least a full wave's worth of samples per tile where spp allows. Each pass of a tile hashes
-    // its pixels' scramble seeds anew, so there are no more passes than a progress bar needs.
+    // A small image's samples are taken in passes so that its progress moves in small steps
+    // (TileGrid::progress_passes); a pass has at least a full wave's worth of samples per tile
+    // where spp allows.
     constexpr int k_wave_samples = k_wave_paths / (TileGrid::k_size * TileGrid::k_size);
-    const int passes = std::clamp(spp / k_wave_samples, 1, 16);
+    const int passes = grid.progress_passes(std::clamp(spp / k_wave_samples, 1, 16));
     Film film(width, height, PixelFilter(options.pixel_filter));
     std::vector<RayCounters> tile_counters(static_cast<std::size_t>(grid.count()));
     // Ray differentials only serve texture lookups; without textures every path skips them.

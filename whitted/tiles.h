@@ -7,8 +7,10 @@
 #include <tbb/partitioner.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "mesh/progress.h"
@@ -50,9 +52,21 @@ public:
         return {x0, y0, std::min(x0 + k_size, m_width), std::min(y0 + k_size, m_height)};
     }
 
+    /// Tile tasks a render is cut into, at least where its samples allow, so that its progress
+    /// moves in small steps.
+    static constexpr int k_progress_steps = 256;
+    /// The rounds `run` should make for progress alone: enough for k_progress_steps tile tasks,
+    /// at most `most`. Each round of a tile repeats the tile's set-up (the path tracer hashes
+    /// its pixels' scramble seeds again: 1.3% of a 256-spp Cornell render's instructions with
+    /// 16 rounds), so a large image takes one.
+    int progress_passes(int most) const {
+        return std::clamp((k_progress_steps + count() - 1) / count(), 1, std::max(1, most));
+    }
+
     /// Takes `spp` samples in every pixel of `film`, in `passes` rounds (progress is reported
-    /// to `progress` as `phase` after each, from the calling thread, in pixel samples). In each
-    /// round every tile takes the next contiguous range of sample indices:
+    /// to `progress` as `phase`, in pixel samples, from the calling thread: after each tile it
+    /// renders itself and after each round). In each round every tile takes the next contiguous
+    /// range of sample indices:
     /// `render(scratch, tile, rect, s_begin, s_end, film_tile)` adds those samples of the tile's
     /// pixels to its film tile. A Scratch (ray buffers) is made once per thread and reused for
     /// every tile and pass it runs, so no tile allocates; it must carry nothing from one tile to
@@ -71,6 +85,14 @@ public:
         if (progress) progress(phase, 0, total);
         passes = std::clamp(passes, 1, std::max(1, spp));
         tbb::enumerable_thread_specific<Scratch> scratches;
+        const std::thread::id caller = std::this_thread::get_id();
+        std::atomic<std::uint64_t> done{0};  // pixel samples of finished tiles
+        std::uint64_t reported = 0;          // the last report's; the calling thread's alone
+        const auto report = [&](std::uint64_t now) {
+            if (!progress || now <= reported) return;
+            reported = now;
+            progress(phase, now, total);
+        };
         for (int pass = 0; pass < passes; ++pass) {
             const int s_begin = static_cast<int>(static_cast<long long>(spp) * pass / passes);
             const int s_end = static_cast<int>(static_cast<long long>(spp) * (pass + 1) / passes);
@@ -80,12 +102,17 @@ public:
                     radiosity::prepare_thread_for_rays();
                     Scratch& scratch = scratches.local();
                     for (int tile = range.begin(); tile != range.end(); ++tile) {
-                        render(scratch, tile, rect(tile), s_begin, s_end,
+                        const TileRect r = rect(tile);
+                        render(scratch, tile, r, s_begin, s_end,
                                film_tiles[static_cast<std::size_t>(tile)]);
+                        const std::uint64_t samples =
+                            static_cast<std::uint64_t>(r.pixels()) * (s_end - s_begin);
+                        const std::uint64_t now = done.fetch_add(samples) + samples;
+                        if (std::this_thread::get_id() == caller) report(now);
                     }
                 },
                 tbb::simple_partitioner());
-            if (progress) progress(phase, pixels * static_cast<std::uint64_t>(s_end), total);
+            report(pixels * static_cast<std::uint64_t>(s_end));
         }
         for (const FilmTile& tile : film_tiles) film.merge(tile);
     }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <thread>
 #include <vector>
 
 #include "mesh/errors.h"
@@ -16,6 +17,7 @@ TEST(TileGrid, TakesEverySampleOfEveryPixelOnceAndReportsProgressUpToTheTotal) {
     EXPECT_EQ(grid.count(), 3 * 2);
     EXPECT_EQ(grid.rect(5).x1, width);
     EXPECT_EQ(grid.rect(5).y1, height);
+    const std::thread::id caller = std::this_thread::get_id();
     for (int passes : {1, 3, 7, 64}) {
         std::vector<std::atomic<int>> taken(static_cast<std::size_t>(width * height * spp));
         std::vector<std::uint64_t> reports;
@@ -24,6 +26,8 @@ TEST(TileGrid, TakesEverySampleOfEveryPixelOnceAndReportsProgressUpToTheTotal) {
         grid.run<Scratch>(
             film, spp, passes, "test",
             [&](std::string_view phase, std::uint64_t done, std::uint64_t total) {
+                // From this thread alone (ProgressFn's contract), never from TBB's workers.
+                EXPECT_EQ(std::this_thread::get_id(), caller);
                 EXPECT_EQ(phase, "test");
                 EXPECT_EQ(total, static_cast<std::uint64_t>(width) * height * spp);
                 reports.push_back(done);
@@ -50,6 +54,18 @@ TEST(TileGrid, TakesEverySampleOfEveryPixelOnceAndReportsProgressUpToTheTotal) {
         EXPECT_EQ(corner[1], 20.0f);
         EXPECT_EQ(corner[2], 1.0f);
     }
+}
+
+TEST(TileGrid, ProgressPassesGiveEnoughTileTasksAndNoMore) {
+    // 256 x 256 is 256 tiles: one pass is k_progress_steps tasks already.
+    EXPECT_EQ(TileGrid(256, 256).progress_passes(16), 1);
+    EXPECT_EQ(TileGrid(1024, 768).progress_passes(16), 1);
+    // 64 x 64 is 16 tiles: 16 passes make 256 tasks.
+    EXPECT_EQ(TileGrid(64, 64).progress_passes(16), 16);
+    EXPECT_EQ(TileGrid(64, 64).progress_passes(5), 5);
+    // 128 x 96 is 48 tiles: 6 passes make 288 >= 256, 5 would make 240.
+    EXPECT_EQ(TileGrid(128, 96).progress_passes(16), 6);
+    EXPECT_EQ(TileGrid(16, 16).progress_passes(0), 1);
 }
 
 TEST(TileGrid, ImageOptionsAndCameraSize) {
