@@ -57,8 +57,8 @@ public:
     static constexpr int k_progress_steps = 256;
     /// The rounds `run` should make for progress alone: enough for k_progress_steps tile tasks,
     /// at most `most`. Each round of a tile repeats the tile's set-up (the path tracer hashes
-    /// its pixels' scramble seeds again: 1.3% of a 256-spp Cornell render's instructions with
-    /// 16 rounds), so a large image takes one.
+    /// its pixels' scramble seeds again: 16 rounds took 1.3% of the instructions of a 32 x 32
+    /// Cornell render at 256 spp), so a large image takes one.
     int progress_passes(int most) const {
         return std::clamp((k_progress_steps + count() - 1) / count(), 1, std::max(1, most));
     }
