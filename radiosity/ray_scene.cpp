@@ -266,7 +266,11 @@ RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereSh
         im.native_width = PacketWidth::sixteen;
     }
     im.scene = rtcNewScene(im.device);
-    rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
+    // Two levels: each mesh's own BVH, built at high quality (spatial splits), under a tree of
+    // the meshes (Embree builds that when the scene's quality is low and uses each geometry's
+    // quality for its own BVH). A box of a few large quads is then no longer one leaf that every
+    // ray tests whole (docs/benchmarks.md).
+    rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_LOW);
 
     im.primitives.quads.resize(meshes.size());
     std::vector<std::uint32_t> indices;
@@ -276,6 +280,7 @@ RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereSh
         // (docs/benchmarks.md) rays were mostly traced faster than through triangles.
         im.primitives.quads[id] = pair_triangles(m.triangles, indices);
         RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_QUAD);
+        rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_HIGH);
         // An empty mesh still takes its id, so ids stay equal to mesh indices.
         const std::size_t nv = m.positions.size();
         const std::size_t nq = im.primitives.quads[id].size();
@@ -299,6 +304,7 @@ RayScene::RayScene(std::span<const TriangleSet> meshes, std::span<const SphereSh
     if (!spheres.empty()) {
         im.sphere_data.spheres.assign(spheres.begin(), spheres.end());
         RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_USER);
+        rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_HIGH);
         rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(spheres.size()));
         rtcSetGeometryUserData(g, &im.sphere_data);
         rtcSetGeometryBoundsFunction(g, sphere_bounds, nullptr);
