@@ -619,7 +619,7 @@ PathTraceResult path_trace_with_stats(const SceneGeometry& geometry, const Rende
     // (TileGrid::progress_passes); a pass has at least a full wave's worth of samples per tile
     // where spp allows.
     constexpr int k_wave_samples = k_wave_paths / (TileGrid::k_size * TileGrid::k_size);
-    const int passes = grid.progress_passes(std::clamp(spp / k_wave_samples, 1, 16));
+    const int passes = grid.progress_passes(spp / k_wave_samples);
     Film film(width, height, PixelFilter(options.pixel_filter));
     std::vector<RayCounters> tile_counters(static_cast<std::size_t>(grid.count()));
     // Ray differentials only serve texture lookups; without textures every path skips them.

@@ -55,12 +55,16 @@ public:
     /// Tile tasks a render is cut into, at least where its samples allow, so that its progress
     /// moves in small steps.
     static constexpr int k_progress_steps = 256;
+    /// Rounds no render needs more of, however small its image.
+    static constexpr int k_most_passes = 16;
     /// The rounds `run` should make for progress alone: enough for k_progress_steps tile tasks,
-    /// at most `most`. Each round of a tile repeats the tile's set-up (the path tracer hashes
-    /// its pixels' scramble seeds again: 16 rounds took 1.3% of the instructions of a 32 x 32
-    /// Cornell render at 256 spp), so a large image takes one.
+    /// at most k_most_passes and `most` (the caller's own limit). Each round of a tile repeats
+    /// the tile's set-up (the path tracer hashes its pixels' scramble seeds again: 16 rounds took
+    /// 1.3% of the instructions of a 32 x 32 Cornell render at 256 spp), so a large image takes
+    /// one.
     int progress_passes(int most) const {
-        return std::clamp((k_progress_steps + count() - 1) / count(), 1, std::max(1, most));
+        return std::clamp((k_progress_steps + count() - 1) / count(), 1,
+                          std::clamp(most, 1, k_most_passes));
     }
 
     /// Takes `spp` samples in every pixel of `film`, in `passes` rounds (progress is reported

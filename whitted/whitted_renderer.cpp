@@ -22,8 +22,6 @@
 namespace radbake::whitted {
 namespace {
 
-/// Most rounds of samples over the whole image (TileGrid::run), for a small image's progress.
-constexpr int k_passes = 16;
 /// Branches of the glass ray tree whose weight falls below this are dropped: after a few
 /// internal reflections (R ~ 0.04 each) they carry no visible radiance.
 constexpr float k_min_branch_weight = 1e-4f;
@@ -318,7 +316,7 @@ WhittedResult WhittedRenderer::render_with_stats(const WhittedOptions& o,
     const auto start = std::chrono::steady_clock::now();
     struct NoScratch {};
     grid.run<NoScratch>(
-        film, spp, grid.progress_passes(k_passes), "whitted", progress,
+        film, spp, grid.progress_passes(spp), "whitted", progress,
         [&](NoScratch&, int tile, const TileRect& r, int s_begin, int s_end, FilmTile& film_tile) {
             TileCounters& c = counters[static_cast<std::size_t>(tile)];
             for (int y = r.y0; y < r.y1; ++y) {

@@ -66,6 +66,8 @@ TEST(TileGrid, ProgressPassesGiveEnoughTileTasksAndNoMore) {
     // 128 x 96 is 48 tiles: 6 passes make 288 >= 256, 5 would make 240.
     EXPECT_EQ(TileGrid(128, 96).progress_passes(16), 6);
     EXPECT_EQ(TileGrid(16, 16).progress_passes(0), 1);
+    // One tile would want 256 passes; no render takes more than k_most_passes.
+    EXPECT_EQ(TileGrid(16, 16).progress_passes(1000), TileGrid::k_most_passes);
 }
 
 TEST(TileGrid, ImageOptionsAndCameraSize) {
